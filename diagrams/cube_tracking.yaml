@@ -1,21 +1,37 @@
 # Exosystem tracking across the facets of a cube (thesis section 4.3.1 extended from one plane,
 # thm. 4.3.1 / ex. 4.3.2, to a polytope; systems/tracking.py SurfaceExosystemTracking).
 # The cube [0.1, 0.2]^3 (task frame; SPEC.md's cube, RECOMMENDED_PLACEMENTS["cube"]). The
-# reference r(t) is a polyline on the surface at 0.02 m/s: along the top facet in +x, over
-# the ridge x = z = 0.2, diagonally down the +x facet, over the vertical ridge x = y = 0.2
-# and on diagonally down the +y facet (no corner inside a facet: every velocity jump is at
-# a ridge). On the selected facet i the tangential law is
-# v = Q_i rddot - kp (eta1 - Q_i r) - kd (eta2 - Q_i rdot), poles at -10 (kp 100, kd 20),
-# the regulator solution of thm. 4.3.1 for the facet's straight-line exosystem.
-# The end-effector starts at rest 2 cm above the reference's start; the transversal PD
-# (9 / 6) brings it onto the top facet; the selector (dwell 0.15 s, epsilon 0.01 m)
-# switches at the ridges. Measured (tests/test_tracking.py): switches 5 -> 1 at 3.50 s and
-# 1 -> 3 at 6.83 s, epsilon / speed = 0.5 s before the reference reaches each ridge; the
-# transversal PD (poles -3) then corrects the 1 cm mismatch, so |y - r| peaks at 3.3 / 2.5 mm
-# at the ridge crossing, is 3.3 mm at 0.5 s after a switch and < 0.1 mm (0.025 mm) beyond
-# 2.5 s; the tangential error decays at 10.1 1/s (fit, poles -10).
+# reference r(t) is a polyline on the surface: along the top facet in +x, over the ridge
+# x = z = 0.2, diagonally down the +x facet, over the vertical ridge x = y = 0.2 and on
+# diagonally down the +y facet (no corner inside a facet: every turn is at a ridge).
+#
+# Three choices make the tracking error independent of the switching (each measured against
+# the previous version of this file, tests/test_tracking.py):
+# 1. transversal_reference (the default): the transversal PD regulates the error to the
+#    reference's normal part, xi1 - (a r + b), plus a rddot as feedforward. The selector
+#    switches ~epsilon (1 cm, 0.5 s) before the reference reaches a ridge; regulating
+#    xi1 -> 0 instead pulled the end-effector onto the new plane ahead of the reference:
+#    3.3 mm of error at each crossing, 0.02-0.03 mm with the feedforward.
+# 2. rest_at_way_points: the surface has a kink at each ridge, so at constant speed the
+#    reference's velocity jumps there (by 0.02 m/s x 1.08) and the error peaks at ~1-2.5 mm
+#    whatever the law; run rest to rest (quintic, same mean speed 0.02 m/s, peak 0.0375 m/s)
+#    the reference is C2 and the feedforward is exact.
+# 3. The transversal PD at the tracking poles (100 / 20, poles -10 like the tangential
+#    ones): the error then obeys e'' = -100 e - 20 e' on all three task axes on every facet,
+#    so a switch changes nothing (continuous control: the closed form holds to 1e-10 m
+#    through three switches). The thesis's PD 9 / 6 (poles -3) is 11x softer against the
+#    10 ms hold's disturbance: 0.35 mm of normal error instead of 0.035 mm.
+# hysteresis_speed 0: the reference slows to rest in the epsilon band before each ridge, and
+# with v_h = 5 mm/s the slow approach counted as restricted and the selector switched back
+# and forth (5 -> 1 -> 5 -> 1) at each ridge (harmless to tracking, but three switches);
+# with 0 it switches once per ridge.
+#
+# Measured (9.6 s, 10 ms control, tests/test_tracking.py): switches 5 -> 1 at 2.94 s and
+# 1 -> 3 at 6.40 s; |y - r| <= 0.035 mm from 3 s on, including the 0.5 s after each switch;
+# the normal error decays from 2 cm with the poles at -10 (fit 10.0 1/s); peak torque
+# 5.24 N m (shoulder, gravity), no saturation; ~9x real time (1 kHz: ~1x).
 name: cube_tracking
-description: Cube [0.1, 0.2]^3, polyline reference over two ridges at 0.02 m/s; PD 9/6, tracking poles -10.
+description: Cube [0.1, 0.2]^3, polyline reference over two ridges (mean 0.02 m/s, rest to rest); poles -10 on all axes.
 polytope: !Box
   lower: [0.1, 0.1, 0.1]
   upper: [0.2, 0.2, 0.2]
@@ -24,9 +40,8 @@ task_frame:
 # End-effector at (0.12, 0.15, 0.22): 2 cm above the reference's start on the top facet.
 initial_positions: [0.0, 0.21334506, 2.07357562, 0.0]
 duration: 9.6
-# 1 ms: at 10 ms the zero-order hold alone leaves a 0.25 mm transversal offset at 0.02 m/s.
-control_period: 0.001
-transversal: !PD {kp: 9.0, kd: 6.0}
+control_period: 0.01
+transversal: !PD {kp: 100.0, kd: 20.0}
 tangential: !Tracking
   way_points:
   - [0.12, 0.15, 0.2]
@@ -34,6 +49,8 @@ tangential: !Tracking
   - [0.2, 0.2, 0.15]
   - [0.17, 0.2, 0.12]
   speed: 0.02
+  rest_at_way_points: true
+  transversal_reference: true
   poles: [-10.0, -10.0, -10.0, -10.0]
 redundant:
   joints: [3]
@@ -43,5 +60,5 @@ selection:
   dwell_time: 0.15
   epsilon: 0.01
   hysteresis: 0.001
-  hysteresis_speed: 0.005
+  hysteresis_speed: 0.0
   distance_method: exact

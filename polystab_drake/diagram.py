@@ -24,7 +24,12 @@ from pydrake.multibody.plant import (
     MultibodyPlant,
 )
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, ZeroOrderHold
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    LogVectorOutput,
+    ZeroOrderHold,
+)
 
 from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm
 from polystab_drake.geometry import Polytope
@@ -136,6 +141,30 @@ def _MakeTransversalController(scenario: Scenario) -> TransversalStateFeedback:
     raise ScenarioError(f"unknown transversal controller {type(config).__name__}")
 
 
+def _ConnectTransversalController(builder, scenario, linearization, transversal, tangential):
+    """transversal_state -> transversal controller -> transversal_command; for surface tracking
+    with `transversal_reference`, through the reference's normal part (the controller sees
+    the error to the reference, and a rddot is added to its command)."""
+    state = linearization.get_transversal_state_output_port()
+    command = transversal.get_transversal_command_output_port()
+    config = scenario.tangential
+    if (
+        isinstance(config, Tracking)
+        and config.transversal_reference
+        and hasattr(tangential, "get_transversal_error_output_port")
+    ):
+        builder.Connect(state, tangential.get_transversal_state_input_port())
+        state = tangential.get_transversal_error_output_port()
+        feedforward = builder.AddNamedSystem("transversal_feedforward", Adder(2, 1))
+        builder.Connect(command, feedforward.get_input_port(0))
+        builder.Connect(
+            tangential.get_transversal_feedforward_output_port(), feedforward.get_input_port(1)
+        )
+        command = feedforward.get_output_port()
+    builder.Connect(state, transversal.get_transversal_state_input_port())
+    builder.Connect(command, linearization.get_transversal_command_input_port())
+
+
 def BuildPolytopeStabilization(
     scenario: Scenario, meshcat=None, polytope: Polytope | None = None
 ) -> StabilizationDiagram:
@@ -187,14 +216,6 @@ def BuildPolytopeStabilization(
     transversal = builder.AddNamedSystem(
         "transversal_controller", _MakeTransversalController(scenario)
     )
-    builder.Connect(
-        linearization.get_transversal_state_output_port(),
-        transversal.get_transversal_state_input_port(),
-    )
-    builder.Connect(
-        transversal.get_transversal_command_output_port(),
-        linearization.get_transversal_command_input_port(),
-    )
     if getattr(transversal, "has_facet_input_port", lambda: False)():
         builder.Connect(facet_output, transversal.get_facet_input_port())
 
@@ -222,6 +243,7 @@ def BuildPolytopeStabilization(
         tangential.get_tangential_command_output_port(),
         linearization.get_tangential_command_input_port(),
     )
+    _ConnectTransversalController(builder, scenario, linearization, transversal, tangential)
 
     setpoints = scenario.redundant.setpoints
     if setpoints is None:

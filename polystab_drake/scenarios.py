@@ -178,7 +178,15 @@ class Tracking:
     """A polyline on the surface (task frame), a way-point at every ridge crossing, run from the
     first way-point at `speed`; None tracks the straight line of `start` and `velocity`."""
     speed: float = 0.02
-    """The polyline reference's speed (m/s); unused without `way_points`."""
+    """The polyline reference's speed (m/s; the mean speed if `rest_at_way_points`); unused
+    without `way_points`."""
+    rest_at_way_points: bool = False
+    """Run each polyline segment rest to rest (quintic time scaling, same segment durations):
+    no velocity jump at the ridges, so the tracking error stays at the hold's."""
+    transversal_reference: bool = True
+    """With `way_points`: feed the reference's normal part to the transversal controller
+    (error xi1 - (a r + b), xi2 - a rdot, plus a rddot), so that switching facets ahead of
+    the reference does not pull the end-effector off it; False regulates xi1 -> 0 only."""
 
 
 TangentialConfig = Union[PointTarget, DampedMotion, PathFollowing, Tracking]  # noqa: UP007

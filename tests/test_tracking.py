@@ -4,13 +4,15 @@ The cross-facet law against its formula, its equivalence on one facet with thm. 
 regulator solution (ExosystemTracking), and the cube_tracking acceptance numbers.
 """
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
+from pydrake.systems.analysis import SimulatorConfig
 from scipy.optimize import curve_fit
 
 import polystab_drake as ps
 from polystab_drake.geometry import Polytope
-from polystab_drake.metrics import AwayFromSwitches
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.tracking import (
     ExosystemTracking,
@@ -26,7 +28,7 @@ WAY_POINTS = [[0.12, 0.15, 0.2], [0.2, 0.15, 0.2], [0.2, 0.2, 0.15]]
 
 def Command(system, facet, tau, eta):
     context = system.CreateDefaultContext()
-    context.SetContinuousState([tau])
+    context.SetTime(tau)
     system.get_facet_input_port().FixValue(context, PackPolytopeFacet(CUBE, facet))
     system.get_tangential_state_input_port().FixValue(context, eta)
     return (
@@ -98,35 +100,124 @@ def cube_tracking_run(diagrams_dir):
 def test_cube_tracking_acceptance(cube_tracking_run):
     scenario, reference, log = cube_tracking_run
     error = np.linalg.norm(log.end_effector - reference.Positions(log.time), axis=1)
-    # The facets, in the reference's order, and at least one switch.
+    # The facets, in the reference's order, one switch per ridge.
     visited = [int(log.facet[0])] + [to for _, _, to in log.switches]
     expected = [facets[0] for facets in reference.segment_facets]
-    assert len(log.switches) >= 1
     assert visited == expected
-    for window in (0.5, 2.5):
-        away = np.max(error[AwayFromSwitches(log, window, start=3.0)])
-        print(f"cube_tracking: max |y - r| > {window} s after switches {away * 1e3:.4f} mm")
-    peaks = [np.max(error[(log.time >= t) & (log.time < t + 2.5)]) for t in log.switch_times]
+    after_switches = [
+        np.max(error[(log.time >= t) & (log.time < t + 0.5)]) for t in log.switch_times
+    ]
     print(f"cube_tracking: switches at {np.round(log.switch_times, 3).tolist()} s")
-    print(f"cube_tracking: peak |y - r| after each switch {np.round(np.array(peaks) * 1e3, 3)} mm")
-    # The selector switches epsilon before the ridge (0.5 s at 0.02 m/s) and the transversal
-    # PD (poles -3) corrects the mismatch: below 0.1 mm 2.5 s after each switch.
-    assert np.max(error[AwayFromSwitches(log, 2.5, start=3.0)]) < 1e-4
-    assert max(peaks) < 5e-3
+    print(f"cube_tracking: max |y - r| from 3 s {np.max(error[log.time >= 3.0]) * 1e3:.4f} mm")
+    print(f"cube_tracking: within 0.5 s after each switch {np.round(after_switches, 7)} m")
+    # Below 0.1 mm once the 2 cm approach has decayed, at the 10 ms hold, and straight
+    # through the switches (measured 0.035 mm).
+    assert np.max(error[log.time >= 3.0]) < 1e-4
+    assert max(after_switches) < 1e-4
+    assert log.saturated_time == 0.0
 
-    # Decay rate on the top facet: the end-effector starts at rest on the reference's start
-    # (tangentially), e = (a + b t) exp(-rate t) along the motion.
-    Q = log.polytope.tangent_bases[log.facet[0]]
-    direction = Q @ reference.directions[0]
-    tangential_error = (reference.Positions(log.time) - log.end_effector) @ Q.T @ direction
+    # Decay rate from the 2 cm start: e = e0 (1 + rate t) exp(-rate t) along the normal.
+    normal = log.polytope.normals[log.facet[0]]
+    normal_error = (log.end_effector - reference.Positions(log.time)) @ normal
     fit = log.time < 1.5
 
-    def Model(t, rate, a, b):
-        return (a + b * t) * np.exp(-rate * t)
+    def Model(t, rate, a):
+        return a * (1.0 + rate * t) * np.exp(-rate * t)
 
-    (rate, *_), _ = curve_fit(
-        Model, log.time[fit], tangential_error[fit], p0=[8.0, 0.0, 0.02],
-        bounds=([1.0, -1.0, -10.0], [100.0, 1.0, 10.0]),
-    )  # fmt: skip
-    print(f"cube_tracking: fitted tangential decay rate {rate:.3f} 1/s")
+    (rate, _), _ = curve_fit(Model, log.time[fit], normal_error[fit], p0=[8.0, 0.02])
+    print(f"cube_tracking: fitted decay rate {rate:.3f} 1/s")
     assert rate == pytest.approx(10.0, rel=0.1)
+
+
+def test_tracking_error_is_linear_through_switches(diagrams_dir):
+    """Continuous control, poles -10 on all three axes, reference rest to rest: the task-frame
+    error y - r obeys e'' = -100 e - 20 e' on every facet, so its closed form from the start
+    holds through the switches, to integrator accuracy."""
+    scenario = ps.LoadScenario(filename=diagrams_dir / "cube_tracking.yaml")
+    scenario = dc.replace(
+        scenario,
+        control_period=0.0,
+        log_period=0.01,
+        simulator=SimulatorConfig(
+            integration_scheme="runge_kutta5", accuracy=1e-10, max_step_size=0.01
+        ),
+    )
+    log = ps.simulate(scenario, duration=5.0)
+    assert len(log.switches) >= 1 and log.switch_times[0] < 4.0
+    reference = SurfaceReference(
+        scenario.tangential.way_points, scenario.tangential.speed, rest_at_way_points=True
+    )
+    error = log.end_effector - reference.Positions(log.time)
+    t = log.time[:, None]
+    closed_form = error[0] * (1.0 + 10.0 * t) * np.exp(-10.0 * t)  # e'(0) = 0: both at rest
+    deviation = np.max(np.abs(error - closed_form))
+    print(
+        f"tracking through {len(log.switches)} switches: max |e - closed form| {deviation:.2e} m"
+    )
+    assert deviation < 1e-8  # measured 7.8e-11
+
+
+@pytest.mark.parametrize("transversal_reference", [False, True])
+def test_transversal_reference_removes_the_pull_at_switches(diagrams_dir, transversal_reference):
+    """At constant speed the selector switches ~epsilon / speed = 0.5 s before the reference
+    reaches the ridge. Regulating xi1 -> 0 pulls the end-effector onto the new plane ahead of
+    the reference; regulating to the reference's normal part does not. (After the ridge,
+    the velocity jump of a constant-speed reference costs both about the same.)"""
+    scenario = ps.LoadScenario(filename=diagrams_dir / "cube_tracking.yaml")
+    scenario.tangential.rest_at_way_points = False
+    scenario.tangential.transversal_reference = transversal_reference
+    log = ps.simulate(scenario, duration=4.0)
+    reference = SurfaceReference(scenario.tangential.way_points, scenario.tangential.speed)
+    error = np.linalg.norm(log.end_effector - reference.Positions(log.time), axis=1)
+    switch = log.switch_times[0]
+    before_ridge = (log.time >= switch) & (log.time <= reference.switch_times[1])
+    peak = np.max(error[before_ridge])
+    print(f"transversal_reference {transversal_reference}: switch at {switch:.2f} s, max |y - r|")
+    print(f"  between the switch and the ridge {peak * 1e3:.3f} mm")
+    if transversal_reference:
+        assert peak < 1e-4
+    else:
+        assert peak > 1e-3  # measured 2.68 mm, against 0.027 mm
+
+
+def test_rest_to_rest_reference_is_smooth():
+    reference = SurfaceReference(WAY_POINTS, 0.02, CUBE, rest_at_way_points=True)
+    constant = SurfaceReference(WAY_POINTS, 0.02, CUBE)
+    np.testing.assert_allclose(reference.switch_times, constant.switch_times)
+    for k, t in enumerate(reference.switch_times):
+        r, rdot, rddot = reference.Evaluate(t)
+        np.testing.assert_allclose(r, reference.way_points[k], atol=1e-15)
+        np.testing.assert_allclose(rdot, 0.0, atol=1e-15)
+        np.testing.assert_allclose(rddot, 0.0, atol=1e-15)
+    # rdot and rddot are the derivatives of r (central differences), peak speed 1.875 v.
+    h = 1e-5
+    times = np.linspace(0.01, reference.duration - 0.01, 97)
+    for t in times:
+        r_minus, rdot_minus, _ = reference.Evaluate(t - h)
+        r_plus, rdot_plus, _ = reference.Evaluate(t + h)
+        _, rdot, rddot = reference.Evaluate(t)
+        np.testing.assert_allclose((r_plus - r_minus) / (2 * h), rdot, atol=1e-9)
+        np.testing.assert_allclose((rdot_plus - rdot_minus) / (2 * h), rddot, atol=1e-8)
+    speeds = [np.linalg.norm(reference.Evaluate(t)[1]) for t in np.linspace(0, 4, 4001)]
+    assert max(speeds) == pytest.approx(1.875 * 0.02, rel=1e-6)
+
+
+@pytest.mark.parametrize("facet", range(6))
+def test_transversal_reference_ports(facet):
+    reference = SurfaceReference(WAY_POINTS, 0.02, CUBE, rest_at_way_points=True)
+    system = SurfaceExosystemTracking(reference, [-10.0] * 4)
+    context = system.CreateDefaultContext()
+    context.SetTime(1.3)
+    system.get_facet_input_port().FixValue(context, PackPolytopeFacet(CUBE, facet))
+    xi = np.array([0.004, -0.002])
+    system.get_transversal_state_input_port().FixValue(context, xi)
+    r, rdot, rddot = reference.Evaluate(1.3)
+    a, b = CUBE.normals[facet], CUBE.offsets[facet]
+    np.testing.assert_allclose(
+        system.get_transversal_error_output_port().Eval(context),
+        [xi[0] - (a @ r + b), xi[1] - a @ rdot],
+        atol=1e-15,
+    )
+    np.testing.assert_allclose(
+        system.get_transversal_feedforward_output_port().Eval(context), [a @ rddot], atol=1e-15
+    )

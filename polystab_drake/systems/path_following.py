@@ -400,7 +400,13 @@ def MakeSurfaceMotionController(config, polytope, fixed_facet: int | None) -> Le
         )
 
         try:
-            reference = SurfaceReference(config.way_points, config.speed, polytope, tolerance=1e-6)
+            reference = SurfaceReference(
+                config.way_points,
+                config.speed,
+                polytope,
+                tolerance=1e-6,
+                rest_at_way_points=config.rest_at_way_points,
+            )
         except SurfaceReferenceError as error:
             raise ScenarioError(f"tangential.way_points: {error}") from error
         return SurfaceExosystemTracking(reference, config.poles)

@@ -13,6 +13,8 @@ poles of A1 + B1 F1, and so e = D1 (w1 - X w2) -> 0.
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
+
 
 class RegulatorEquationsError(ValueError):
     """The regulator equations have no solution (thm. 4.3.1's condition fails)."""
@@ -170,7 +172,17 @@ class ExosystemTracking(LeafSystem):
 # with F1 = [-diag(kp), -diag(kd)] placing the poles (-10 in ex. 4.3.2); Q_i rddot is the
 # feedforward U w2 of an exosystem with acceleration (zero on a segment). Switching facets
 # only switches Q_i: the law needs no facet-specific state, and the reference's clock is the
-# controller's continuous state.
+# context's time.
+#
+# The transversal half. The selector switches up to epsilon before a ridge (Lemma 3.2.2's
+# velocity test), while the reference is still on the old facet: a transversal law that
+# regulates xi1 -> 0 then pulls the end-effector onto the new plane ahead of the reference
+# (3.3 mm of error at each crossing of cube_tracking). So the reference's normal part goes
+# into the transversal law too: the transversal controller (any of PD, LQR, PID, redesign)
+# is fed the error (xi1 - (a_i r + b_i), xi2 - a_i rdot) and a_i rddot is added to its
+# output. Then on every facet the task-frame error y - r obeys the facet's linear error
+# dynamics on all three axes, and a switch rotates only the axes: if the transversal and
+# tangential poles are the same, e'' = -kp e - kd e' holds in 3D straight through switches.
 
 
 class SurfaceReferenceError(ValueError):
@@ -184,9 +196,26 @@ class SurfaceReference:
     segment must lie on one facet (both its ends on the facet's polygon), so that every
     ridge crossing is a way-point; `segment_facets` lists, per segment, the facets holding it
     (several if it runs along a ridge).
+
+    The surface has a kink at every ridge, so a reference that stays on it and crosses a
+    ridge at constant speed has a velocity jump there, which no controller with bounded
+    acceleration tracks exactly (the error peaks at about |jump| / (e omega) for poles at
+    -omega). With `rest_at_way_points`, each segment is run rest to rest with the quintic
+    time scaling s(u) = 10 u^3 - 15 u^4 + 6 u^5 (u = time / segment duration, the same
+    durations as at constant `speed`, so the same mean speed; peak 1.875 `speed`): r, rdot
+    and rddot are continuous, rdot = rddot = 0 at every way-point, and the feedforward rddot
+    makes tracking exact through the corners.
     """
 
-    def __init__(self, way_points, speed: float, polytope=None, tolerance: float = 1e-9):
+    def __init__(
+        self,
+        way_points,
+        speed: float,
+        polytope=None,
+        tolerance: float = 1e-9,
+        rest_at_way_points: bool = False,
+    ):
+        self.rest_at_way_points = bool(rest_at_way_points)
         self.way_points = np.asarray(way_points, dtype=float)
         if self.way_points.ndim != 2 or self.way_points.shape[1] != 3:
             raise SurfaceReferenceError("way_points must be a list of 3D points")
@@ -228,13 +257,29 @@ class SurfaceReference:
         return facets
 
     def Evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(r, rdot, rddot) at time t (rddot is 0: the corners are velocity jumps)."""
-        if t <= 0.0:
-            return self.way_points[0].copy(), self.speed * self.directions[0], np.zeros(3)
+        """(r, rdot, rddot) at time t. At constant speed rddot is 0 (the corners are velocity
+        jumps); rest to rest it is the quintic's."""
         if t >= self.duration:
             return self.way_points[-1].copy(), np.zeros(3), np.zeros(3)
-        k = int(np.searchsorted(self.switch_times, t, side="right")) - 1
-        k = min(k, len(self.directions) - 1)
+        if self.rest_at_way_points:
+            if t <= 0.0:
+                return self.way_points[0].copy(), np.zeros(3), np.zeros(3)
+            k = self.SegmentAt(t)
+            segment_time = self.switch_times[k + 1] - self.switch_times[k]
+            length = self.arc_lengths[k + 1] - self.arc_lengths[k]
+            u = (t - self.switch_times[k]) / segment_time
+            s = u**3 * (10.0 - 15.0 * u + 6.0 * u * u)
+            s_dot = 30.0 * u * u * (1.0 - u) ** 2 / segment_time
+            s_ddot = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / segment_time**2
+            direction = self.directions[k]
+            return (
+                self.way_points[k] + length * s * direction,
+                length * s_dot * direction,
+                length * s_ddot * direction,
+            )
+        if t <= 0.0:
+            return self.way_points[0].copy(), self.speed * self.directions[0], np.zeros(3)
+        k = self.SegmentAt(t)
         velocity = self.speed * self.directions[k]
         return self.way_points[k] + (t - self.switch_times[k]) * velocity, velocity, np.zeros(3)
 
@@ -259,11 +304,16 @@ def CrossFacetTrackingCommand(tangent_basis, tangential_state, r, rdot, rddot, F
 class SurfaceExosystemTracking(LeafSystem):
     """Tracking of a surface reference r(t) across the facets of a polytope.
 
-    Continuous state: the reference's clock tau (tau' = 1, tau(0) = 0), so the exosystem's
-    state is in the context. On the facet of the `facet` input (tangent basis Q_i) the
-    command is `CrossFacetTrackingCommand` with the gains F1 of `poles` (two per tangential
-    axis). Outputs: the reference (r, rdot) in the task frame, and the tangential tracking
-    error e = (Q_i r - eta1, Q_i rdot - eta2) (ExosystemTracking's e = w2 - w1).
+    Stateless: the exosystem's state is a function of the context's time (its clock starts at
+    t = 0), so no Python runs between control samples. On the facet of the `facet` input
+    (tangent basis Q_i) the command is `CrossFacetTrackingCommand` with the gains F1 of
+    `poles` (two per tangential axis). Outputs: the reference (r, rdot) in the task frame,
+    and the tangential tracking error e = (Q_i r - eta1, Q_i rdot - eta2) (ExosystemTracking's
+    e = w2 - w1).
+
+    The transversal half (used when the diagram wires it, `Tracking.transversal_reference`):
+    `transversal_error` = (xi1 - (a_i r + b_i), xi2 - a_i rdot), the state to feed the
+    transversal controller, and `transversal_feedforward` = a_i rddot, to add to its command.
 
     .. pydrake_system::
 
@@ -271,16 +321,17 @@ class SurfaceExosystemTracking(LeafSystem):
         input_ports:
         - tangential_state
         - facet
+        - transversal_state
         output_ports:
         - tangential_command
         - reference
         - tracking_error
+        - transversal_error
+        - transversal_feedforward
     """
 
     def __init__(self, reference: SurfaceReference, poles):
         super().__init__()
-        from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
-
         self.reference = reference
         self.F1 = DoubleIntegratorGains(poles)
         self.kp, self.kd = -np.diag(self.F1[:, :2]), -np.diag(self.F1[:, 2:])
@@ -289,8 +340,7 @@ class SurfaceExosystemTracking(LeafSystem):
         self.closed_loop_poles = np.linalg.eigvals(A1 + B1 @ self.F1)
         self._state_port = self.DeclareVectorInputPort("tangential_state", 4)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
-        self.DeclareContinuousState(1)
-        state_ticket = {self.xc_ticket()}
+        state_ticket = {self.time_ticket()}
         self._command_port = self.DeclareVectorOutputPort(
             "tangential_command", 2, self._CalcCommand
         )
@@ -298,16 +348,22 @@ class SurfaceExosystemTracking(LeafSystem):
             "reference", 6, self._CalcReference, prerequisites_of_calc=state_ticket
         )
         self._error_port = self.DeclareVectorOutputPort("tracking_error", 4, self._CalcError)
+        self._transversal_state_port = self.DeclareVectorInputPort("transversal_state", 2)
+        self._transversal_error_port = self.DeclareVectorOutputPort(
+            "transversal_error", 2, self._CalcTransversalError
+        )
+        self._transversal_feedforward_port = self.DeclareVectorOutputPort(
+            "transversal_feedforward",
+            1,
+            self._CalcTransversalFeedforward,
+            prerequisites_of_calc={self.time_ticket(), self._facet_port.ticket()},
+        )
 
     def ReferenceTime(self, context) -> float:
-        return float(context.get_continuous_state_vector()[0])
-
-    def DoCalcTimeDerivatives(self, context, derivatives):
-        derivatives.get_mutable_vector().SetAtIndex(0, 1.0)
+        """The exosystem's clock: the context's time (the reference starts at t = 0)."""
+        return context.get_time()
 
     def _TangentBasis(self, context):
-        from polystab_drake.systems.facet_signal import UnpackFacet
-
         return UnpackFacet(self._facet_port.Eval(context)).tangent_basis
 
     def _CalcCommand(self, context, output):
@@ -332,11 +388,33 @@ class SurfaceExosystemTracking(LeafSystem):
         r, rdot, _ = self.reference.Evaluate(self.ReferenceTime(context))
         output.SetFromVector(np.concatenate([Q @ r, Q @ rdot]) - self._state_port.Eval(context))
 
+    def _CalcTransversalError(self, context, output):
+        facet = UnpackFacet(self._facet_port.Eval(context))
+        r, rdot, _ = self.reference.Evaluate(self.ReferenceTime(context))
+        xi = self._transversal_state_port.Eval(context)
+        output.SetFromVector(
+            [xi[0] - (facet.normal @ r + facet.offset), xi[1] - facet.normal @ rdot]
+        )
+
+    def _CalcTransversalFeedforward(self, context, output):
+        normal = UnpackFacet(self._facet_port.Eval(context)).normal
+        _, _, rddot = self.reference.Evaluate(self.ReferenceTime(context))
+        output.SetAtIndex(0, float(normal @ rddot))
+
     def get_tangential_state_input_port(self):
         return self._state_port
 
     def get_facet_input_port(self):
         return self._facet_port
+
+    def get_transversal_state_input_port(self):
+        return self._transversal_state_port
+
+    def get_transversal_error_output_port(self):
+        return self._transversal_error_port
+
+    def get_transversal_feedforward_output_port(self):
+        return self._transversal_feedforward_port
 
     def get_tangential_command_output_port(self):
         return self._command_port
