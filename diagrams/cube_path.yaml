@@ -13,8 +13,13 @@
 # from the 2nd switch) max path distance 0.72 mm; max |xi1| after a corner switch 9.46 mm
 # (the selector switches ~epsilon before the ridge), settling (|xi1| < 1 mm) 0.35 s. At
 # control period 0.001: 9.93 mm, 0.353 s, path distance < 1.0 mm. See tests/test_cube_path.py.
+# At a corner the tool leaves the path by 3.5 mm (max distance to the path within 0.5 s of a
+# switch), cutting into the corner: the early switch lets the PD brake the approach to the
+# new plane. epsilon 0.01 is about best for these gains and speed (12 s runs, corners after
+# 4.5 s): epsilon 0.005 gives 2.8-3.0 mm but 2.9 mm through the new plane and 2.9 mm from the
+# path away from switches; 0.003 gives 4.1-4.2 mm.
 name: cube_path
-description: Cube [0.1, 0.2]^3, meridian at z = 0.15, 0.025 m/s; PD 9/6, nested 9/6/6; start 4 cm off.
+description: Cube [0.1, 0.2]^3, meridian at z = 0.15, 0.05 m/s; PD 9/6, nested 9/6/6; start 4 cm off.
 polytope: !Box
   lower: [0.1, 0.1, 0.1]
   upper: [0.2, 0.2, 0.2]

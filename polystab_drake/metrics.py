@@ -74,6 +74,16 @@ def SwitchPlaneOvershoots(log, window: float = 0.5) -> np.ndarray:
     return np.array(result)
 
 
+def SwitchPathDeviations(log, path: SurfacePath, window: float = 0.5) -> np.ndarray:
+    """max distance (m) from the end-effector to the path within `window` s after each
+    switch: the tool's excursion at a corner, in the task frame (unlike |xi1|, which is
+    measured from the newly selected plane while the point is still on the old facet)."""
+    distance = PathDistances(path, log.end_effector)
+    return np.array(
+        [np.max(distance[(log.time >= t) & (log.time < t + window)]) for t in log.switch_times]
+    )
+
+
 def SwitchSettlingTimes(log, tolerance: float = 1e-3) -> np.ndarray:
     """Time (s) after each switch until |xi1| < `tolerance` stays so up to the next switch
     (or the end of the log); measured to the sample after the last one outside."""

@@ -8,10 +8,12 @@ loop and a half at 0.05 m/s); the full-duration numbers are in the scenario file
 
 import numpy as np
 import pytest
+from scipy.linalg import expm
 
 import polystab_drake as ps
 from polystab_drake import metrics
 from polystab_drake.arm import SolveArmPositions
+from polystab_drake.systems.controllers import LqrGains
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.path_following import MakeSurfacePath, NestedPathFollowing
 
@@ -136,14 +138,68 @@ def test_aggressive_settles_faster_with_bounded_effort(runs):
     assert aggressive[4] < 2.0 * pd[4]  # effort still bounded
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not reproduced: LQR Q = 10 I, R = 1 gives K = (3.16, 4.04), softer than PD 9 / 6, "
-    "and here passes 8 mm through the new facet's plane after a corner switch (PD 0.15 mm)",
-)
-def test_lqr_overshoots_less_than_pd(runs):
-    pd, _, lqr = SwitchNumbers(runs)
-    assert lqr[1] < pd[1] and lqr[0] < pd[0]
+def PredictedPlaneOvershoot(kp, kd, transversal_state, control_period, window):
+    """How far xi1 passes through the plane from `transversal_state`, as the transversal loop
+    predicts: xi'' = -kp xi - kd xi' held at `control_period` (exact ZOH discretization)."""
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    transition = expm(A * control_period)
+    Phi, Gamma = transition[:2, :2], transition[:2, 2]
+    gains = np.array([kp, kd])
+    x = np.array(transversal_state, dtype=float)
+    side = np.sign(x[0]) if x[0] != 0 else -1.0
+    worst = 0.0
+    for _ in range(int(round(window / control_period))):
+        x = Phi @ x - Gamma * (gains @ x)
+        worst = max(worst, -side * x[0])
+    return worst
+
+
+def test_lqr_corner_excursion_and_plane_overshoot(runs, diagrams_dir):
+    """Thesis fig. 5.12-5.13: "the LQR approach produces a system with far less overshoot".
+
+    Q = 10 I, R = 1 gives K = (3.16, 4.04), poles -1.06 and -2.98: softer than PD 9 / 6
+    (-3, -3). Measured after the corner switches once both are on the path (t > 4.5 s, full
+    0.5 s windows, no second switch inside):
+    - the tool's excursion from the path at a corner is smaller with the LQR (2.8-3.3 mm
+      against 3.5 mm): the soft law lets the point glide on to the new plane, where PD
+      brakes it early (the selector switches ~epsilon before the ridge) and cuts deeper
+      into the corner. This is the thesis's claim, reproduced;
+    - but xi1 passes further through the new plane (1.7-2.0 mm against 0.15 mm) and
+      settles in ~2 s against 0.33 s.
+    Both are the linear transversal loop: from the state one sample after each switch (the
+    hold samples the old facet's torque at the switch), xi'' = -kp xi - kd xi' predicts the
+    plane overshoot within 0.1 mm + 5 %.
+    """
+    pd_log, lqr_log = runs["cube_path"], runs["cube_path_lqr"]
+    path = MakeSurfacePath(pd_log.scenario.tangential.path, pd_log.polytope)
+    excursions, overshoots = {}, {}
+    for name, log, gains in (
+        ("pd", pd_log, (9.0, 6.0)),
+        ("lqr", lqr_log, LqrGains(10.0, 1.0)),
+    ):
+        h = log.scenario.control_period
+        times = log.switch_times
+        indices = metrics.SwitchIndices(log)
+        complete = (times > 4.5) & (times + 0.5 <= log.time[-1])
+        complete &= np.append(np.diff(times) > 0.5, True)  # no second switch in the window
+        deviations = metrics.SwitchPathDeviations(log, path)[complete]
+        measured = metrics.SwitchPlaneOvershoots(log)[complete]
+        predicted = np.array(
+            [
+                PredictedPlaneOvershoot(*gains, log.transversal_state[k + 1], h, 0.5 - h)
+                for k in indices[complete]
+            ]
+        )
+        print(
+            f"{name}: corner excursion from the path {np.round(deviations * 1e3, 2)} mm; "
+            f"through the plane {np.round(measured * 1e3, 3)} mm, linear loop predicts "
+            f"{np.round(predicted * 1e3, 3)} mm"
+        )
+        assert len(deviations) >= 2
+        np.testing.assert_allclose(measured, predicted, rtol=0.05, atol=1e-4)
+        excursions[name], overshoots[name] = deviations, measured
+    assert np.max(excursions["lqr"]) < np.min(excursions["pd"])
+    assert np.min(overshoots["lqr"]) > 5.0 * np.max(overshoots["pd"])
 
 
 def test_ridge_slowdown_reduces_the_jump_at_switches(runs, diagrams_dir):
@@ -161,6 +217,9 @@ def test_ridge_slowdown_reduces_the_jump_at_switches(runs, diagrams_dir):
         jumps[name] = np.max(np.abs(log.transversal_state[metrics.SwitchIndices(log)[late], 1]))
         through[name] = np.max(metrics.SwitchPlaneOvershoots(log)[late])
         peaks[name] = np.max(metrics.SwitchOvershoots(log)[late])
+        path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+        excursion = np.max(metrics.SwitchPathDeviations(log, path)[late])
+        print(f"ridge slowdown {name}: corner excursion from the path {excursion * 1e3:.2f} mm")
         print(
             f"ridge slowdown {name}: xi2 jump {jumps[name] * 1e3:.1f} mm/s, through the plane "
             f"{through[name] * 1e3:.2f} mm, max |xi1| {peaks[name] * 1e3:.2f} mm"
