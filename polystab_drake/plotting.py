@@ -18,11 +18,13 @@ def PlotRun(log, path: str | Path | None = None):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from polystab_drake.scenarios import PathFollowing
+    from polystab_drake.scenarios import PathFollowing, Tracking
 
     t = log.time
     following = isinstance(log.scenario.tangential, PathFollowing)
-    fig, axes = plt.subplots(5 if following else 4, 1, figsize=(8, 12 if following else 10))
+    tracking = isinstance(log.scenario.tangential, Tracking)
+    extra = following or tracking
+    fig, axes = plt.subplots(5 if extra else 4, 1, figsize=(8, 12 if extra else 10))
     for ax in axes[1:]:
         ax.sharex(axes[0])
     if following:
@@ -54,6 +56,9 @@ def PlotRun(log, path: str | Path | None = None):
         axes[3].axhline(log.scenario.tangential.speed * 1e3, color="0.5", ls="--", lw=0.8)
         axes[3].set_ylabel("path")
         axes[3].legend(loc="upper right")
+    if tracking:  # fig. 4.5: the tracking error
+        axes[3].semilogy(t, np.maximum(CalcTrackingError(log), 1e-9) * 1e3)
+        axes[3].set_ylabel(r"$|y - r|$ [mm]")
     effort = axes[-1]
     for j in range(log.torque.shape[1]):
         effort.plot(t, log.torque[:, j], label=f"joint {j + 1}")
@@ -77,6 +82,24 @@ def CalcPathStates(log) -> np.ndarray:
             for state, facet in zip(log.tangential_state, log.facet, strict=True)
         ]
     )
+
+
+def CalcTrackingError(log) -> np.ndarray:
+    """(K,) tracking error (m) of a `Tracking` run: |y - r(t)| in the task frame for a surface
+    reference (`way_points`); for the straight line on one facet, the tangential part
+    |Q (y - r(t))| (the transversal part is the distance to the facet)."""
+    from polystab_drake.systems.tracking import SurfaceReference
+
+    config = log.scenario.tangential
+    if config.way_points is not None:
+        reference = SurfaceReference(
+            config.way_points, config.speed, rest_at_way_points=config.rest_at_way_points
+        )
+        return np.linalg.norm(log.end_effector - reference.Positions(log.time), axis=1)
+    references = np.asarray(config.start) + np.outer(log.time, config.velocity)
+    tangent_bases = np.asarray(log.polytope.tangent_bases)[log.facet]
+    offsets = np.einsum("kij,kj->ki", tangent_bases, log.end_effector - references)
+    return np.linalg.norm(offsets, axis=1)
 
 
 def PlotPathFollowing(log, path: str | Path | None = None):

@@ -221,3 +221,27 @@ def test_transversal_reference_ports(facet):
     np.testing.assert_allclose(
         system.get_transversal_feedforward_output_port().Eval(context), [a @ rddot], atol=1e-15
     )
+
+
+def test_plot_shows_the_tracking_error(cube_tracking_run, diagrams_dir, tmp_path):
+    from polystab_drake.plotting import CalcTrackingError, PlotRun
+
+    _, reference, log = cube_tracking_run
+    np.testing.assert_allclose(
+        CalcTrackingError(log),
+        np.linalg.norm(log.end_effector - reference.Positions(log.time), axis=1),
+        atol=1e-15,
+    )
+    # On one plane: the tangential error, from the logged eta1 = Q y against Q r(t).
+    plane = ps.simulate(
+        ps.LoadScenario(filename=diagrams_dir / "plane_tracking.yaml"), duration=1.0
+    )
+    config = plane.scenario.tangential
+    Q = plane.polytope.tangent_bases[plane.facet[0]]
+    r = np.asarray(config.start) + np.outer(plane.time, config.velocity)
+    expected = np.linalg.norm(plane.tangential_state[:, :2] - r @ Q.T, axis=1)
+    np.testing.assert_allclose(CalcTrackingError(plane), expected, atol=1e-12)
+    assert expected[0] > 1e-3 and expected[-1] < 1e-4  # decays (poles -10)
+    figure = PlotRun(log, tmp_path / "cube_tracking.png")
+    assert (tmp_path / "cube_tracking.png").stat().st_size > 10_000
+    assert figure.axes[3].get_ylabel() == r"$|y - r|$ [mm]"
