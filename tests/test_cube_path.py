@@ -226,3 +226,35 @@ def test_ridge_slowdown_reduces_the_jump_at_switches(runs, diagrams_dir):
         )
     assert jumps["on"] < 0.7 * jumps["off"]  # measured 25.1 vs 48.2 mm/s
     assert through["on"] <= through["off"]
+
+
+def test_slow_corners_halve_the_corner_excursion(runs, diagrams_dir):
+    """cube_path_slow_corners: speed 15 % over the last 3 cm before each ridge and epsilon
+    3 mm. The tool's excursion from the path at the corners falls from 3.5 mm to 1.9 mm,
+    with no more overshoot through the new plane, and it stays on the path between corners."""
+    numbers = {}
+    for name, log in (
+        ("cube_path", runs["cube_path"]),
+        (
+            "cube_path_slow_corners",
+            ps.simulate(Load(diagrams_dir, "cube_path_slow_corners"), duration=14.0),
+        ),
+    ):
+        path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+        times = log.switch_times
+        complete = (times > 4.5) & (times + 0.5 <= log.time[-1])
+        excursion = metrics.SwitchPathDeviations(log, path)[complete]
+        through = metrics.SwitchPlaneOvershoots(log)[complete]
+        away = metrics.AwayFromSwitches(log, 0.5, start=times[1])
+        between = np.max(metrics.PathDistances(path, log.end_effector)[away])
+        print(
+            f"{name}: corner excursion {np.round(excursion * 1e3, 2)} mm, through the plane "
+            f"{np.round(through * 1e3, 3)} mm, path distance away from switches "
+            f"{between * 1e3:.3f} mm"
+        )
+        assert len(excursion) >= 3
+        numbers[name] = excursion, through, between
+    (pd_excursion, pd_through, _), (slow_excursion, slow_through, slow_between) = numbers.values()
+    assert np.max(slow_excursion) < 0.6 * np.min(pd_excursion)
+    assert np.max(slow_through) <= np.max(pd_through)
+    assert slow_between < 1e-3
