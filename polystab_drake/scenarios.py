@@ -417,6 +417,13 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
         _Check(
             np.isfinite(speed) and speed > 0, where, f"tangential.speed must be > 0, got {speed}"
         )
+    if isinstance(scenario.tangential, Tracking) and scenario.tangential.way_points is None:
+        _Check(
+            not scenario.tangential.rest_at_way_points,
+            where,
+            "tangential.rest_at_way_points needs tangential.way_points (the straight-line "
+            "exosystem has no way-points to rest at)",
+        )
     if scenario.redundant.setpoints is not None:
         finite(scenario.redundant.setpoints, "redundant.setpoints", len(scenario.redundant.joints))
     _ValidateSelection(scenario, where)
