@@ -42,7 +42,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 11
+HEADER = 13
 # Header slots of ints.
 (
     H_NODES,
@@ -56,7 +56,13 @@ HEADER = 11
     H_EDGE_INTS,
     H_STAR_INDPTR,
     H_STAR_INDICES,
-) = range(11)
+    H_MAP,
+    H_MAP_SIZE,
+) = range(13)
+# Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
+# the vertices' bounding box per axis (the direction map's scaling).
+F_MAP_SCALE = 6
+FLOAT_HEADER = 9
 STACK_SIZE = 128
 CANDIDATE_CAPACITY = 64
 WALK_STEPS = 64
@@ -390,6 +396,102 @@ def _ball_query(
 
 
 @njit(cache=True)
+def _map_cell(floats, ints, y0, y1, y2):
+    """The direction map's cell of y: the cube-map cell of the scaled direction s * (y - o)."""
+    size = ints[H_MAP_SIZE]
+    w0 = (y0 - floats[0]) * floats[F_MAP_SCALE]
+    w1 = (y1 - floats[1]) * floats[F_MAP_SCALE + 1]
+    w2 = (y2 - floats[2]) * floats[F_MAP_SCALE + 2]
+    m0 = abs(w0)
+    m1 = abs(w1)
+    m2 = abs(w2)
+    if m0 >= m1 and m0 >= m2:
+        face = 0 if w0 >= 0.0 else 1
+        largest, s, t = m0, w1, w2
+    elif m1 >= m2:
+        face = 2 if w1 >= 0.0 else 3
+        largest, s, t = m1, w2, w0
+    else:
+        face = 4 if w2 >= 0.0 else 5
+        largest, s, t = m2, w0, w1
+    if not largest > 0.0:
+        return 0
+    row = int((s / largest + 1.0) * 0.5 * size)
+    column = int((t / largest + 1.0) * 0.5 * size)
+    row = min(max(row, 0), size - 1)
+    column = min(max(column, 0), size - 1)
+    return (face * size + row) * size + column
+
+
+@njit(cache=True)
+def direction_map(floats, ints, size, cells):
+    """Fill the direction map: per cube-map cell, the facet (tree position) hit by the ray from
+    o through the cell's centre direction (build; see `_map_cell` for the cells).
+
+    The ray o + t u leaves P through the facet maximizing (a.u) / h, h = -(a.o + b) > 0: a
+    linear function of the polar polytope's vertices a / h, whose edges are P's ridges, so a
+    greedy walk over the ridges from the previous cell's answer finds it. The map only seeds
+    the search: exactness never depends on it.
+    """
+    facet_floats = ints[H_FACET_FLOATS]
+    facet_ints = ints[H_FACET_INTS]
+    edge_ints = ints[H_EDGE_INTS]
+    facet_count = ints[H_FACETS]
+    position = 0
+    for face in range(6):
+        axis = face // 2
+        sign = 1.0 if face % 2 == 0 else -1.0
+        for row in range(size):
+            if row > 0:
+                position = cells[(face * size + row - 1) * size]
+            for column in range(size):
+                w = np.zeros(3)
+                w[axis] = sign
+                w[(axis + 1) % 3] = -1.0 + (2.0 * row + 1.0) / size
+                w[(axis + 2) % 3] = -1.0 + (2.0 * column + 1.0) / size
+                u0 = w[0] / floats[F_MAP_SCALE]
+                u1 = w[1] / floats[F_MAP_SCALE + 1]
+                u2 = w[2] / floats[F_MAP_SCALE + 2]
+                for _ in range(facet_count):
+                    f = facet_floats + FACET_WIDTH * position
+                    height = -(
+                        floats[f] * floats[0]
+                        + floats[f + 1] * floats[1]
+                        + floats[f + 2] * floats[2]
+                        + floats[f + 3]
+                    )
+                    value = (floats[f] * u0 + floats[f + 1] * u1 + floats[f + 2] * u2) / max(
+                        height, 1e-300
+                    )
+                    better = -1
+                    first = ints[facet_ints + FACET_INT_WIDTH * position]
+                    for edge in range(
+                        first, first + ints[facet_ints + FACET_INT_WIDTH * position + 1]
+                    ):
+                        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+                        if twin < 0:
+                            continue
+                        other = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+                        g = facet_floats + FACET_WIDTH * other
+                        other_height = -(
+                            floats[g] * floats[0]
+                            + floats[g + 1] * floats[1]
+                            + floats[g + 2] * floats[2]
+                            + floats[g + 3]
+                        )
+                        other_value = (
+                            floats[g] * u0 + floats[g + 1] * u1 + floats[g + 2] * u2
+                        ) / max(other_height, 1e-300)
+                        if other_value > value:
+                            value = other_value
+                            better = other
+                    if better < 0:
+                        break
+                    position = better
+                cells[(face * size + row) * size + column] = position
+
+
+@njit(cache=True)
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
     """(tree position, signed distance) of the answer for y.
 
@@ -417,10 +519,12 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     certified = False
     q0 = q1 = q2 = 0.0
     if 0 <= hint < facet_count:
+        start = ints[ints[H_TREE_POSITION] + hint]
+    else:
+        start = ints[ints[H_MAP] + _map_cell(floats, ints, y0, y1, y2)]
+    if start >= 0:
         walked = True
-        position, best, plane, q0, q1, q2, certified = _walk(
-            floats, ints, ints[ints[H_TREE_POSITION] + hint], y0, y1, y2
-        )
+        position, best, plane, q0, q1, q2, certified = _walk(floats, ints, start, y0, y1, y2)
         count, best = _record(
             candidates, distances, planes, count, best, tolerance, position, best, plane
         )

@@ -25,7 +25,13 @@ kernels (`_locator_kernels`):
    is the larger of the distance to its oriented box (axes from its mean normal, thin across
    the surface) and the smallest |a.y + b| over its cone of normals and range of offsets; the
    second bound is what prunes deep inside P, where many planes are nearly equidistant.
-   Without a hint, the walk starts from the best facet of the first leaf reached.
+
+Without a hint the walk starts from a direction map: a cube map of the directions from the
+interior point o (scaled by the bounding box), about one cell per facet, each cell holding the
+facet that the ray from o through the cell's centre leaves P by. For points near the surface
+that is a facet or two from the answer, so the walk is short and, inside P, the branch and
+bound starts with a near-optimal bound. The map only chooses the start: it never changes the
+answer.
 
 Nodes are pruned only when their bound exceeds the best distance by more than the tie
 tolerance plus a rounding margin, so the answer is exact, not approximate. Without numba the
@@ -183,6 +189,7 @@ class FacetLocator:
             sparse matrix, or None. Checked and kept as `adjacency`; the search itself
             derives ridges (shared polygon edges) and vertex stars from `facets`.
         leaf_size: facets per tree leaf.
+        map_density: direction-map cells per facet (the start of a query without a hint).
 
     Tie rule: see `TIE_TOLERANCE`; the answer equals `brute_force`'s.
     """
@@ -196,6 +203,7 @@ class FacetLocator:
         adjacency: scipy.sparse.spmatrix | scipy.sparse.sparray | None = None,
         *,
         leaf_size: int = 4,
+        map_density: float = 1.0,
     ) -> None:
         vertices = np.ascontiguousarray(vertices, dtype=np.float64)
         normals = np.ascontiguousarray(normals, dtype=np.float64)
@@ -332,9 +340,21 @@ class FacetLocator:
 
         diameter = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
         scale = 1.0 + diameter + float(np.linalg.norm(reference)) + float(np.abs(offsets).max())
+        half_extent = 0.5 * (vertices.max(axis=0) - vertices.min(axis=0))
         header_floats = np.array(
-            [*reference, TIE_TOLERANCE, 1e-10 * scale, 1e-13 + normal_error.max()]
+            [
+                *reference,
+                TIE_TOLERANCE,
+                1e-10 * scale,
+                1e-13 + normal_error.max(),
+                *(1.0 / np.maximum(half_extent, 1e-12 * diameter)),
+            ]
         )
+        # Direction map: about `map_density` cube-map cells per facet (few without numba,
+        # where it is built by interpreted code).
+        map_size = max(1, int(np.ceil(np.sqrt(map_density * facet_count / 6.0))))
+        if not kernels.HAVE_NUMBA:
+            map_size = min(map_size, 4)
         float_parts = [
             header_floats,
             records.ravel(),
@@ -349,6 +369,7 @@ class FacetLocator:
             edge_ints.ravel(),
             star_indptr,
             star_facets,
+            np.full(6 * map_size * map_size, -1, dtype=np.int64),
         ]
         float_offsets = np.cumsum([0] + [len(p) for p in float_parts])
         int_offsets = np.cumsum([0] + [len(p) for p in int_parts])
@@ -364,8 +385,13 @@ class FacetLocator:
         header[kernels.H_EDGE_INTS] = int_offsets[4]
         header[kernels.H_STAR_INDPTR] = int_offsets[5]
         header[kernels.H_STAR_INDICES] = int_offsets[6]
+        header[kernels.H_MAP] = int_offsets[7]
+        header[kernels.H_MAP_SIZE] = map_size
         self._floats = np.concatenate(float_parts)
         self._ints = np.concatenate(int_parts)
+        kernels.direction_map(
+            self._floats, self._ints, map_size, self._ints[int_offsets[7] : int_offsets[8]]
+        )
         self.adjacency = adjacency
         self.node_count = len(node_start)
 
