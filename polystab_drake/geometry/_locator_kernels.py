@@ -62,7 +62,8 @@ HEADER = 13
 # Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
 # the vertices' bounding box per axis (the direction map's scaling).
 F_MAP_SCALE = 6
-FLOAT_HEADER = 9
+F_INT_START = 9  # where the ints start in the combined array (see `split`)
+FLOAT_HEADER = 10
 STACK_SIZE = 128
 CANDIDATE_CAPACITY = 64
 WALK_STEPS = 64
@@ -667,16 +668,30 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
 
 
 @njit(cache=True)
-def query_point(point, hint, floats, ints):
-    """Answer one query; y is read from `point`, which then receives the closest point.
+def split(data):
+    """(floats, ints) of the combined array: the floats, then the ints' bytes as float64.
 
-    Returns (facet index, signed distance), or (-1, nan) when y is not finite.
+    One array instead of two saves the unboxing of an argument on every call from Python.
     """
-    y0 = point[0]
-    y1 = point[1]
-    y2 = point[2]
+    start = int(data[F_INT_START])
+    return data[:start], data[start:].view(np.int64)
+
+
+@njit(cache=True)
+def query_point(point, hint, data, closest):
+    """Answer one query: y is read from `point`, `closest` receives the closest point.
+
+    Returns (facet index, signed distance); (-1, nan) when y is not finite, (-2, nan) when
+    `point` does not hold 3 numbers.
+    """
+    if point.shape[0] != 3:
+        return -2, np.nan
+    y0 = float(point[0])
+    y1 = float(point[1])
+    y2 = float(point[2])
     if not (math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
         return -1, np.nan
+    floats, ints = split(data)
     integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
     reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
     stack = integers[:STACK_SIZE]
@@ -687,13 +702,16 @@ def query_point(point, hint, floats, ints):
     position, signed = _search(
         floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
     )
-    _, _, point[0], point[1], point[2], _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
+    _, _, closest[0], closest[1], closest[2], _, _ = _closest_feature(
+        floats, ints, position, y0, y1, y2
+    )
     return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed
 
 
 @njit(cache=True)
-def query_points(points, hint, floats, ints, indices, signed, closest):
+def query_points(points, hint, data, indices, signed, closest):
     """Answer a sequence of queries, each seeded with the previous answer."""
+    floats, ints = split(data)
     integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
     reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
     stack = integers[:STACK_SIZE]

@@ -40,6 +40,7 @@ same kernels run as plain Python (slow, still exact) and the tree is built with 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -51,6 +52,25 @@ TIE_TOLERANCE = 1e-12
 """Facets whose distances are within this many metres of the minimum tie (lowest index wins)."""
 
 __all__ = ["FacetLocator", "TIE_TOLERANCE"]
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _as_point(y) -> np.ndarray:
+    """y as a float64 vector, or ValueError naming its shape."""
+    point = np.asarray(y, dtype=np.float64)
+    if point.shape != (3,):
+        raise ValueError(f"y must have shape (3,), got {point.shape}")
+    return point
+
+
+def _fresh_points():
+    """An endless supply of new (3,) float64 arrays, handed out as rows of (256, 3) blocks.
+
+    next() on it is C code only (no Python frame), about 5x cheaper than np.empty(3).
+    """
+    return itertools.chain.from_iterable(map(np.empty, itertools.repeat((256, 3))))
 
 
 def _edge_twins(start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -348,6 +368,7 @@ class FacetLocator:
                 1e-10 * scale,
                 1e-13 + normal_error.max(),
                 *(1.0 / np.maximum(half_extent, 1e-12 * diameter)),
+                0.0,  # kernels.F_INT_START, set below
             ]
         )
         # Direction map: about `map_density` cube-map cells per facet (few without numba,
@@ -387,11 +408,11 @@ class FacetLocator:
         header[kernels.H_STAR_INDICES] = int_offsets[6]
         header[kernels.H_MAP] = int_offsets[7]
         header[kernels.H_MAP_SIZE] = map_size
-        self._floats = np.concatenate(float_parts)
-        self._ints = np.concatenate(int_parts)
-        kernels.direction_map(
-            self._floats, self._ints, map_size, self._ints[int_offsets[7] : int_offsets[8]]
-        )
+        header_floats[kernels.F_INT_START] = float_offsets[-1]
+        self._data = np.concatenate((*float_parts, np.concatenate(int_parts).view(np.float64)))
+        floats, ints = kernels.split(self._data)
+        kernels.direction_map(floats, ints, map_size, ints[int_offsets[7] : int_offsets[8]])
+        self._fresh_points = _fresh_points()
         self.adjacency = adjacency
         self.node_count = len(node_start)
 
@@ -400,19 +421,33 @@ class FacetLocator:
         """Number of facets M."""
         return len(self.normals)
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_fresh_points"]  # an iterator: made anew on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._fresh_points = _fresh_points()
+
     def query(self, y: np.ndarray, hint: int = -1) -> tuple[int, float, np.ndarray]:
         """(nearest facet index, signed distance to the surface, closest surface point).
 
         `hint` is a facet expected to be near, normally the previous answer (-1: none); it
-        only speeds the search up.
+        only speeds the search up. The closest point is a new array on every call.
         """
-        point = np.array(y, dtype=np.float64)  # a fresh array: it receives the closest point
-        if point.shape != (3,):
-            raise ValueError(f"y must have shape (3,), got {point.shape}")
-        index, signed = kernels.query_point(point, hint, self._floats, self._ints)
+        # A query costs a few microseconds, so the checks are the cheapest that keep every
+        # input safe: a float64 vector goes to the kernel as it is (which checks its length
+        # and finiteness), anything else through numpy first.
+        if type(y) is not np.ndarray or y.dtype is not _FLOAT64 or y.ndim != 1:
+            y = _as_point(y)
+        closest = next(self._fresh_points)
+        index, signed = kernels.query_point(y, hint, self._data, closest)
         if index < 0:
+            if index == -2:
+                raise ValueError(f"y must have shape (3,), got {y.shape}")
             raise ValueError(f"y must be finite, got {y}")
-        return index, signed, point
+        return index, signed, closest
 
     def query_many(
         self, Y: np.ndarray, hint: int = -1
@@ -429,7 +464,7 @@ class FacetLocator:
         indices = np.empty(len(points), dtype=np.int64)
         signed = np.empty(len(points))
         closest = np.empty((len(points), 3))
-        kernels.query_points(points, int(hint), self._floats, self._ints, indices, signed, closest)
+        kernels.query_points(points, int(hint), self._data, indices, signed, closest)
         return indices, signed, closest
 
     def _padded_polygons(self):

@@ -253,8 +253,10 @@ class Polytope:
         point that moved a little, makes the query cheaper, never different. Exact: it agrees
         with `nearest_facets(y)[0]` and `distance_to_surface(y)`.
         """
-        facet, signed, closest = self.locator.query(np.asarray(y, dtype=float), hint)
-        return int(facet), float(signed), closest
+        locator = self._locator
+        if locator is None:
+            locator = self.locator
+        return locator.query(y, hint)
 
     def neighbors(self, i: int) -> np.ndarray:
         """The facets adjacent to facet i, ascending."""
