@@ -264,7 +264,8 @@ def _walk(floats, ints, position, y0, y1, y2):
     (y - q).(u - q) <= 0 for every vertex u of the facets around q when q is a vertex. If the
     test fails, a neighbour facet is strictly nearer and the walk moves there.
 
-    Returns (position, distance, plane, q0, q1, q2, certified).
+    Returns (position, distance, plane, q0, q1, q2, certified, edge, where), the last two
+    as `_closest_feature` returns them.
     """
     edge_floats = ints[H_EDGE_FLOATS]
     edge_ints = ints[H_EDGE_INTS]
@@ -274,7 +275,7 @@ def _walk(floats, ints, position, y0, y1, y2):
             floats, ints, position, y0, y1, y2
         )
         if where == 0:
-            return position, distance, plane, q0, q1, q2, plane > 0.0
+            return position, distance, plane, q0, q1, q2, plane > 0.0, edge, where
         if where == 1:
             twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
             if twin < 0:
@@ -286,7 +287,7 @@ def _walk(floats, ints, position, y0, y1, y2):
                 + (y2 - floats[e + 2]) * floats[e + 8]
             )
             if outer >= 0.0:
-                return position, distance, plane, q0, q1, q2, True
+                return position, distance, plane, q0, q1, q2, True, edge, where
             position = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
             continue
         vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
@@ -313,11 +314,182 @@ def _walk(floats, ints, position, y0, y1, y2):
                         steepest = slope
                         step = facet
         if step < 0:
-            return position, distance, plane, q0, q1, q2, True
+            return position, distance, plane, q0, q1, q2, True, edge, where
         # Moving from q toward u brings the surface nearer: u's facet is strictly nearer.
         position = step
     distance, plane, q0, q1, q2, edge, where = _closest_feature(floats, ints, position, y0, y1, y2)
-    return position, distance, plane, q0, q1, q2, False
+    return position, distance, plane, q0, q1, q2, False, edge, where
+
+
+@njit(cache=True)
+def _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
+    """Whether no other facet can hold a point x of P with |x - y| <= d + slack, when q (in
+    the facet at a tree position) is the certified closest point of P to y, at distance d.
+
+    Such an x lies within `radius` of q and, with t its depth below the facet's plane,
+    |x - y|^2 = |x' - q|^2 + (d + t)^2 (x' its projection on the plane) gives t <= slack.
+    P contains the cone C over the facet polygon F from the interior point o (depth h below
+    the plane). If x' is in F at in-plane distance rho' from F's boundary, the segment from x'
+    down to depth h rho' / (rho' + |x' - o|) lies in C's interior, so in P's interior, and a
+    point of another facet (on P's boundary) cannot be on it. With rho the in-plane distance
+    from q to F's boundary (so rho' >= rho - radius), the test below is therefore a
+    certificate: a local one, three edges, instead of a ball query in the tree.
+    """
+    facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
+    height = -(
+        floats[facet] * floats[0]
+        + floats[facet + 1] * floats[1]
+        + floats[facet + 2] * floats[2]
+        + floats[facet + 3]
+    )
+    if not height > 0.0:
+        return False
+    first_edge = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position]
+    edge_count = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 1]
+    # Distance to the edge lines in the plane: -(q - v).m / |m| with |m| <= |edge| (the
+    # outward normal m is edge x a), so dividing by |edge| can only under-estimate it.
+    nearest_squared = np.inf
+    for edge in range(first_edge, first_edge + edge_count):
+        e = ints[H_EDGE_FLOATS] + EDGE_WIDTH * edge
+        inward = (
+            (floats[e] - q0) * floats[e + 6]
+            + (floats[e + 1] - q1) * floats[e + 7]
+            + (floats[e + 2] - q2) * floats[e + 8]
+        )
+        if not inward > 0.0:
+            return False
+        nearest_squared = min(nearest_squared, inward * inward * floats[e + 9])
+    rho = math.sqrt(nearest_squared)
+    o0 = q0 - floats[0]
+    o1 = q1 - floats[1]
+    o2 = q2 - floats[2]
+    reach = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)  # >= |x' - o| - radius
+    margin = rho - 2.0 * radius - slack
+    return margin > 0.0 and slack * (rho + reach + radius) < height * margin
+
+
+@njit(cache=True)
+def _side_clearance(floats, e, q0, q1, q2):
+    """Distance from q to the plane through an edge (`EDGE_WIDTH` record at e) and o."""
+    d0 = floats[e + 3]
+    d1 = floats[e + 4]
+    d2 = floats[e + 5]
+    o0 = floats[0] - floats[e]
+    o1 = floats[1] - floats[e + 1]
+    o2 = floats[2] - floats[e + 2]
+    n0 = d1 * o2 - d2 * o1
+    n1 = d2 * o0 - d0 * o2
+    n2 = d0 * o1 - d1 * o0
+    length = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    if not length > 0.0:
+        return 0.0
+    return (
+        abs((q0 - floats[e]) * n0 + (q1 - floats[e + 1]) * n1 + (q2 - floats[e + 2]) * n2) / length
+    )
+
+
+@njit(cache=True)
+def _star_alone(floats, ints, position, edge, where, q0, q1, q2, radius):
+    """Whether only the facets holding q can hold a point of P within `radius` of q, where q,
+    the certified closest point of P, is inside an edge (where 1) or is a vertex (2, 3).
+
+    Let S be the facets holding q and C_j the pyramid over facet j from the interior point
+    o (o below every plane of S). The planes through o and the edges at q cut the space
+    around the line o-q into wedges, one per facet of S (its corner at q, seen along the
+    line, spans less than a half turn); near q, P lies in the tangent cone, so a point of P
+    in facet j's wedge is in C_j unless it is beyond one of C_j's other side planes (through
+    o and an edge of facet j away from q). When `radius` is below q's distance to all those
+    side planes, P's points within `radius` of q are in the union of the C_j, whose interior
+    is P's interior, or on the facets of S near q: no other facet comes that close.
+    """
+    edge_ints = ints[H_EDGE_INTS]
+    facet_ints = ints[H_FACET_INTS]
+    facet_floats = ints[H_FACET_FLOATS]
+    if where == 1:
+        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+        first_star = 0
+        last_star = 2
+        vertex = -1
+    else:
+        twin = -1
+        vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
+        star = ints[H_STAR_INDPTR] + vertex
+        first_star = ints[star]
+        last_star = ints[star + 1]
+    for s in range(first_star, last_star):
+        if where == 1:
+            facet = position if s == 0 else ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+        else:
+            facet = ints[ints[H_STAR_INDICES] + s]
+        f = facet_floats + FACET_WIDTH * facet
+        height = (
+            -(floats[f] * floats[0] + floats[f + 1] * floats[1] + floats[f + 2] * floats[2])
+            - floats[f + 3]
+        )
+        if not height > 0.0:
+            return False
+        first = ints[facet_ints + FACET_INT_WIDTH * facet]
+        for k in range(first, first + ints[facet_ints + FACET_INT_WIDTH * facet + 1]):
+            if where == 1:
+                if k == edge or k == twin:
+                    continue
+            elif (
+                ints[edge_ints + EDGE_INT_WIDTH * k + 1] == vertex
+                or ints[edge_ints + EDGE_INT_WIDTH * k + 2] == vertex
+            ):
+                continue
+            clearance = _side_clearance(floats, ints[H_EDGE_FLOATS] + EDGE_WIDTH * k, q0, q1, q2)
+            if not clearance > radius:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _record_star(
+    floats,
+    ints,
+    position,
+    edge,
+    where,
+    y0,
+    y1,
+    y2,
+    slack,
+    candidates,
+    distances,
+    planes,
+    count,
+    best,
+):
+    """Evaluate and `_record` the facets holding q (see `_star_alone`) other than the one at
+    `position`, which is recorded already."""
+    tolerance = floats[3]
+    edge_ints = ints[H_EDGE_INTS]
+    if where == 1:
+        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+        first_star = 0
+        last_star = 1
+    else:
+        twin = -1
+        star = ints[H_STAR_INDPTR] + ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
+        first_star = ints[star]
+        last_star = ints[star + 1]
+    for s in range(first_star, last_star):
+        if where == 1:
+            facet = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+        else:
+            facet = ints[ints[H_STAR_INDICES] + s]
+        if facet == position:
+            continue
+        distance, plane = _facet_distance(floats, ints, facet, y0, y1, y2, best + slack)
+        if distance <= best + tolerance:
+            if count >= 0:
+                count, best = _record(
+                    candidates, distances, planes, count, best, tolerance, facet, distance, plane
+                )
+            elif distance < best:
+                best = distance
+    return count, best
 
 
 @njit(cache=True)
@@ -496,14 +668,16 @@ def direction_map(floats, ints, size, cells):
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
     """(tree position, signed distance) of the answer for y.
 
-    1. `_walk` from the hint, or (no hint) from the nearest facet of the first leaf reached by
-    the branch and bound below. 2. If the walk certifies the closest point q of P (y outside
-    P, distance d), every facet within d + tol of y has a point within sqrt(2 d tol + tol^2)
-    of q (|y - x|^2 >= d^2 + |x - q|^2 for x in P): only the tree nodes whose box meets that
-    small ball around q are opened. 3. Otherwise (y inside P, or no certificate), branch and
-    bound over the whole tree with `_node_bound`, depth first, nearer child first. Nodes are
-    skipped only when their bound exceeds the best distance by more than the tie tolerance
-    plus a rounding margin, so every facet that could tie is evaluated.
+    1. `_walk` from the hint, or (no hint) from the direction map's facet for y.
+    2. If the walk certifies the closest point q of P (y outside P, distance d), every facet
+    within d + tol of y has a point within sqrt(2 d tol + tol^2) of q (|y - x|^2 >= d^2 +
+    |x - q|^2 for x in P). Usually a local certificate (`_alone_near`, `_star_alone`) shows
+    that only the facets holding q come that close; otherwise the tree nodes whose box meets
+    that small ball around q are opened (`_ball_query`).
+    3. Otherwise (y inside P, or no certificate), branch and bound over the whole tree with
+    `_node_bound`, depth first, nearer child first, from the walk's bound. Nodes are skipped
+    only when their bound exceeds the best distance by more than the tie tolerance plus a
+    rounding margin, so every facet that could tie is evaluated.
     """
     tolerance = floats[3]
     z0 = y0 - floats[0]
@@ -514,42 +688,60 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     facet_count = ints[H_FACETS]
     node_floats = ints[H_NODE_FLOATS]
     node_ints = ints[H_NODE_INTS]
-    best = np.inf
-    count = 0
-    walked = False
-    certified = False
-    q0 = q1 = q2 = 0.0
     if 0 <= hint < facet_count:
         start = ints[ints[H_TREE_POSITION] + hint]
     else:
         start = ints[ints[H_MAP] + _map_cell(floats, ints, y0, y1, y2)]
-    if start >= 0:
-        walked = True
-        position, best, plane, q0, q1, q2, certified = _walk(floats, ints, start, y0, y1, y2)
-        count, best = _record(
-            candidates, distances, planes, count, best, tolerance, position, best, plane
+    position, best, plane, q0, q1, q2, certified, edge, where = _walk(
+        floats, ints, start, y0, y1, y2
+    )
+    count, best = _record(
+        candidates, distances, planes, 0, np.inf, tolerance, position, best, plane
+    )
+    radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
+    if not certified:
+        pass
+    elif where == 0 and _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
+        pass  # the only facet within reach
+    elif where > 0 and _star_alone(
+        floats, ints, position, edge, where, q0, q1, q2, 2.0 * radius + slack
+    ):
+        count, best = _record_star(
+            floats,
+            ints,
+            position,
+            edge,
+            where,
+            y0,
+            y1,
+            y2,
+            slack,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
         )
-        if certified:
-            radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
-            count, best = _ball_query(
-                floats,
-                ints,
-                position,
-                q0,
-                q1,
-                q2,
-                radius,
-                y0,
-                y1,
-                y2,
-                slack,
-                stack,
-                candidates,
-                distances,
-                planes,
-                count,
-                best,
-            )
+    else:
+        count, best = _ball_query(
+            floats,
+            ints,
+            position,
+            q0,
+            q1,
+            q2,
+            radius,
+            y0,
+            y1,
+            y2,
+            slack,
+            stack,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
+        )
     stack[0] = 0
     stack_bounds[0] = 0.0
     top = 0 if certified else 1
@@ -561,12 +753,9 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
         first = ints[node_ints + NODE_INT_WIDTH * node]
         leaf_size = ints[node_ints + NODE_INT_WIDTH * node + 1]
         if leaf_size > 0:
-            nearest = first
             for position in range(first, first + leaf_size):
                 distance, plane = _facet_distance(floats, ints, position, y0, y1, y2, best + slack)
                 if distance <= best + tolerance:
-                    if distance < best:
-                        nearest = position
                     if count >= 0:
                         count, best = _record(
                             candidates,
@@ -581,45 +770,6 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
                         )
                     elif distance < best:
                         best = distance
-            if not walked:
-                walked = True
-                position, distance, plane, q0, q1, q2, certified = _walk(
-                    floats, ints, nearest, y0, y1, y2
-                )
-                if count >= 0:
-                    count, best = _record(
-                        candidates,
-                        distances,
-                        planes,
-                        count,
-                        best,
-                        tolerance,
-                        position,
-                        distance,
-                        plane,
-                    )
-                if certified:  # the rest is a ball query around q
-                    radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
-                    count, best = _ball_query(
-                        floats,
-                        ints,
-                        position,
-                        q0,
-                        q1,
-                        q2,
-                        radius,
-                        y0,
-                        y1,
-                        y2,
-                        slack,
-                        stack,
-                        candidates,
-                        distances,
-                        planes,
-                        count,
-                        best,
-                    )
-                    top = 0
         else:
             near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
             far = _node_bound(floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm)
