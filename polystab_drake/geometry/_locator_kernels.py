@@ -665,6 +665,99 @@ def direction_map(floats, ints, size, cells):
 
 
 @njit(cache=True)
+def _branch_and_bound(
+    floats,
+    ints,
+    position,
+    y0,
+    y1,
+    y2,
+    z_norm,
+    slack,
+    stack,
+    stack_bounds,
+    candidates,
+    distances,
+    planes,
+    count,
+    best,
+):
+    """Evaluate every facet whose node bound does not exclude it, bottom-up from the leaf of
+    the facet at a tree position: the leaf, then each ancestor's other child, each searched
+    depth first, nearer child first. Returns (count, best) as `_record` does.
+
+    Every facet is in the leaf or under one of those children, so none is missed; starting
+    at the walk's facet, whose distance is already near the best, most children are pruned
+    by one bound each.
+    """
+    tolerance = floats[3]
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
+    stack[0] = node
+    stack_bounds[0] = 0.0
+    top = 1
+    while True:
+        while top > 0:
+            top -= 1
+            if stack_bounds[top] > best + slack:
+                continue
+            opened = stack[top]
+            first = ints[node_ints + NODE_INT_WIDTH * opened]
+            leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
+            if leaf_size > 0:
+                for facet in range(first, first + leaf_size):
+                    distance, plane = _facet_distance(
+                        floats, ints, facet, y0, y1, y2, best + slack
+                    )
+                    if distance <= best + tolerance:
+                        if count >= 0:
+                            count, best = _record(
+                                candidates,
+                                distances,
+                                planes,
+                                count,
+                                best,
+                                tolerance,
+                                facet,
+                                distance,
+                                plane,
+                            )
+                        elif distance < best:
+                            best = distance
+            else:
+                near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
+                far = _node_bound(
+                    floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm
+                )
+                near_child = first
+                far_child = first + 1
+                if far < near:
+                    near, far = far, near
+                    near_child, far_child = far_child, near_child
+                if far <= best + slack:
+                    stack[top] = far_child
+                    stack_bounds[top] = far
+                    top += 1
+                if near <= best + slack:
+                    stack[top] = near_child
+                    stack_bounds[top] = near
+                    top += 1
+        parent = ints[node_ints + NODE_INT_WIDTH * node + 2]
+        if parent < 0:
+            return count, best
+        sibling = ints[node_ints + NODE_INT_WIDTH * parent]
+        if sibling == node:
+            sibling += 1
+        bound = _node_bound(floats, node_floats + NODE_WIDTH * sibling, y0, y1, y2, z_norm)
+        if bound <= best + slack:
+            stack[0] = sibling
+            stack_bounds[0] = bound
+            top = 1
+        node = parent
+
+
+@njit(cache=True)
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
     """(tree position, signed distance) of the answer for y.
 
@@ -686,8 +779,6 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
     slack = tolerance + floats[4] + floats[5] * z_norm
     facet_count = ints[H_FACETS]
-    node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
     if 0 <= hint < facet_count:
         start = ints[ints[H_TREE_POSITION] + hint]
     else:
@@ -742,50 +833,24 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
             count,
             best,
         )
-    stack[0] = 0
-    stack_bounds[0] = 0.0
-    top = 0 if certified else 1
-    while top > 0:
-        top -= 1
-        if stack_bounds[top] > best + slack:
-            continue
-        node = stack[top]
-        first = ints[node_ints + NODE_INT_WIDTH * node]
-        leaf_size = ints[node_ints + NODE_INT_WIDTH * node + 1]
-        if leaf_size > 0:
-            for position in range(first, first + leaf_size):
-                distance, plane = _facet_distance(floats, ints, position, y0, y1, y2, best + slack)
-                if distance <= best + tolerance:
-                    if count >= 0:
-                        count, best = _record(
-                            candidates,
-                            distances,
-                            planes,
-                            count,
-                            best,
-                            tolerance,
-                            position,
-                            distance,
-                            plane,
-                        )
-                    elif distance < best:
-                        best = distance
-        else:
-            near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
-            far = _node_bound(floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm)
-            near_child = first
-            far_child = first + 1
-            if far < near:
-                near, far = far, near
-                near_child, far_child = far_child, near_child
-            if far <= best + slack:
-                stack[top] = far_child
-                stack_bounds[top] = far
-                top += 1
-            if near <= best + slack:
-                stack[top] = near_child
-                stack_bounds[top] = near
-                top += 1
+    if not certified:
+        count, best = _branch_and_bound(
+            floats,
+            ints,
+            position,
+            y0,
+            y1,
+            y2,
+            z_norm,
+            slack,
+            stack,
+            stack_bounds,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
+        )
     # Tie rule: the lowest facet index among the facets within the tolerance of the minimum;
     # outside P iff one of them has a.y + b > 0 (some facet holding the closest point of P
     # does, since y - q is a nonnegative combination of their normals).
