@@ -13,25 +13,28 @@ index i with d_i(y) <= min_j d_j(y) + 1e-12 (`TIE_TOLERANCE`, metres), exactly a
 Technique (chosen on measurement, see ``benchmarks/bench_locator.py``), in numba-compiled
 kernels (`_locator_kernels`):
 
-1. A walk over the surface from the hint (the previous answer) certifies the closest point q
-   of P when y is outside: q is the closest point of P iff y - q lies in P's normal cone at q,
-   a local test (y above the facet plane; outside the neighbour's edge; inside the vertex's
-   polar cone). When the test fails a neighbour facet is strictly nearer and the walk steps
-   there. Every facet that can tie then passes within sqrt(2 d tol + tol^2) of q, so a
-   bottom-up query of that tiny ball in the facet tree finishes the job (about 25 box tests
-   at 100000 facets).
-2. Otherwise (y inside P, or no certificate), branch and bound over a bounding-volume tree of
-   the facets (median splits of the facet centroids, 4 facets per leaf). A node's lower bound
-   is the larger of the distance to its oriented box (axes from its mean normal, thin across
-   the surface) and the smallest |a.y + b| over its cone of normals and range of offsets; the
-   second bound is what prunes deep inside P, where many planes are nearly equidistant.
-
-Without a hint the walk starts from a direction map: a cube map of the directions from the
-interior point o (scaled by the bounding box), about one cell per facet, each cell holding the
-facet that the ray from o through the cell's centre leaves P by. For points near the surface
-that is a facet or two from the answer, so the walk is short and, inside P, the branch and
-bound starts with a near-optimal bound. The map only chooses the start: it never changes the
-answer.
+0. Start: the hint (the previous answer) or, without one, a direction map: a cube map of the
+   directions from the interior point o (scaled by the bounding box), about two cells per
+   facet, each holding the facet by which the ray from o through the cell's centre leaves P.
+   For a point near the surface that facet is usually the answer or a neighbour of it. The
+   start only changes how long the search takes, never its answer.
+1. A walk over the surface from the start certifies the closest point q of P when y is
+   outside: q is the closest point of P iff y - q lies in P's normal cone at q, a local test
+   (y above the facet plane; outside the neighbour's edge; inside the vertex's polar cone).
+   When the test fails a neighbour facet is strictly nearer and the walk steps there.
+2. Ties, outside: every facet within d + tol of y passes within sqrt(2 d tol + tol^2) of q.
+   P contains the pyramid over each facet from o, so near q it is filled by the pyramids of
+   the facets holding q; when q is farther than that radius from their other side planes
+   (usually: the radius is micrometres), those facets are the only candidates, a local
+   certificate of a few edges. Otherwise a bottom-up query of the tiny ball around q in the
+   facet tree finishes the job.
+3. Inside P, or without a certificate: branch and bound over a bounding-volume tree of the
+   facets (median splits of the facet centroids, 8 facets per leaf), bottom-up from the
+   walk's leaf, so that the walk's near-optimal distance prunes most of the tree at once. A
+   node's lower bound is the larger of the distance to its oriented box (axes from its mean
+   normal, thin across the surface) and the smallest |a.y + b| over its cone of normals and
+   range of offsets; the second bound is what prunes deep inside P, where many planes are
+   nearly equidistant.
 
 Nodes are pruned only when their bound exceeds the best distance by more than the tie
 tolerance plus a rounding margin, so the answer is exact, not approximate. Without numba the
@@ -222,8 +225,8 @@ class FacetLocator:
         facets: Sequence[np.ndarray] | np.ndarray,
         adjacency: scipy.sparse.spmatrix | scipy.sparse.sparray | None = None,
         *,
-        leaf_size: int = 4,
-        map_density: float = 1.0,
+        leaf_size: int = 8,
+        map_density: float = 2.0,
     ) -> None:
         vertices = np.ascontiguousarray(vertices, dtype=np.float64)
         normals = np.ascontiguousarray(normals, dtype=np.float64)
