@@ -10,9 +10,15 @@ radius 0.05 m (n/2 + 2 points, ~n triangles) centred at (0.45, 0, 0.25). Queries
 - trajectory: a smooth curve near the surface sampled at 1 kHz (speed 0.05-0.5 m/s, crossing
   the surface), each query hinted with the previous answer, as a 1 kHz controller does.
 
+"part ms" is the time to build the part as a `Polytope` from points (Qhull, coplanar merge,
+facet graph), "build ms" the `FacetLocator`'s (tree, direction map). Both query kinds are
+timed raw (``FacetLocator.query``) and through ``Polytope.nearest_facet`` (what the
+selector and users call; the part built by ``Polytope.sphere`` or ``Polytope.box``). The first
+line gives the floor: a numba function that does nothing, called with the same arguments.
+
 Every query is timed on its own with ``time.perf_counter_ns`` (the call from Python, including
-argument conversion and the returned closest-point array); the table shows the median of each
-pass's median over the passes' best, because the machine is shared. ``coal`` (BVH distance of
+argument conversion and the returned closest-point array); the table shows the smallest
+of the passes' medians, because the machine is shared. ``coal`` (BVH distance of
 a zero-radius sphere to the triangle mesh, unsigned) is timed the same way when it imports.
 """
 
@@ -35,6 +41,13 @@ RADIUS = 0.05
 def sphere_polytope(facet_count: int, radius: float = RADIUS, centre=CENTRE):
     """(vertices, normals, offsets, triangles) of `Polytope.sphere` (a Fibonacci lattice)."""
     return PolytopeArrays(Polytope.sphere(centre, radius, facet_count))
+
+
+def part(size: int) -> Polytope:
+    """The benchmark's part with about `size` facets, as a `Polytope`."""
+    if size == 6:
+        return Polytope.box([0.1, 0.1, 0.1], [0.2, 0.2, 0.2])
+    return Polytope.sphere(CENTRE, RADIUS, size)
 
 
 def cube_polytope(low: float = 0.1, high: float = 0.2):
@@ -128,6 +141,21 @@ def coal_query(vertices, triangles):
     return call
 
 
+def numba_call_floor() -> float:
+    """Median microseconds of calling a do-nothing numba function with a query's arguments."""
+    if not kernels.HAVE_NUMBA:
+        return float("nan")
+    from numba import njit
+
+    @njit
+    def nothing(point, hint, data, closest):
+        return 0, point[0]
+
+    data, closest = np.zeros(100), np.zeros(3)
+    nothing(closest, -1, data, closest)
+    return time_queries(lambda y, hint: nothing(y, hint, data, closest), np.zeros((2000, 3)))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[6, 1200, 12000, 100000])
@@ -136,13 +164,17 @@ def main() -> None:
     arguments = parser.parse_args()
     rng = np.random.default_rng(7)
     print(f"numba: {kernels.HAVE_NUMBA}; load average: {os.getloadavg()[0]:.1f}")
+    print(f"numba call floor: {numba_call_floor():.2f} us")
     header = (
-        f"{'facets':>7} {'build ms':>9} {'numpy brute':>12} {'independent':>12} "
-        f"{'trajectory':>11} {'coal':>7}"
+        f"{'facets':>7} {'part ms':>8} {'build ms':>9} {'numpy brute':>12} {'independent':>12} "
+        f"{'trajectory':>11} {'nf indep.':>10} {'nf traj.':>9} {'coal':>7}"
     )
-    print(header + "   (median us per query)")
+    print(header + "   (median us per query; nf: through Polytope.nearest_facet)")
     for size in arguments.sizes:
-        shape = cube_polytope() if size == 6 else sphere_polytope(size)
+        start = time.perf_counter()
+        polytope = part(size)
+        polytope_seconds = time.perf_counter() - start
+        shape = cube_polytope() if size == 6 else PolytopeArrays(polytope)
         builds = []
         for _ in range(3):
             start = time.perf_counter()
@@ -158,17 +190,23 @@ def main() -> None:
         hints = np.concatenate(([-1], locator.query_many(path)[0][:-1]))
         brute = _ignore_hint(locator.brute_force)
         coal_call = coal_query(shape[0], shape[3]) if size > 6 else None
-        passes = {"brute": [], "independent": [], "trajectory": [], "coal": []}
+        polytope.nearest_facet(points[0])  # build its locator
+        passes = {key: [] for key in ("brute", "independent", "trajectory", "nf", "nf_path")}
+        passes["coal"] = []
         for _ in range(arguments.passes):
             passes["brute"].append(time_queries(brute, points[:200]))
             passes["independent"].append(time_queries(locator.query, points))
             passes["trajectory"].append(time_queries(locator.query, path, hints))
+            passes["nf"].append(time_queries(polytope.nearest_facet, points))
+            passes["nf_path"].append(time_queries(polytope.nearest_facet, path, hints))
             if coal_call is not None:
                 passes["coal"].append(time_queries(coal_call, points))
         best = {key: min(values) if values else float("nan") for key, values in passes.items()}
         print(
-            f"{len(shape[1]):>7} {1e3 * min(builds):>9.1f} {best['brute']:>12.1f} "
-            f"{best['independent']:>12.2f} {best['trajectory']:>11.2f} {best['coal']:>7.2f}"
+            f"{len(shape[1]):>7} {1e3 * polytope_seconds:>8.0f} {1e3 * min(builds):>9.1f} "
+            f"{best['brute']:>12.1f} "
+            f"{best['independent']:>12.2f} {best['trajectory']:>11.2f} {best['nf']:>10.2f} "
+            f"{best['nf_path']:>9.2f} {best['coal']:>7.2f}"
         )
 
 

@@ -289,6 +289,177 @@ def test_trajectory_sequence_agrees_with_brute_force(fine_sphere):
         hint = indices[k]
 
 
+# The start without a hint (direction map) and the local tie certificates outside P.
+
+
+def ellipsoid_shape(axes, count, seed, centre=(0.3, -0.1, 0.2)):
+    """The hull of random points on an ellipsoid: no symmetry, facets of every shape."""
+    rng = np.random.default_rng(seed)
+    directions = rng.normal(size=(count, 3))
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    return PolytopeArrays(Polytope.from_vertices(np.asarray(centre) + directions * axes))
+
+
+ELONGATED = ellipsoid_shape((0.2, 0.05, 0.02), 800, 11)
+FLAT = ellipsoid_shape((0.1, 0.1, 0.001), 300, 12)
+
+
+@pytest.fixture(scope="module")
+def elongated():
+    return FacetLocator(*ELONGATED)
+
+
+@pytest.fixture(scope="module")
+def flat():
+    return FacetLocator(*FLAT)
+
+
+@st.composite
+def points_around(draw, shape):
+    """Points inside, on and outside a shape: a vertex pulled toward or past the centre."""
+    vertices = shape[0]
+    centre = vertices.mean(axis=0)
+    vertex = vertices[draw(st.integers(0, len(vertices) - 1))]
+    scale = draw(st.sampled_from([0.0, 0.3, 0.9, 0.99, 0.999999, 1.0, 1.000001, 1.01, 1.3, 4.0]))
+    offset = np.array(draw(st.tuples(*[st.floats(-1.0, 1.0)] * 3)))
+    jitter = draw(st.sampled_from([0.0, 1e-12, 1e-9, 1e-5, 1e-3]))
+    return centre + scale * (vertex - centre) + jitter * offset
+
+
+@settings(max_examples=300, deadline=None)
+@given(y=points_around(ELONGATED))
+def test_elongated_shape_agrees_with_brute_force(elongated, y):
+    assert_agrees(elongated, y)
+
+
+@settings(max_examples=300, deadline=None)
+@given(y=points_around(FLAT))
+def test_flat_shape_agrees_with_brute_force(flat, y):
+    # 2 mm thick: the interior point is close to the two big sides, far from the rim.
+    assert_agrees(flat, y)
+
+
+def star_facets(shape, vertex):
+    return [i for i, facet in enumerate(shape[3]) if vertex in set(np.asarray(facet).tolist())]
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    vertex=st.integers(0, 601),
+    weights=st.lists(st.floats(0.0, 1.0), min_size=8, max_size=8),
+    distance=st.sampled_from([1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 5e-2]),
+    jitter=st.tuples(*[st.floats(-1.0, 1.0)] * 3),
+    jitter_scale=st.sampled_from([0.0, 1e-13, 1e-11, 1e-8]),
+)
+def test_points_in_vertex_normal_cones_agree_with_brute_force(
+    sphere, vertex, weights, distance, jitter, jitter_scale
+):
+    # Outside, the closest point of P is the vertex: the tie among the facets around it is
+    # settled by the local certificate (or the ball query when that fails).
+    normals = SPHERE[1][star_facets(SPHERE, vertex)]
+    direction = np.asarray(weights[: len(normals)]) @ normals
+    if np.linalg.norm(direction) < 1e-6:
+        direction = normals[0]
+    direction /= np.linalg.norm(direction)
+    y = SPHERE[0][vertex] + distance * direction + jitter_scale * np.array(jitter)
+    assert_agrees(sphere, y)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    ridge=st.integers(0, 1799),
+    along=st.sampled_from([0.0, 1e-9, 1e-6, 0.1, 0.5, 0.9, 1.0 - 1e-6, 1.0]),
+    weight=st.floats(0.0, 1.0),
+    distance=st.sampled_from([1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 5e-2]),
+    jitter=st.tuples(*[st.floats(-1.0, 1.0)] * 3),
+    jitter_scale=st.sampled_from([0.0, 1e-13, 1e-11, 1e-8]),
+)
+def test_points_in_ridge_normal_cones_agree_with_brute_force(
+    sphere, ridge, along, weight, distance, jitter, jitter_scale
+):
+    polytope = Polytope.sphere((0.45, 0.0, 0.25), 0.05, 1200)
+    first, second = polytope.ridge_facets[ridge]
+    start, end = polytope.vertices[polytope.ridges[ridge]]
+    direction = weight * polytope.normals[first] + (1.0 - weight) * polytope.normals[second]
+    direction /= np.linalg.norm(direction)
+    y = start + along * (end - start) + distance * direction + jitter_scale * np.array(jitter)
+    assert_agrees(sphere, y)
+
+
+@pytest.mark.parametrize("map_density", [1e-3, 0.3, 8.0])
+def test_the_direction_map_never_changes_the_answer(map_density):
+    locator = FacetLocator(*ELONGATED, map_density=map_density)
+    rng = np.random.default_rng(8)
+    centre = ELONGATED[0].mean(axis=0)
+    for y in centre + rng.uniform(-0.3, 0.3, size=(150, 3)) * [1.0, 0.3, 0.15]:
+        assert_agrees(locator, y)
+
+
+@pytest.mark.parametrize("leaf_size", [1, 3, 16])
+def test_leaf_size_never_changes_the_answer(leaf_size):
+    locator = FacetLocator(*SPHERE, leaf_size=leaf_size)
+    rng = np.random.default_rng(9)
+    for y in np.array([0.45, 0.0, 0.25]) + rng.uniform(-0.08, 0.08, size=(150, 3)):
+        assert_agrees(locator, y)
+
+
+def test_far_points_agree_with_brute_force(elongated, fine_sphere):
+    # Far away the walk from the map's facet may be long; the tree takes over when it is.
+    rng = np.random.default_rng(10)
+    for locator in (elongated, fine_sphere):
+        centre = locator.vertices.mean(axis=0)
+        directions = rng.normal(size=(40, 3))
+        for y in centre + 10.0 * directions:
+            assert_agrees(locator, y)
+
+
+# Inputs and outputs of a query from Python (the fast path skips numpy's conversions).
+
+
+def test_inputs_of_every_kind_give_the_same_answer(sphere):
+    y = np.array([0.47, 0.01, 0.26])
+    expected = sphere.query(y)
+    rows = np.array([[9.0, 9.0, 9.0], y, [9.0, 9.0, 9.0]])
+    read_only = y.copy()
+    read_only.flags.writeable = False
+    for same in (
+        list(y),
+        tuple(y),
+        rows[1],
+        np.asfortranarray(rows)[1],
+        rows.T[:, 1],
+        read_only,
+        y.reshape(1, 3)[0],
+    ):
+        index, signed, closest = sphere.query(same)
+        assert index == expected[0] and signed == expected[1]
+        np.testing.assert_array_equal(closest, expected[2])
+    assert sphere.query(np.array([47, 1, 26]) / 100.0)[0] == expected[0]
+    assert sphere.query(np.array([1, 0, 0]))[1] > 0.0  # an integer array
+    with pytest.raises(ValueError, match="shape"):
+        sphere.query(np.zeros(4))
+    with pytest.raises(ValueError, match="shape"):
+        sphere.query(np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="finite"):
+        sphere.query(np.array([0.4, np.inf, 0.2]))
+
+
+def test_each_query_returns_a_new_closest_point(sphere):
+    points = [sphere.query([0.45, 0.0, 0.25 + 0.001 * k])[2] for k in range(600)]
+    assert len({id(p) for p in points}) == 600
+    for k, closest in enumerate(points):
+        np.testing.assert_allclose(closest, sphere.brute_force([0.45, 0.0, 0.25 + 0.001 * k])[2])
+        assert closest.shape == (3,) and closest.dtype == np.float64 and closest.flags.writeable
+
+
+def test_locator_pickles(sphere):
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(sphere))
+    y = np.array([0.47, 0.01, 0.26])
+    assert copy.query(y)[:2] == sphere.query(y)[:2]
+
+
 # The fallback without numba (the same algorithm, interpreted; the build in numpy).
 
 FALLBACK = """

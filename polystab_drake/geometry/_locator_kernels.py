@@ -1,19 +1,24 @@
 """Compiled search kernels of `FacetLocator` (numba when it imports, plain Python otherwise).
 
-The kernels read two flat arrays built by `locator.py`, one of floats and one of integers,
-because every array handed to a numba function costs about 0.1 us to unbox from Python and a
-query has a budget of a few microseconds. The layouts are:
+The kernels read two flat arrays built by `locator.py`, one of floats and one of integers.
+The layouts are:
 
 floats: ``[0:3]`` the reference point o, ``[3]`` the tie tolerance, ``[4]`` and ``[5]`` the
-absolute and relative (times |y - o|) rounding margins of the bounds, then one record of
-`NODE_WIDTH` floats per tree node, one of `FACET_WIDTH` floats per facet (tree order) and one
-of `EDGE_WIDTH` floats per polygon edge.
+absolute and relative (times |y - o|) rounding margins of the bounds, ``[6:9]`` the direction
+map's scaling, ``[9]`` where the ints start; then one record of `NODE_WIDTH` floats per tree
+node, one of `FACET_WIDTH` floats per facet (tree order), one of `EDGE_WIDTH` floats per
+polygon edge, and `FLOAT_SCRATCH` floats of work space.
 
-ints: a header of `HEADER` offsets, then per node ``(first, count)``: a leaf holds
-the facets at tree positions ``first .. first + count - 1``, an inner node (count 0) has the
-children ``first`` and ``first + 1``; per facet ``(first_edge, edge_count, facet_index)``; the
-tree position of each facet index; and the facet graph in CSR form (indptr by facet index,
-neighbours as tree positions).
+ints: a header of `HEADER` offsets (the ``H_*`` slots), then per node ``(first, count,
+parent)``: a leaf holds the facets at tree positions ``first .. first + count - 1``, an inner
+node (count 0) has the children ``first`` and ``first + 1``; per facet ``(first_edge,
+edge_count, facet_index, leaf)``; the tree position of each facet index; per edge ``(twin,
+start vertex, end vertex, facet)``; the facets around each vertex in CSR form; the direction
+map (a tree position per cell); and `INT_SCRATCH` integers of work space.
+
+Both live in one float64 array (`split` views its tail as the ints), because every array
+handed to a numba function costs about 0.1 us to unbox from Python and a query has a budget
+of a few microseconds.
 """
 
 import math
@@ -42,7 +47,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 13
+HEADER = 15
 # Header slots of ints.
 (
     H_NODES,
@@ -58,7 +63,9 @@ HEADER = 13
     H_STAR_INDICES,
     H_MAP,
     H_MAP_SIZE,
-) = range(13)
+    H_FLOAT_SCRATCH,
+    H_INT_SCRATCH,
+) = range(15)
 # Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
 # the vertices' bounding box per axis (the direction map's scaling).
 F_MAP_SCALE = 6
@@ -66,6 +73,11 @@ F_INT_START = 9  # where the ints start in the combined array (see `split`)
 FLOAT_HEADER = 10
 STACK_SIZE = 128
 CANDIDATE_CAPACITY = 64
+# Work space of a query at the end of the floats and of the ints: allocating it costs more
+# than a third of a microsecond per call. The kernels hold the GIL (no ``nogil``), so two
+# queries never use it at once.
+FLOAT_SCRATCH = STACK_SIZE + 2 * CANDIDATE_CAPACITY
+INT_SCRATCH = STACK_SIZE + CANDIDATE_CAPACITY
 WALK_STEPS = 64
 
 
@@ -907,8 +919,8 @@ def query_point(point, hint, data, closest):
     if not (math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
         return -1, np.nan
     floats, ints = split(data)
-    integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
-    reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
+    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
+    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
     stack = integers[:STACK_SIZE]
     candidates = integers[STACK_SIZE:]
     stack_bounds = reals[:STACK_SIZE]
@@ -927,8 +939,8 @@ def query_point(point, hint, data, closest):
 def query_points(points, hint, data, indices, signed, closest):
     """Answer a sequence of queries, each seeded with the previous answer."""
     floats, ints = split(data)
-    integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
-    reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
+    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
+    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
     stack = integers[:STACK_SIZE]
     candidates = integers[STACK_SIZE:]
     stack_bounds = reals[:STACK_SIZE]

@@ -384,6 +384,7 @@ class FacetLocator:
             records.ravel(),
             np.column_stack((tree_normals, offsets[order])).ravel(),
             edges.ravel(),
+            np.zeros(kernels.FLOAT_SCRATCH),
         ]
         int_parts = [
             np.zeros(kernels.HEADER, dtype=np.int64),
@@ -394,6 +395,7 @@ class FacetLocator:
             star_indptr,
             star_facets,
             np.full(6 * map_size * map_size, -1, dtype=np.int64),
+            np.zeros(kernels.INT_SCRATCH, dtype=np.int64),
         ]
         float_offsets = np.cumsum([0] + [len(p) for p in float_parts])
         int_offsets = np.cumsum([0] + [len(p) for p in int_parts])
@@ -411,6 +413,8 @@ class FacetLocator:
         header[kernels.H_STAR_INDICES] = int_offsets[6]
         header[kernels.H_MAP] = int_offsets[7]
         header[kernels.H_MAP_SIZE] = map_size
+        header[kernels.H_FLOAT_SCRATCH] = float_offsets[4]
+        header[kernels.H_INT_SCRATCH] = int_offsets[8]
         header_floats[kernels.F_INT_START] = float_offsets[-1]
         self._data = np.concatenate((*float_parts, np.concatenate(int_parts).view(np.float64)))
         floats, ints = kernels.split(self._data)
