@@ -47,7 +47,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 15
+HEADER = 16
 # Header slots of ints.
 (
     H_NODES,
@@ -65,7 +65,8 @@ HEADER = 15
     H_MAP_SIZE,
     H_FLOAT_SCRATCH,
     H_INT_SCRATCH,
-) = range(15)
+    H_FIRST_LEAF,
+) = range(16)
 # Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
 # the vertices' bounding box per axis (the direction map's scaling).
 F_MAP_SCALE = 6
@@ -533,6 +534,7 @@ def _ball_query(
     tolerance = floats[3]
     node_floats = ints[H_NODE_FLOATS]
     node_ints = ints[H_NODE_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
     node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
     stack[0] = node
     top = 1
@@ -540,9 +542,9 @@ def _ball_query(
         while top > 0:
             top -= 1
             opened = stack[top]
-            first = ints[node_ints + NODE_INT_WIDTH * opened]
-            leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
-            if leaf_size > 0:
+            if opened >= first_leaf:
+                first = ints[node_ints + NODE_INT_WIDTH * opened]
+                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
                 for facet in range(first, first + leaf_size):
                     distance, plane = _facet_distance(
                         floats, ints, facet, y0, y1, y2, best + slack
@@ -563,17 +565,16 @@ def _ball_query(
                         elif distance < best:
                             best = distance
             else:
+                first = 2 * opened + 1
                 for child in range(first, first + 2):
                     box = node_floats + NODE_WIDTH * child
                     if _box_distance(floats, box, q0, q1, q2) <= radius:
                         stack[top] = child
                         top += 1
-        parent = ints[node_ints + NODE_INT_WIDTH * node + 2]
-        if parent < 0:
+        if node == 0:
             return count, best
-        sibling = ints[node_ints + NODE_INT_WIDTH * parent]
-        if sibling == node:
-            sibling += 1
+        sibling = node + 1 if node & 1 else node - 1
+        parent = (node - 1) >> 1
         if _box_distance(floats, node_floats + NODE_WIDTH * sibling, q0, q1, q2) <= radius:
             stack[0] = sibling
             top = 1
@@ -705,6 +706,7 @@ def _branch_and_bound(
     tolerance = floats[3]
     node_floats = ints[H_NODE_FLOATS]
     node_ints = ints[H_NODE_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
     node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
     stack[0] = node
     stack_bounds[0] = 0.0
@@ -715,9 +717,9 @@ def _branch_and_bound(
             if stack_bounds[top] > best + slack:
                 continue
             opened = stack[top]
-            first = ints[node_ints + NODE_INT_WIDTH * opened]
-            leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
-            if leaf_size > 0:
+            if opened >= first_leaf:
+                first = ints[node_ints + NODE_INT_WIDTH * opened]
+                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
                 for facet in range(first, first + leaf_size):
                     distance, plane = _facet_distance(
                         floats, ints, facet, y0, y1, y2, best + slack
@@ -738,6 +740,7 @@ def _branch_and_bound(
                         elif distance < best:
                             best = distance
             else:
+                first = 2 * opened + 1
                 near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
                 far = _node_bound(
                     floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm
@@ -755,12 +758,10 @@ def _branch_and_bound(
                     stack[top] = near_child
                     stack_bounds[top] = near
                     top += 1
-        parent = ints[node_ints + NODE_INT_WIDTH * node + 2]
-        if parent < 0:
+        if node == 0:
             return count, best
-        sibling = ints[node_ints + NODE_INT_WIDTH * parent]
-        if sibling == node:
-            sibling += 1
+        sibling = node + 1 if node & 1 else node - 1
+        parent = (node - 1) >> 1
         bound = _node_bound(floats, node_floats + NODE_WIDTH * sibling, y0, y1, y2, z_norm)
         if bound <= best + slack:
             stack[0] = sibling

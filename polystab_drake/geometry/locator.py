@@ -91,14 +91,26 @@ def _edge_twins(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     return twins
 
 
+def _tree_depth(facet_count: int, leaf_size: int) -> int:
+    """Levels below the root: the fewest with at most leaf_size facets per leaf, and no more
+    leaves than facets."""
+    depth = 0
+    while facet_count > leaf_size << depth and 2 << depth <= facet_count:
+        depth += 1
+    return depth
+
+
 def _tree_layout(centroids: np.ndarray, leaf_size: int):
-    """Median splits along the longest centroid extent, all nodes of a level at once.
+    """Median splits along the longest centroid extent, all nodes of a level at once, every
+    node down to the same depth: a complete binary tree in heap order (node k's children are
+    2k + 1 and 2k + 2), so that the search finds parents and children without loading them.
 
     Returns (order, levels, node_start, node_count, first_child): order[t] is the facet at
     tree position t; each level is (segment starts, counts, node ids, new-node mask) covering
     every tree position; a leaf has first_child -1.
     """
     facet_count = len(centroids)
+    depth = _tree_depth(facet_count, leaf_size)
     order = np.arange(facet_count)
     starts = np.array([0])
     counts = np.array([facet_count])
@@ -109,7 +121,7 @@ def _tree_layout(centroids: np.ndarray, leaf_size: int):
     levels = []
     while True:
         levels.append((starts, counts, nodes, new))
-        split = counts > leaf_size
+        split = np.full(len(counts), len(levels) <= depth)
         if not split.any():
             break
         points = centroids[order]
@@ -211,7 +223,8 @@ class FacetLocator:
         adjacency: the facet graph (M x M, nonzero for facets sharing a ridge) as a scipy
             sparse matrix, or None. Checked and kept as `adjacency`; the search itself
             derives ridges (shared polygon edges) and vertex stars from `facets`.
-        leaf_size: facets per tree leaf.
+        leaf_size: facets per tree leaf, at most (the leaves of the complete tree hold
+            between half of it and all of it).
         map_density: direction-map cells per facet (the start of a query without a hint).
 
     Tie rule: see `TIE_TOLERANCE`; the answer equals `brute_force`'s.
@@ -282,6 +295,13 @@ class FacetLocator:
         )
         reference = centroids.mean(axis=0)
         order, levels, node_start, node_count, first_child = _tree_layout(centroids, leaf_size)
+        first_leaf = len(node_start) // 2  # heap order: the leaves are the last half plus one
+        inner_nodes = np.arange(first_leaf)
+        if not (
+            np.array_equal(first_child[inner_nodes], 2 * inner_nodes + 1)
+            and np.all(first_child[first_leaf:] < 0)
+        ):
+            raise AssertionError("the facet tree is not a complete binary tree in heap order")
         tree_position = np.empty(facet_count, dtype=np.int64)
         tree_position[order] = np.arange(facet_count)
 
@@ -413,6 +433,7 @@ class FacetLocator:
         header[kernels.H_STAR_INDICES] = int_offsets[6]
         header[kernels.H_MAP] = int_offsets[7]
         header[kernels.H_MAP_SIZE] = map_size
+        header[kernels.H_FIRST_LEAF] = first_leaf
         header[kernels.H_FLOAT_SCRATCH] = float_offsets[4]
         header[kernels.H_INT_SCRATCH] = int_offsets[8]
         header_floats[kernels.F_INT_START] = float_offsets[-1]
