@@ -11,8 +11,8 @@ Prints median microseconds per query (wall clock, from Python) for
   projection onto P is the point itself, which says nothing about the surface);
 - ``Drake SceneGraph``: ``QueryObject.ComputeSignedDistanceToPoint`` to a ``Convex`` shape;
 - ``coal BVH``: coal's distance from a point to the triangle mesh, when coal is installed;
-- ``ours``: ``Polytope.nearest_facet`` (the FacetLocator), independent queries and the
-  hinted query sequence of a 1 kHz trajectory,
+- ``ours``: ``Polytope.nearest_facet`` (the FacetLocator), independent queries (no hint) and
+  the query sequence of a 1 kHz trajectory, each hinted with the previous answer,
 
 and the ratio of each to ours (independent queries). The slow methods run on fewer queries at
 large sizes; the count is printed. Parts: the cube [0.1, 0.2]^3 and sphere approximations of
@@ -177,8 +177,8 @@ def main() -> None:
         row["ours"] = (Median(polytope.nearest_facet, points), len(points))
         trajectory = Trajectory(4000)
 
-        def hinted(y, locator=polytope.locator, hint=[-1]):  # noqa: B006 (the running hint)
-            hint[0] = locator.query(y, hint[0])[0]
+        def hinted(y, nearest_facet=polytope.nearest_facet, hint=[-1]):  # noqa: B006
+            hint[0] = nearest_facet(y, hint[0])[0]  # the running hint, as a controller keeps it
 
         row["ours, trajectory"] = (Median(hinted, trajectory), len(trajectory))
         rows[size] = row
