@@ -239,7 +239,11 @@ class Polytope:
         if self._locator is None:
             from polystab_drake.geometry.locator import FacetLocator
 
-            facets = np.split(self._polygon_vertices, self._facet_ptr[1:-1])
+            degrees = np.diff(self._facet_ptr)
+            if np.all(degrees == degrees[0]):  # one (M, k) array: no M small arrays to make
+                facets = self._polygon_vertices.reshape(-1, int(degrees[0]))
+            else:
+                facets = np.split(self._polygon_vertices, self._facet_ptr[1:-1])
             self._locator = FacetLocator(
                 self._vertices, self._normals, self._offsets, facets, self._adjacency
             )
