@@ -119,9 +119,11 @@ def CoalQuery(polytope: Polytope):
 
     from polystab_drake.visualization import FacetTriangles
 
+    triangles = FacetTriangles(polytope).astype(np.int64)
     model = coal.BVHModelOBBRSS()
-    model.beginModel()
-    model.addSubModel(polytope.vertices, FacetTriangles(polytope).astype(np.int64))
+    model.beginModel(len(triangles), len(polytope.vertices))
+    model.addVertices(np.asarray(polytope.vertices, dtype=np.float64))
+    model.addTriangles(triangles)
     model.endModel()
     sphere = coal.Sphere(0.0)
     request, result = coal.DistanceRequest(), coal.DistanceResult()

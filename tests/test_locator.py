@@ -133,6 +133,8 @@ def test_bad_queries_are_rejected(cube):
         cube.query_many([[np.inf, 0.1, 0.1]])
     with pytest.raises(ValueError, match="adjacency"):
         FacetLocator(*cube_shape(), adjacency=scipy.sparse.eye(5))
+    with pytest.raises(ValueError, match="map_density"):
+        FacetLocator(*cube_shape(), map_density=0.0)
 
 
 def test_adjacency_is_accepted_and_orientation_does_not_matter():

@@ -262,6 +262,8 @@ class FacetLocator:
             )
         if leaf_size < 1:
             raise ValueError(f"leaf_size must be positive, got {leaf_size}")
+        if not (np.isfinite(map_density) and map_density > 0.0):
+            raise ValueError(f"map_density must be positive and finite, got {map_density}")
         if isinstance(facets, np.ndarray) and facets.ndim == 2:
             degrees = np.full(len(facets), facets.shape[1], dtype=np.int64)
             corners = np.ascontiguousarray(facets, dtype=np.int64).ravel()
