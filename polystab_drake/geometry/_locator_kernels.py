@@ -1,19 +1,24 @@
 """Compiled search kernels of `FacetLocator` (numba when it imports, plain Python otherwise).
 
-The kernels read two flat arrays built by `locator.py`, one of floats and one of integers,
-because every array handed to a numba function costs about 0.1 us to unbox from Python and a
-query has a budget of a few microseconds. The layouts are:
+The kernels read two flat arrays built by `locator.py`, one of floats and one of integers.
+The layouts are:
 
 floats: ``[0:3]`` the reference point o, ``[3]`` the tie tolerance, ``[4]`` and ``[5]`` the
-absolute and relative (times |y - o|) rounding margins of the bounds, then one record of
-`NODE_WIDTH` floats per tree node, one of `FACET_WIDTH` floats per facet (tree order) and one
-of `EDGE_WIDTH` floats per polygon edge.
+absolute and relative (times |y - o|) rounding margins of the bounds, ``[6:9]`` the direction
+map's scaling, ``[9]`` where the ints start; then one record of `NODE_WIDTH` floats per tree
+node, one of `FACET_WIDTH` floats per facet (tree order), one of `EDGE_WIDTH` floats per
+polygon edge, and `FLOAT_SCRATCH` floats of work space.
 
-ints: a header of `HEADER` offsets, then per node ``(first, count)``: a leaf holds
-the facets at tree positions ``first .. first + count - 1``, an inner node (count 0) has the
-children ``first`` and ``first + 1``; per facet ``(first_edge, edge_count, facet_index)``; the
-tree position of each facet index; and the facet graph in CSR form (indptr by facet index,
-neighbours as tree positions).
+ints: a header of `HEADER` offsets (the ``H_*`` slots), then per node ``(first, count,
+parent)``: a leaf holds the facets at tree positions ``first .. first + count - 1``, an inner
+node (count 0) has the children ``first`` and ``first + 1``; per facet ``(first_edge,
+edge_count, facet_index, leaf)``; the tree position of each facet index; per edge ``(twin,
+start vertex, end vertex, facet)``; the facets around each vertex in CSR form; the direction
+map (a tree position per cell); and `INT_SCRATCH` integers of work space.
+
+Both live in one float64 array (`split` views its tail as the ints), because every array
+handed to a numba function costs about 0.1 us to unbox from Python and a query has a budget
+of a few microseconds.
 """
 
 import math
@@ -42,7 +47,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 11
+HEADER = 16
 # Header slots of ints.
 (
     H_NODES,
@@ -56,9 +61,24 @@ HEADER = 11
     H_EDGE_INTS,
     H_STAR_INDPTR,
     H_STAR_INDICES,
-) = range(11)
+    H_MAP,
+    H_MAP_SIZE,
+    H_FLOAT_SCRATCH,
+    H_INT_SCRATCH,
+    H_FIRST_LEAF,
+) = range(16)
+# Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
+# the vertices' bounding box per axis (the direction map's scaling).
+F_MAP_SCALE = 6
+F_INT_START = 9  # where the ints start in the combined array (see `split`)
+FLOAT_HEADER = 10
 STACK_SIZE = 128
 CANDIDATE_CAPACITY = 64
+# Work space of a query at the end of the floats and of the ints: allocating it costs more
+# than a third of a microsecond per call. The kernels hold the GIL (no ``nogil``), so two
+# queries never use it at once.
+FLOAT_SCRATCH = STACK_SIZE + 2 * CANDIDATE_CAPACITY
+INT_SCRATCH = STACK_SIZE + CANDIDATE_CAPACITY
 WALK_STEPS = 64
 
 
@@ -257,7 +277,8 @@ def _walk(floats, ints, position, y0, y1, y2):
     (y - q).(u - q) <= 0 for every vertex u of the facets around q when q is a vertex. If the
     test fails, a neighbour facet is strictly nearer and the walk moves there.
 
-    Returns (position, distance, plane, q0, q1, q2, certified).
+    Returns (position, distance, plane, q0, q1, q2, certified, edge, where), the last two
+    as `_closest_feature` returns them.
     """
     edge_floats = ints[H_EDGE_FLOATS]
     edge_ints = ints[H_EDGE_INTS]
@@ -267,7 +288,7 @@ def _walk(floats, ints, position, y0, y1, y2):
             floats, ints, position, y0, y1, y2
         )
         if where == 0:
-            return position, distance, plane, q0, q1, q2, plane > 0.0
+            return position, distance, plane, q0, q1, q2, plane > 0.0, edge, where
         if where == 1:
             twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
             if twin < 0:
@@ -279,7 +300,7 @@ def _walk(floats, ints, position, y0, y1, y2):
                 + (y2 - floats[e + 2]) * floats[e + 8]
             )
             if outer >= 0.0:
-                return position, distance, plane, q0, q1, q2, True
+                return position, distance, plane, q0, q1, q2, True, edge, where
             position = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
             continue
         vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
@@ -306,11 +327,182 @@ def _walk(floats, ints, position, y0, y1, y2):
                         steepest = slope
                         step = facet
         if step < 0:
-            return position, distance, plane, q0, q1, q2, True
+            return position, distance, plane, q0, q1, q2, True, edge, where
         # Moving from q toward u brings the surface nearer: u's facet is strictly nearer.
         position = step
     distance, plane, q0, q1, q2, edge, where = _closest_feature(floats, ints, position, y0, y1, y2)
-    return position, distance, plane, q0, q1, q2, False
+    return position, distance, plane, q0, q1, q2, False, edge, where
+
+
+@njit(cache=True)
+def _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
+    """Whether no other facet can hold a point x of P with |x - y| <= d + slack, when q (in
+    the facet at a tree position) is the certified closest point of P to y, at distance d.
+
+    Such an x lies within `radius` of q and, with t its depth below the facet's plane,
+    |x - y|^2 = |x' - q|^2 + (d + t)^2 (x' its projection on the plane) gives t <= slack.
+    P contains the cone C over the facet polygon F from the interior point o (depth h below
+    the plane). If x' is in F at in-plane distance rho' from F's boundary, the segment from x'
+    down to depth h rho' / (rho' + |x' - o|) lies in C's interior, so in P's interior, and a
+    point of another facet (on P's boundary) cannot be on it. With rho the in-plane distance
+    from q to F's boundary (so rho' >= rho - radius), the test below is therefore a
+    certificate: a local one, three edges, instead of a ball query in the tree.
+    """
+    facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
+    height = -(
+        floats[facet] * floats[0]
+        + floats[facet + 1] * floats[1]
+        + floats[facet + 2] * floats[2]
+        + floats[facet + 3]
+    )
+    if not height > 0.0:
+        return False
+    first_edge = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position]
+    edge_count = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 1]
+    # Distance to the edge lines in the plane: -(q - v).m / |m| with |m| <= |edge| (the
+    # outward normal m is edge x a), so dividing by |edge| can only under-estimate it.
+    nearest_squared = np.inf
+    for edge in range(first_edge, first_edge + edge_count):
+        e = ints[H_EDGE_FLOATS] + EDGE_WIDTH * edge
+        inward = (
+            (floats[e] - q0) * floats[e + 6]
+            + (floats[e + 1] - q1) * floats[e + 7]
+            + (floats[e + 2] - q2) * floats[e + 8]
+        )
+        if not inward > 0.0:
+            return False
+        nearest_squared = min(nearest_squared, inward * inward * floats[e + 9])
+    rho = math.sqrt(nearest_squared)
+    o0 = q0 - floats[0]
+    o1 = q1 - floats[1]
+    o2 = q2 - floats[2]
+    reach = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)  # >= |x' - o| - radius
+    margin = rho - 2.0 * radius - slack
+    return margin > 0.0 and slack * (rho + reach + radius) < height * margin
+
+
+@njit(cache=True)
+def _side_clearance(floats, e, q0, q1, q2):
+    """Distance from q to the plane through an edge (`EDGE_WIDTH` record at e) and o."""
+    d0 = floats[e + 3]
+    d1 = floats[e + 4]
+    d2 = floats[e + 5]
+    o0 = floats[0] - floats[e]
+    o1 = floats[1] - floats[e + 1]
+    o2 = floats[2] - floats[e + 2]
+    n0 = d1 * o2 - d2 * o1
+    n1 = d2 * o0 - d0 * o2
+    n2 = d0 * o1 - d1 * o0
+    length = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    if not length > 0.0:
+        return 0.0
+    return (
+        abs((q0 - floats[e]) * n0 + (q1 - floats[e + 1]) * n1 + (q2 - floats[e + 2]) * n2) / length
+    )
+
+
+@njit(cache=True)
+def _star_alone(floats, ints, position, edge, where, q0, q1, q2, radius):
+    """Whether only the facets holding q can hold a point of P within `radius` of q, where q,
+    the certified closest point of P, is inside an edge (where 1) or is a vertex (2, 3).
+
+    Let S be the facets holding q and C_j the pyramid over facet j from the interior point
+    o (o below every plane of S). The planes through o and the edges at q cut the space
+    around the line o-q into wedges, one per facet of S (its corner at q, seen along the
+    line, spans less than a half turn); near q, P lies in the tangent cone, so a point of P
+    in facet j's wedge is in C_j unless it is beyond one of C_j's other side planes (through
+    o and an edge of facet j away from q). When `radius` is below q's distance to all those
+    side planes, P's points within `radius` of q are in the union of the C_j, whose interior
+    is P's interior, or on the facets of S near q: no other facet comes that close.
+    """
+    edge_ints = ints[H_EDGE_INTS]
+    facet_ints = ints[H_FACET_INTS]
+    facet_floats = ints[H_FACET_FLOATS]
+    if where == 1:
+        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+        first_star = 0
+        last_star = 2
+        vertex = -1
+    else:
+        twin = -1
+        vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
+        star = ints[H_STAR_INDPTR] + vertex
+        first_star = ints[star]
+        last_star = ints[star + 1]
+    for s in range(first_star, last_star):
+        if where == 1:
+            facet = position if s == 0 else ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+        else:
+            facet = ints[ints[H_STAR_INDICES] + s]
+        f = facet_floats + FACET_WIDTH * facet
+        height = (
+            -(floats[f] * floats[0] + floats[f + 1] * floats[1] + floats[f + 2] * floats[2])
+            - floats[f + 3]
+        )
+        if not height > 0.0:
+            return False
+        first = ints[facet_ints + FACET_INT_WIDTH * facet]
+        for k in range(first, first + ints[facet_ints + FACET_INT_WIDTH * facet + 1]):
+            if where == 1:
+                if k == edge or k == twin:
+                    continue
+            elif (
+                ints[edge_ints + EDGE_INT_WIDTH * k + 1] == vertex
+                or ints[edge_ints + EDGE_INT_WIDTH * k + 2] == vertex
+            ):
+                continue
+            clearance = _side_clearance(floats, ints[H_EDGE_FLOATS] + EDGE_WIDTH * k, q0, q1, q2)
+            if not clearance > radius:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _record_star(
+    floats,
+    ints,
+    position,
+    edge,
+    where,
+    y0,
+    y1,
+    y2,
+    slack,
+    candidates,
+    distances,
+    planes,
+    count,
+    best,
+):
+    """Evaluate and `_record` the facets holding q (see `_star_alone`) other than the one at
+    `position`, which is recorded already."""
+    tolerance = floats[3]
+    edge_ints = ints[H_EDGE_INTS]
+    if where == 1:
+        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+        first_star = 0
+        last_star = 1
+    else:
+        twin = -1
+        star = ints[H_STAR_INDPTR] + ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
+        first_star = ints[star]
+        last_star = ints[star + 1]
+    for s in range(first_star, last_star):
+        if where == 1:
+            facet = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+        else:
+            facet = ints[ints[H_STAR_INDICES] + s]
+        if facet == position:
+            continue
+        distance, plane = _facet_distance(floats, ints, facet, y0, y1, y2, best + slack)
+        if distance <= best + tolerance:
+            if count >= 0:
+                count, best = _record(
+                    candidates, distances, planes, count, best, tolerance, facet, distance, plane
+                )
+            elif distance < best:
+                best = distance
+    return count, best
 
 
 @njit(cache=True)
@@ -342,6 +534,7 @@ def _ball_query(
     tolerance = floats[3]
     node_floats = ints[H_NODE_FLOATS]
     node_ints = ints[H_NODE_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
     node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
     stack[0] = node
     top = 1
@@ -349,9 +542,9 @@ def _ball_query(
         while top > 0:
             top -= 1
             opened = stack[top]
-            first = ints[node_ints + NODE_INT_WIDTH * opened]
-            leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
-            if leaf_size > 0:
+            if opened >= first_leaf:
+                first = ints[node_ints + NODE_INT_WIDTH * opened]
+                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
                 for facet in range(first, first + leaf_size):
                     distance, plane = _facet_distance(
                         floats, ints, facet, y0, y1, y2, best + slack
@@ -372,19 +565,207 @@ def _ball_query(
                         elif distance < best:
                             best = distance
             else:
+                first = 2 * opened + 1
                 for child in range(first, first + 2):
                     box = node_floats + NODE_WIDTH * child
                     if _box_distance(floats, box, q0, q1, q2) <= radius:
                         stack[top] = child
                         top += 1
-        parent = ints[node_ints + NODE_INT_WIDTH * node + 2]
-        if parent < 0:
+        if node == 0:
             return count, best
-        sibling = ints[node_ints + NODE_INT_WIDTH * parent]
-        if sibling == node:
-            sibling += 1
+        sibling = node + 1 if node & 1 else node - 1
+        parent = (node - 1) >> 1
         if _box_distance(floats, node_floats + NODE_WIDTH * sibling, q0, q1, q2) <= radius:
             stack[0] = sibling
+            top = 1
+        node = parent
+
+
+@njit(cache=True)
+def _map_cell(floats, ints, y0, y1, y2):
+    """The direction map's cell of y: the cube-map cell of the scaled direction s * (y - o)."""
+    size = ints[H_MAP_SIZE]
+    w0 = (y0 - floats[0]) * floats[F_MAP_SCALE]
+    w1 = (y1 - floats[1]) * floats[F_MAP_SCALE + 1]
+    w2 = (y2 - floats[2]) * floats[F_MAP_SCALE + 2]
+    m0 = abs(w0)
+    m1 = abs(w1)
+    m2 = abs(w2)
+    if m0 >= m1 and m0 >= m2:
+        face = 0 if w0 >= 0.0 else 1
+        largest, s, t = m0, w1, w2
+    elif m1 >= m2:
+        face = 2 if w1 >= 0.0 else 3
+        largest, s, t = m1, w2, w0
+    else:
+        face = 4 if w2 >= 0.0 else 5
+        largest, s, t = m2, w0, w1
+    if not largest > 0.0:
+        return 0
+    row = int((s / largest + 1.0) * 0.5 * size)
+    column = int((t / largest + 1.0) * 0.5 * size)
+    row = min(max(row, 0), size - 1)
+    column = min(max(column, 0), size - 1)
+    return (face * size + row) * size + column
+
+
+@njit(cache=True)
+def direction_map(floats, ints, size, cells):
+    """Fill the direction map: per cube-map cell, the facet (tree position) hit by the ray from
+    o through the cell's centre direction (build; see `_map_cell` for the cells).
+
+    The ray o + t u leaves P through the facet maximizing (a.u) / h, h = -(a.o + b) > 0: a
+    linear function of the polar polytope's vertices a / h, whose edges are P's ridges, so a
+    greedy walk over the ridges from the previous cell's answer finds it. The map only seeds
+    the search: exactness never depends on it.
+    """
+    facet_floats = ints[H_FACET_FLOATS]
+    facet_ints = ints[H_FACET_INTS]
+    edge_ints = ints[H_EDGE_INTS]
+    facet_count = ints[H_FACETS]
+    position = 0
+    for face in range(6):
+        axis = face // 2
+        sign = 1.0 if face % 2 == 0 else -1.0
+        for row in range(size):
+            if row > 0:
+                position = cells[(face * size + row - 1) * size]
+            for column in range(size):
+                w = np.zeros(3)
+                w[axis] = sign
+                w[(axis + 1) % 3] = -1.0 + (2.0 * row + 1.0) / size
+                w[(axis + 2) % 3] = -1.0 + (2.0 * column + 1.0) / size
+                u0 = w[0] / floats[F_MAP_SCALE]
+                u1 = w[1] / floats[F_MAP_SCALE + 1]
+                u2 = w[2] / floats[F_MAP_SCALE + 2]
+                for _ in range(facet_count):
+                    f = facet_floats + FACET_WIDTH * position
+                    height = -(
+                        floats[f] * floats[0]
+                        + floats[f + 1] * floats[1]
+                        + floats[f + 2] * floats[2]
+                        + floats[f + 3]
+                    )
+                    value = (floats[f] * u0 + floats[f + 1] * u1 + floats[f + 2] * u2) / max(
+                        height, 1e-300
+                    )
+                    better = -1
+                    first = ints[facet_ints + FACET_INT_WIDTH * position]
+                    for edge in range(
+                        first, first + ints[facet_ints + FACET_INT_WIDTH * position + 1]
+                    ):
+                        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
+                        if twin < 0:
+                            continue
+                        other = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
+                        g = facet_floats + FACET_WIDTH * other
+                        other_height = -(
+                            floats[g] * floats[0]
+                            + floats[g + 1] * floats[1]
+                            + floats[g + 2] * floats[2]
+                            + floats[g + 3]
+                        )
+                        other_value = (
+                            floats[g] * u0 + floats[g + 1] * u1 + floats[g + 2] * u2
+                        ) / max(other_height, 1e-300)
+                        if other_value > value:
+                            value = other_value
+                            better = other
+                    if better < 0:
+                        break
+                    position = better
+                cells[(face * size + row) * size + column] = position
+
+
+@njit(cache=True)
+def _branch_and_bound(
+    floats,
+    ints,
+    position,
+    y0,
+    y1,
+    y2,
+    z_norm,
+    slack,
+    stack,
+    stack_bounds,
+    candidates,
+    distances,
+    planes,
+    count,
+    best,
+):
+    """Evaluate every facet whose node bound does not exclude it, bottom-up from the leaf of
+    the facet at a tree position: the leaf, then each ancestor's other child, each searched
+    depth first, nearer child first. Returns (count, best) as `_record` does.
+
+    Every facet is in the leaf or under one of those children, so none is missed; starting
+    at the walk's facet, whose distance is already near the best, most children are pruned
+    by one bound each.
+    """
+    tolerance = floats[3]
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
+    node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
+    stack[0] = node
+    stack_bounds[0] = 0.0
+    top = 1
+    while True:
+        while top > 0:
+            top -= 1
+            if stack_bounds[top] > best + slack:
+                continue
+            opened = stack[top]
+            if opened >= first_leaf:
+                first = ints[node_ints + NODE_INT_WIDTH * opened]
+                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
+                for facet in range(first, first + leaf_size):
+                    distance, plane = _facet_distance(
+                        floats, ints, facet, y0, y1, y2, best + slack
+                    )
+                    if distance <= best + tolerance:
+                        if count >= 0:
+                            count, best = _record(
+                                candidates,
+                                distances,
+                                planes,
+                                count,
+                                best,
+                                tolerance,
+                                facet,
+                                distance,
+                                plane,
+                            )
+                        elif distance < best:
+                            best = distance
+            else:
+                first = 2 * opened + 1
+                near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
+                far = _node_bound(
+                    floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm
+                )
+                near_child = first
+                far_child = first + 1
+                if far < near:
+                    near, far = far, near
+                    near_child, far_child = far_child, near_child
+                if far <= best + slack:
+                    stack[top] = far_child
+                    stack_bounds[top] = far
+                    top += 1
+                if near <= best + slack:
+                    stack[top] = near_child
+                    stack_bounds[top] = near
+                    top += 1
+        if node == 0:
+            return count, best
+        sibling = node + 1 if node & 1 else node - 1
+        parent = (node - 1) >> 1
+        bound = _node_bound(floats, node_floats + NODE_WIDTH * sibling, y0, y1, y2, z_norm)
+        if bound <= best + slack:
+            stack[0] = sibling
+            stack_bounds[0] = bound
             top = 1
         node = parent
 
@@ -393,14 +774,16 @@ def _ball_query(
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
     """(tree position, signed distance) of the answer for y.
 
-    1. `_walk` from the hint, or (no hint) from the nearest facet of the first leaf reached by
-    the branch and bound below. 2. If the walk certifies the closest point q of P (y outside
-    P, distance d), every facet within d + tol of y has a point within sqrt(2 d tol + tol^2)
-    of q (|y - x|^2 >= d^2 + |x - q|^2 for x in P): only the tree nodes whose box meets that
-    small ball around q are opened. 3. Otherwise (y inside P, or no certificate), branch and
-    bound over the whole tree with `_node_bound`, depth first, nearer child first. Nodes are
-    skipped only when their bound exceeds the best distance by more than the tie tolerance
-    plus a rounding margin, so every facet that could tie is evaluated.
+    1. `_walk` from the hint, or (no hint) from the direction map's facet for y.
+    2. If the walk certifies the closest point q of P (y outside P, distance d), every facet
+    within d + tol of y has a point within sqrt(2 d tol + tol^2) of q (|y - x|^2 >= d^2 +
+    |x - q|^2 for x in P). Usually a local certificate (`_alone_near`, `_star_alone`) shows
+    that only the facets holding q come that close; otherwise the tree nodes whose box meets
+    that small ball around q are opened (`_ball_query`).
+    3. Otherwise (y inside P, or no certificate), branch and bound over the whole tree with
+    `_node_bound`, depth first, nearer child first, from the walk's bound. Nodes are skipped
+    only when their bound exceeds the best distance by more than the tie tolerance plus a
+    rounding margin, so every facet that could tie is evaluated.
     """
     tolerance = floats[3]
     z0 = y0 - floats[0]
@@ -409,128 +792,78 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
     slack = tolerance + floats[4] + floats[5] * z_norm
     facet_count = ints[H_FACETS]
-    node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
-    best = np.inf
-    count = 0
-    walked = False
-    certified = False
-    q0 = q1 = q2 = 0.0
     if 0 <= hint < facet_count:
-        walked = True
-        position, best, plane, q0, q1, q2, certified = _walk(
-            floats, ints, ints[ints[H_TREE_POSITION] + hint], y0, y1, y2
+        start = ints[ints[H_TREE_POSITION] + hint]
+    else:
+        start = ints[ints[H_MAP] + _map_cell(floats, ints, y0, y1, y2)]
+    position, best, plane, q0, q1, q2, certified, edge, where = _walk(
+        floats, ints, start, y0, y1, y2
+    )
+    count, best = _record(
+        candidates, distances, planes, 0, np.inf, tolerance, position, best, plane
+    )
+    radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
+    if not certified:
+        pass
+    elif where == 0 and _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
+        pass  # the only facet within reach
+    elif where > 0 and _star_alone(
+        floats, ints, position, edge, where, q0, q1, q2, 2.0 * radius + slack
+    ):
+        count, best = _record_star(
+            floats,
+            ints,
+            position,
+            edge,
+            where,
+            y0,
+            y1,
+            y2,
+            slack,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
         )
-        count, best = _record(
-            candidates, distances, planes, count, best, tolerance, position, best, plane
+    else:
+        count, best = _ball_query(
+            floats,
+            ints,
+            position,
+            q0,
+            q1,
+            q2,
+            radius,
+            y0,
+            y1,
+            y2,
+            slack,
+            stack,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
         )
-        if certified:
-            radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
-            count, best = _ball_query(
-                floats,
-                ints,
-                position,
-                q0,
-                q1,
-                q2,
-                radius,
-                y0,
-                y1,
-                y2,
-                slack,
-                stack,
-                candidates,
-                distances,
-                planes,
-                count,
-                best,
-            )
-    stack[0] = 0
-    stack_bounds[0] = 0.0
-    top = 0 if certified else 1
-    while top > 0:
-        top -= 1
-        if stack_bounds[top] > best + slack:
-            continue
-        node = stack[top]
-        first = ints[node_ints + NODE_INT_WIDTH * node]
-        leaf_size = ints[node_ints + NODE_INT_WIDTH * node + 1]
-        if leaf_size > 0:
-            nearest = first
-            for position in range(first, first + leaf_size):
-                distance, plane = _facet_distance(floats, ints, position, y0, y1, y2, best + slack)
-                if distance <= best + tolerance:
-                    if distance < best:
-                        nearest = position
-                    if count >= 0:
-                        count, best = _record(
-                            candidates,
-                            distances,
-                            planes,
-                            count,
-                            best,
-                            tolerance,
-                            position,
-                            distance,
-                            plane,
-                        )
-                    elif distance < best:
-                        best = distance
-            if not walked:
-                walked = True
-                position, distance, plane, q0, q1, q2, certified = _walk(
-                    floats, ints, nearest, y0, y1, y2
-                )
-                if count >= 0:
-                    count, best = _record(
-                        candidates,
-                        distances,
-                        planes,
-                        count,
-                        best,
-                        tolerance,
-                        position,
-                        distance,
-                        plane,
-                    )
-                if certified:  # the rest is a ball query around q
-                    radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
-                    count, best = _ball_query(
-                        floats,
-                        ints,
-                        position,
-                        q0,
-                        q1,
-                        q2,
-                        radius,
-                        y0,
-                        y1,
-                        y2,
-                        slack,
-                        stack,
-                        candidates,
-                        distances,
-                        planes,
-                        count,
-                        best,
-                    )
-                    top = 0
-        else:
-            near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
-            far = _node_bound(floats, node_floats + NODE_WIDTH * (first + 1), y0, y1, y2, z_norm)
-            near_child = first
-            far_child = first + 1
-            if far < near:
-                near, far = far, near
-                near_child, far_child = far_child, near_child
-            if far <= best + slack:
-                stack[top] = far_child
-                stack_bounds[top] = far
-                top += 1
-            if near <= best + slack:
-                stack[top] = near_child
-                stack_bounds[top] = near
-                top += 1
+    if not certified:
+        count, best = _branch_and_bound(
+            floats,
+            ints,
+            position,
+            y0,
+            y1,
+            y2,
+            z_norm,
+            slack,
+            stack,
+            stack_bounds,
+            candidates,
+            distances,
+            planes,
+            count,
+            best,
+        )
     # Tie rule: the lowest facet index among the facets within the tolerance of the minimum;
     # outside P iff one of them has a.y + b > 0 (some facet holding the closest point of P
     # does, since y - q is a nonnegative combination of their normals).
@@ -563,18 +896,32 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
 
 
 @njit(cache=True)
-def query_point(point, hint, floats, ints):
-    """Answer one query; y is read from `point`, which then receives the closest point.
+def split(data):
+    """(floats, ints) of the combined array: the floats, then the ints' bytes as float64.
 
-    Returns (facet index, signed distance), or (-1, nan) when y is not finite.
+    One array instead of two saves the unboxing of an argument on every call from Python.
     """
-    y0 = point[0]
-    y1 = point[1]
-    y2 = point[2]
+    start = int(data[F_INT_START])
+    return data[:start], data[start:].view(np.int64)
+
+
+@njit(cache=True)
+def query_point(point, hint, data, closest):
+    """Answer one query: y is read from `point`, `closest` receives the closest point.
+
+    Returns (facet index, signed distance); (-1, nan) when y is not finite, (-2, nan) when
+    `point` does not hold 3 numbers.
+    """
+    if point.shape[0] != 3:
+        return -2, np.nan
+    y0 = float(point[0])
+    y1 = float(point[1])
+    y2 = float(point[2])
     if not (math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
         return -1, np.nan
-    integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
-    reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
+    floats, ints = split(data)
+    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
+    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
     stack = integers[:STACK_SIZE]
     candidates = integers[STACK_SIZE:]
     stack_bounds = reals[:STACK_SIZE]
@@ -583,15 +930,18 @@ def query_point(point, hint, floats, ints):
     position, signed = _search(
         floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
     )
-    _, _, point[0], point[1], point[2], _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
+    _, _, closest[0], closest[1], closest[2], _, _ = _closest_feature(
+        floats, ints, position, y0, y1, y2
+    )
     return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed
 
 
 @njit(cache=True)
-def query_points(points, hint, floats, ints, indices, signed, closest):
+def query_points(points, hint, data, indices, signed, closest):
     """Answer a sequence of queries, each seeded with the previous answer."""
-    integers = np.empty(STACK_SIZE + CANDIDATE_CAPACITY, dtype=np.int64)
-    reals = np.empty(STACK_SIZE + 2 * CANDIDATE_CAPACITY)
+    floats, ints = split(data)
+    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
+    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
     stack = integers[:STACK_SIZE]
     candidates = integers[STACK_SIZE:]
     stack_bounds = reals[:STACK_SIZE]

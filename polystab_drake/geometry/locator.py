@@ -13,19 +13,28 @@ index i with d_i(y) <= min_j d_j(y) + 1e-12 (`TIE_TOLERANCE`, metres), exactly a
 Technique (chosen on measurement, see ``benchmarks/bench_locator.py``), in numba-compiled
 kernels (`_locator_kernels`):
 
-1. A walk over the surface from the hint (the previous answer) certifies the closest point q
-   of P when y is outside: q is the closest point of P iff y - q lies in P's normal cone at q,
-   a local test (y above the facet plane; outside the neighbour's edge; inside the vertex's
-   polar cone). When the test fails a neighbour facet is strictly nearer and the walk steps
-   there. Every facet that can tie then passes within sqrt(2 d tol + tol^2) of q, so a
-   bottom-up query of that tiny ball in the facet tree finishes the job (about 25 box tests
-   at 100000 facets).
-2. Otherwise (y inside P, or no certificate), branch and bound over a bounding-volume tree of
-   the facets (median splits of the facet centroids, 4 facets per leaf). A node's lower bound
-   is the larger of the distance to its oriented box (axes from its mean normal, thin across
-   the surface) and the smallest |a.y + b| over its cone of normals and range of offsets; the
-   second bound is what prunes deep inside P, where many planes are nearly equidistant.
-   Without a hint, the walk starts from the best facet of the first leaf reached.
+0. Start: the hint (the previous answer) or, without one, a direction map: a cube map of the
+   directions from the interior point o (scaled by the bounding box), about two cells per
+   facet, each holding the facet by which the ray from o through the cell's centre leaves P.
+   For a point near the surface that facet is usually the answer or a neighbour of it. The
+   start only changes how long the search takes, never its answer.
+1. A walk over the surface from the start certifies the closest point q of P when y is
+   outside: q is the closest point of P iff y - q lies in P's normal cone at q, a local test
+   (y above the facet plane; outside the neighbour's edge; inside the vertex's polar cone).
+   When the test fails a neighbour facet is strictly nearer and the walk steps there.
+2. Ties, outside: every facet within d + tol of y passes within sqrt(2 d tol + tol^2) of q.
+   P contains the pyramid over each facet from o, so near q it is filled by the pyramids of
+   the facets holding q; when q is farther than that radius from their other side planes
+   (usually: the radius is micrometres), those facets are the only candidates, a local
+   certificate of a few edges. Otherwise a bottom-up query of the tiny ball around q in the
+   facet tree finishes the job.
+3. Inside P, or without a certificate: branch and bound over a bounding-volume tree of the
+   facets (median splits of the facet centroids, 8 facets per leaf), bottom-up from the
+   walk's leaf, so that the walk's near-optimal distance prunes most of the tree at once. A
+   node's lower bound is the larger of the distance to its oriented box (axes from its mean
+   normal, thin across the surface) and the smallest |a.y + b| over its cone of normals and
+   range of offsets; the second bound is what prunes deep inside P, where many planes are
+   nearly equidistant.
 
 Nodes are pruned only when their bound exceeds the best distance by more than the tie
 tolerance plus a rounding margin, so the answer is exact, not approximate. Without numba the
@@ -34,6 +43,7 @@ same kernels run as plain Python (slow, still exact) and the tree is built with 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -45,6 +55,25 @@ TIE_TOLERANCE = 1e-12
 """Facets whose distances are within this many metres of the minimum tie (lowest index wins)."""
 
 __all__ = ["FacetLocator", "TIE_TOLERANCE"]
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _as_point(y) -> np.ndarray:
+    """y as a float64 vector, or ValueError naming its shape."""
+    point = np.asarray(y, dtype=np.float64)
+    if point.shape != (3,):
+        raise ValueError(f"y must have shape (3,), got {point.shape}")
+    return point
+
+
+def _fresh_points():
+    """An endless supply of new (3,) float64 arrays, handed out as rows of (256, 3) blocks.
+
+    next() on it is C code only (no Python frame), about 5x cheaper than np.empty(3).
+    """
+    return itertools.chain.from_iterable(map(np.empty, itertools.repeat((256, 3))))
 
 
 def _edge_twins(start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -62,14 +91,26 @@ def _edge_twins(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     return twins
 
 
+def _tree_depth(facet_count: int, leaf_size: int) -> int:
+    """Levels below the root: the fewest with at most leaf_size facets per leaf, and no more
+    leaves than facets."""
+    depth = 0
+    while facet_count > leaf_size << depth and 2 << depth <= facet_count:
+        depth += 1
+    return depth
+
+
 def _tree_layout(centroids: np.ndarray, leaf_size: int):
-    """Median splits along the longest centroid extent, all nodes of a level at once.
+    """Median splits along the longest centroid extent, all nodes of a level at once, every
+    node down to the same depth: a complete binary tree in heap order (node k's children are
+    2k + 1 and 2k + 2), so that the search finds parents and children without loading them.
 
     Returns (order, levels, node_start, node_count, first_child): order[t] is the facet at
     tree position t; each level is (segment starts, counts, node ids, new-node mask) covering
     every tree position; a leaf has first_child -1.
     """
     facet_count = len(centroids)
+    depth = _tree_depth(facet_count, leaf_size)
     order = np.arange(facet_count)
     starts = np.array([0])
     counts = np.array([facet_count])
@@ -80,7 +121,7 @@ def _tree_layout(centroids: np.ndarray, leaf_size: int):
     levels = []
     while True:
         levels.append((starts, counts, nodes, new))
-        split = counts > leaf_size
+        split = np.full(len(counts), len(levels) <= depth)
         if not split.any():
             break
         points = centroids[order]
@@ -182,7 +223,9 @@ class FacetLocator:
         adjacency: the facet graph (M x M, nonzero for facets sharing a ridge) as a scipy
             sparse matrix, or None. Checked and kept as `adjacency`; the search itself
             derives ridges (shared polygon edges) and vertex stars from `facets`.
-        leaf_size: facets per tree leaf.
+        leaf_size: facets per tree leaf, at most (the leaves of the complete tree hold
+            between half of it and all of it).
+        map_density: direction-map cells per facet (the start of a query without a hint).
 
     Tie rule: see `TIE_TOLERANCE`; the answer equals `brute_force`'s.
     """
@@ -195,7 +238,8 @@ class FacetLocator:
         facets: Sequence[np.ndarray] | np.ndarray,
         adjacency: scipy.sparse.spmatrix | scipy.sparse.sparray | None = None,
         *,
-        leaf_size: int = 4,
+        leaf_size: int = 8,
+        map_density: float = 2.0,
     ) -> None:
         vertices = np.ascontiguousarray(vertices, dtype=np.float64)
         normals = np.ascontiguousarray(normals, dtype=np.float64)
@@ -218,6 +262,8 @@ class FacetLocator:
             )
         if leaf_size < 1:
             raise ValueError(f"leaf_size must be positive, got {leaf_size}")
+        if not (np.isfinite(map_density) and map_density > 0.0):
+            raise ValueError(f"map_density must be positive and finite, got {map_density}")
         if isinstance(facets, np.ndarray) and facets.ndim == 2:
             degrees = np.full(len(facets), facets.shape[1], dtype=np.int64)
             corners = np.ascontiguousarray(facets, dtype=np.int64).ravel()
@@ -251,6 +297,13 @@ class FacetLocator:
         )
         reference = centroids.mean(axis=0)
         order, levels, node_start, node_count, first_child = _tree_layout(centroids, leaf_size)
+        first_leaf = len(node_start) // 2  # heap order: the leaves are the last half plus one
+        inner_nodes = np.arange(first_leaf)
+        if not (
+            np.array_equal(first_child[inner_nodes], 2 * inner_nodes + 1)
+            and np.all(first_child[first_leaf:] < 0)
+        ):
+            raise AssertionError("the facet tree is not a complete binary tree in heap order")
         tree_position = np.empty(facet_count, dtype=np.int64)
         tree_position[order] = np.arange(facet_count)
 
@@ -332,14 +385,28 @@ class FacetLocator:
 
         diameter = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
         scale = 1.0 + diameter + float(np.linalg.norm(reference)) + float(np.abs(offsets).max())
+        half_extent = 0.5 * (vertices.max(axis=0) - vertices.min(axis=0))
         header_floats = np.array(
-            [*reference, TIE_TOLERANCE, 1e-10 * scale, 1e-13 + normal_error.max()]
+            [
+                *reference,
+                TIE_TOLERANCE,
+                1e-10 * scale,
+                1e-13 + normal_error.max(),
+                *(1.0 / np.maximum(half_extent, 1e-12 * diameter)),
+                0.0,  # kernels.F_INT_START, set below
+            ]
         )
+        # Direction map: about `map_density` cube-map cells per facet (few without numba,
+        # where it is built by interpreted code).
+        map_size = max(1, int(np.ceil(np.sqrt(map_density * facet_count / 6.0))))
+        if not kernels.HAVE_NUMBA:
+            map_size = min(map_size, 4)
         float_parts = [
             header_floats,
             records.ravel(),
             np.column_stack((tree_normals, offsets[order])).ravel(),
             edges.ravel(),
+            np.zeros(kernels.FLOAT_SCRATCH),
         ]
         int_parts = [
             np.zeros(kernels.HEADER, dtype=np.int64),
@@ -349,6 +416,8 @@ class FacetLocator:
             edge_ints.ravel(),
             star_indptr,
             star_facets,
+            np.full(6 * map_size * map_size, -1, dtype=np.int64),
+            np.zeros(kernels.INT_SCRATCH, dtype=np.int64),
         ]
         float_offsets = np.cumsum([0] + [len(p) for p in float_parts])
         int_offsets = np.cumsum([0] + [len(p) for p in int_parts])
@@ -364,8 +433,16 @@ class FacetLocator:
         header[kernels.H_EDGE_INTS] = int_offsets[4]
         header[kernels.H_STAR_INDPTR] = int_offsets[5]
         header[kernels.H_STAR_INDICES] = int_offsets[6]
-        self._floats = np.concatenate(float_parts)
-        self._ints = np.concatenate(int_parts)
+        header[kernels.H_MAP] = int_offsets[7]
+        header[kernels.H_MAP_SIZE] = map_size
+        header[kernels.H_FIRST_LEAF] = first_leaf
+        header[kernels.H_FLOAT_SCRATCH] = float_offsets[4]
+        header[kernels.H_INT_SCRATCH] = int_offsets[8]
+        header_floats[kernels.F_INT_START] = float_offsets[-1]
+        self._data = np.concatenate((*float_parts, np.concatenate(int_parts).view(np.float64)))
+        floats, ints = kernels.split(self._data)
+        kernels.direction_map(floats, ints, map_size, ints[int_offsets[7] : int_offsets[8]])
+        self._fresh_points = _fresh_points()
         self.adjacency = adjacency
         self.node_count = len(node_start)
 
@@ -374,19 +451,33 @@ class FacetLocator:
         """Number of facets M."""
         return len(self.normals)
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_fresh_points"]  # an iterator: made anew on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._fresh_points = _fresh_points()
+
     def query(self, y: np.ndarray, hint: int = -1) -> tuple[int, float, np.ndarray]:
         """(nearest facet index, signed distance to the surface, closest surface point).
 
         `hint` is a facet expected to be near, normally the previous answer (-1: none); it
-        only speeds the search up.
+        only speeds the search up. The closest point is a new array on every call.
         """
-        point = np.array(y, dtype=np.float64)  # a fresh array: it receives the closest point
-        if point.shape != (3,):
-            raise ValueError(f"y must have shape (3,), got {point.shape}")
-        index, signed = kernels.query_point(point, hint, self._floats, self._ints)
+        # A query costs a few microseconds, so the checks are the cheapest that keep every
+        # input safe: a float64 vector goes to the kernel as it is (which checks its length
+        # and finiteness), anything else through numpy first.
+        if type(y) is not np.ndarray or y.dtype is not _FLOAT64 or y.ndim != 1:
+            y = _as_point(y)
+        closest = next(self._fresh_points)
+        index, signed = kernels.query_point(y, hint, self._data, closest)
         if index < 0:
+            if index == -2:
+                raise ValueError(f"y must have shape (3,), got {y.shape}")
             raise ValueError(f"y must be finite, got {y}")
-        return index, signed, point
+        return index, signed, closest
 
     def query_many(
         self, Y: np.ndarray, hint: int = -1
@@ -403,7 +494,7 @@ class FacetLocator:
         indices = np.empty(len(points), dtype=np.int64)
         signed = np.empty(len(points))
         closest = np.empty((len(points), 3))
-        kernels.query_points(points, int(hint), self._floats, self._ints, indices, signed, closest)
+        kernels.query_points(points, int(hint), self._data, indices, signed, closest)
         return indices, signed, closest
 
     def _padded_polygons(self):
