@@ -130,7 +130,9 @@ def _MakeTransversalController(scenario: Scenario) -> TransversalStateFeedback:
         return TransversalStateFeedback(config.kp, config.kd)
     if isinstance(config, LQR):
         return TransversalStateFeedback.Lqr(config.state_cost, config.input_cost)
-    robust = MakeRobustTransversalController(config)
+    # Sampled control: the integrals are discrete at the control period (continuous ones put
+    # the Python controller into every derivative evaluation of the stiff friction model).
+    robust = MakeRobustTransversalController(config, scenario.control_period)
     if robust is not None:
         return robust
     raise ScenarioError(f"unknown transversal controller {type(config).__name__}")
@@ -208,7 +210,9 @@ def BuildPolytopeStabilization(
     elif isinstance(tangential_config, (PathFollowing, Tracking)):
         from polystab_drake.systems.path_following import MakeSurfaceMotionController
 
-        tangential = MakeSurfaceMotionController(tangential_config, polytope, fixed_facet)
+        tangential = MakeSurfaceMotionController(
+            tangential_config, polytope, fixed_facet, scenario.control_period
+        )
     else:
         raise ScenarioError(f"unknown tangential controller {type(tangential_config).__name__}")
     builder.AddNamedSystem("tangential_controller", tangential)

@@ -93,8 +93,11 @@ class JointFriction:
 
 
 # --- diagram pieces --------------------------------------------------------------------------
-def MakeRobustTransversalController(config):
-    """The controller of a ``!PID`` or ``!LyapunovRedesign`` config, or None for other kinds."""
+def MakeRobustTransversalController(config, integration_period: float = 0.0):
+    """The controller of a ``!PID`` or ``!LyapunovRedesign`` config, or None for other kinds.
+
+    `integration_period` > 0 (the control period) makes the integral discrete state.
+    """
     if isinstance(config, PID):
         return TransversalPID(
             config.kp,
@@ -102,6 +105,7 @@ def MakeRobustTransversalController(config):
             config.kd,
             reset_on_facet_switch=config.reset_on_facet_switch,
             integral_limit=config.integral_limit,
+            integration_period=integration_period,
         )
     if isinstance(config, LyapunovRedesign):
         return TransversalLyapunovRedesign(
@@ -112,6 +116,7 @@ def MakeRobustTransversalController(config):
             boundary_layer=config.boundary_layer,
             reset_on_facet_switch=config.reset_on_facet_switch,
             integral_limit=config.integral_limit,
+            integration_period=integration_period,
         )
     return None
 

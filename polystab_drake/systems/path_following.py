@@ -25,6 +25,11 @@ J' = varpi_dot - speed (the arc-length lag behind the reference), a continuous s
 with only kd_speed * speed (0.06 m/s^2 for table 5.3), which joint stiction easily holds.
 With the defaults (ki = 0, rho = 0, ki_speed = 0) the system has no state and is exactly the
 nominal law.
+
+Integral states are continuous by default; with ``integration_period`` T > 0 (the diagram
+passes the control period) they are discrete, forward-Euler I[k+1] = I[k] + T eps1[k] (and J
+alike), as ``TransversalPID``'s: the sampled controller behind the zero-order hold, and no
+Python in the simulator's derivative evaluations.
 """
 
 import numpy as np
@@ -91,8 +96,11 @@ class NestedPathFollowing(LeafSystem):
         polytope=None,
         route_kp: float = 1.0,
         route_kd: float = 2.0,
+        integration_period: float = 0.0,
     ):
         super().__init__()
+        if not integration_period >= 0:
+            raise ValueError(f"integration_period must be >= 0, got {integration_period}")
         if not (route_kp > 0 and route_kd > 0):
             raise ValueError(f"route gains must be positive: {route_kp}, {route_kd}")
         if not (kp > 0 and kd > 0 and kd_speed > 0):
@@ -144,12 +152,33 @@ class NestedPathFollowing(LeafSystem):
         self._path_state_port = self.DeclareVectorOutputPort(
             "path_state", BasicVector(PATH_STATE_SIZE), self._CalcPathState
         )
-        # Continuous state: [I] if ki > 0 (integral of eps1, m s), then [J] if ki_speed > 0
-        # (integral of the arc-rate error, m).
+        # State: [I] if ki > 0 (integral of eps1, m s), then [J] if ki_speed > 0 (integral of
+        # the arc-rate error, m); continuous, or one discrete group updated every
+        # integration_period.
+        self.integration_period = float(integration_period)
         self._speed_index = 1 if self.ki > 0 else 0
         num_states = int(self.ki > 0) + int(self.ki_speed > 0)
-        if num_states:
+        if num_states and self.is_discrete():
+            self._integral_group = self.DeclareDiscreteState(num_states)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                self.integration_period, 0.0, self._DiscreteIntegralUpdate
+            )
+        elif num_states:
             self.DeclareContinuousState(num_states)
+
+    def is_discrete(self) -> bool:
+        """True if the integral states are discrete (``integration_period`` > 0)."""
+        return self.integration_period > 0
+
+    def _IntegralVector(self, context: Context):
+        if self.is_discrete():
+            return context.get_discrete_state(self._integral_group)
+        return context.get_continuous_state_vector()
+
+    def _MutableIntegralVector(self, context: Context):
+        if self.is_discrete():
+            return context.get_mutable_discrete_state(self._integral_group)
+        return context.get_mutable_continuous_state_vector()
 
     def has_integral(self) -> bool:
         return self.ki > 0
@@ -158,7 +187,7 @@ class NestedPathFollowing(LeafSystem):
         """I (m s); 0 without integral action."""
         if not self.has_integral():
             return 0.0
-        return float(context.get_continuous_state_vector().GetAtIndex(0))
+        return float(self._IntegralVector(context).GetAtIndex(0))
 
     def has_speed_integral(self) -> bool:
         return self.ki_speed > 0
@@ -167,12 +196,12 @@ class NestedPathFollowing(LeafSystem):
         """J (m), the integral of the arc-rate error; 0 without speed integral action."""
         if not self.has_speed_integral():
             return 0.0
-        return float(context.get_continuous_state_vector().GetAtIndex(self._speed_index))
+        return float(self._IntegralVector(context).GetAtIndex(self._speed_index))
 
     def SetSpeedIntegral(self, context: Context, value: float) -> None:
         if not self.has_speed_integral():
             raise RuntimeError("this NestedPathFollowing has no speed integral (ki_speed = 0)")
-        context.get_mutable_continuous_state_vector().SetAtIndex(self._speed_index, float(value))
+        self._MutableIntegralVector(context).SetAtIndex(self._speed_index, float(value))
 
     def SpeedCommand(self, speed_error: float, speed_integral: float = 0.0) -> float:
         """w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J) (varpi'' = w_speed)."""
@@ -184,7 +213,7 @@ class NestedPathFollowing(LeafSystem):
     def SetIntegral(self, context: Context, value: float) -> None:
         if not self.has_integral():
             raise RuntimeError("this NestedPathFollowing has no integral state (ki = 0)")
-        context.get_mutable_continuous_state_vector().SetAtIndex(0, float(value))
+        self._MutableIntegralVector(context).SetAtIndex(0, float(value))
 
     def RedesignSignal(self, eps1: float, eps2: float) -> float:
         """w = 2 B' P (eps1, eps2)."""
@@ -302,32 +331,43 @@ class NestedPathFollowing(LeafSystem):
         winding_up = (integral >= limit and error > 0) or (integral <= -limit and error < 0)
         return 0.0 if (np.isnan(error) or winding_up) else float(error)
 
-    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
-        if not (self.has_integral() or self.has_speed_integral()):
-            return
-        # I' = eps1 and J' = varpi_dot - speed on the path's facets, 0 elsewhere.
+    def IntegralRates(self, context: Context) -> np.ndarray:
+        """(I', J') as stored (only the states that exist): I' = eps1 and J' = varpi_dot -
+        speed on the path's facets, 0 elsewhere and at a clamp pushed outward."""
         tangential_state = self._state_port.Eval(context)
         facet_signal = self._facet_port.Eval(context)
         path_state = self.CalcPathState(tangential_state, facet_signal)
-        vector = derivatives.get_mutable_vector()
+        rates = []
         if self.has_integral():
-            vector.SetAtIndex(
-                0,
+            rates.append(
                 self._ConditionalRate(
                     path_state[0], self.GetIntegral(context), self.integral_limit
-                ),
+                )
             )
         if self.has_speed_integral():
             speed_error = np.nan
             if not np.isnan(path_state[0]):
                 piece = self.path.PieceOnFacet(UnpackFacet(facet_signal).index)
                 speed_error = path_state[3] - self.SpeedSetpoint(piece, path_state[2])
-            vector.SetAtIndex(
-                self._speed_index,
+            rates.append(
                 self._ConditionalRate(
                     speed_error, self.GetSpeedIntegral(context), self.speed_integral_limit
-                ),
+                )
             )
+        return np.array(rates)
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        if self.is_discrete() or not (self.has_integral() or self.has_speed_integral()):
+            return
+        derivatives.get_mutable_vector().SetFromVector(self.IntegralRates(context))
+
+    def _DiscreteIntegralUpdate(self, context: Context, discrete_state) -> None:
+        # x[k+1] = x[k] + T x'[k] (forward Euler) for x = (I, J).
+        vector = discrete_state.get_mutable_vector(self._integral_group)
+        vector.SetFromVector(
+            self._IntegralVector(context).CopyToVector()
+            + self.integration_period * self.IntegralRates(context)
+        )
 
     def _CalcPathState(self, context, output):
         output.SetFromVector(
@@ -359,8 +399,13 @@ def MakeSurfacePath(config, polytope) -> SurfacePath:
     raise ValueError(f"unknown path kind {type(config).__name__}")
 
 
-def MakeSurfaceMotionController(config, polytope, fixed_facet: int | None) -> LeafSystem:
+def MakeSurfaceMotionController(
+    config, polytope, fixed_facet: int | None, integration_period: float = 0.0
+) -> LeafSystem:
     """The tangential controller of a `PathFollowing` or `Tracking` scenario config.
+
+    `integration_period` (the control period, or 0 for continuous control) makes the path
+    law's integral states discrete (see `NestedPathFollowing`).
 
     Raises:
         ScenarioError: the path is invalid (the message names the `PathError`), or tracking
@@ -391,6 +436,7 @@ def MakeSurfaceMotionController(config, polytope, fixed_facet: int | None) -> Le
             polytope=polytope,
             route_kp=config.route_kp,
             route_kd=config.route_kd,
+            integration_period=integration_period,
         )
     if isinstance(config, Tracking) and config.way_points is not None:
         from polystab_drake.systems.tracking import (

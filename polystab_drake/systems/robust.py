@@ -13,16 +13,22 @@ xi1'' = v + delta (delta the friction's acceleration along the facet normal):
       v_rob = -rho w / |w|     when rho |w| >= mu,
       v_rob = -rho^2 w / mu    otherwise (a boundary layer: continuous, no chattering).
 
-The integral I is continuous state of the controller, integrated exactly between samples.
-With the 100 Hz zero-order hold after the feedback linearization it is the continuous
-counterpart of a forward-Euler digital integrator (they differ by O(T) of one sample's area);
-continuous state works unchanged for a continuous-time controller (``control_period: 0``) and
-needs no event of its own. Anti-windup: conditional integration, so |I| <= integral_limit.
+The integral I is state of the controller. With ``integration_period`` 0 (the default, and
+a continuous-time controller, ``control_period: 0``) it is continuous state, integrated
+exactly by the simulator. With ``integration_period`` T > 0 (the diagram passes the control
+period) it is discrete state, the forward-Euler digital integrator I[k+1] = I[k] + T xi1[k] of
+a sampled controller, updated every T: the command at t_k reads I[k] = T (xi1[0] + ... +
+xi1[k-1]), the continuous integral to O(T) per unit time. This is what a digital controller
+behind the zero-order hold computes anyway, and it keeps the controller out of the
+simulator's derivative evaluations: with continuous I, every derivative evaluation of the
+(stiff, LuGre) plant evaluated xi1, that is the Python task kinematics (~250 us each).
+Anti-windup: conditional integration, so |I| <= integral_limit (to one step, T |xi1|).
 
 Facet switches: with ``reset_on_facet_switch`` the system grows a ``facet`` input (the facet
 signal) and a discrete state holding the last facet index; a periodic unrestricted update
 sets I to zero when the index changes (the integral of one facet's distance means nothing on
-the next facet). Without it, I is kept across switches.
+the next facet); with a discrete integral the same check runs in the integrator's update,
+every T, in place of the unrestricted event. Without it, I is kept across switches.
 """
 
 from __future__ import annotations
@@ -70,7 +76,8 @@ class TransversalPID(LeafSystem):
         output_ports:
         - transversal_command
 
-    Continuous state: I (m s), the integral of the transversal error xi1, zero by default.
+    State: I (m s), the integral of the transversal error xi1, zero by default: continuous
+    state, or (``integration_period`` > 0) discrete state updated every period.
 
     Args:
         kp, ki, kd: the gains (1/s^2, 1/s^3, 1/s); kp, kd > 0 and 0 <= ki < kp kd (the
@@ -78,7 +85,10 @@ class TransversalPID(LeafSystem):
         integral_limit: anti-windup clamp on |I| (m s); ki * integral_limit is the largest
             acceleration the integral may command (m/s^2).
         reset_on_facet_switch: add the ``facet`` input and zero I when its index changes.
-        facet_check_period: how often the facet index is compared (s).
+        facet_check_period: how often the facet index is compared (s), with a continuous
+            integral (a discrete one compares it every integration period).
+        integration_period: 0 for a continuous integral; T > 0 for the forward-Euler
+            discrete integral updated every T (s), normally the control period.
     """
 
     def __init__(
@@ -90,8 +100,11 @@ class TransversalPID(LeafSystem):
         integral_limit: float = np.inf,
         reset_on_facet_switch: bool = False,
         facet_check_period: float = 0.01,
+        integration_period: float = 0.0,
     ):
         super().__init__()
+        if not integration_period >= 0:
+            raise ValueError(f"integration_period must be >= 0, got {integration_period}")
         if not (kp > 0 and kd > 0 and 0 <= ki < kp * kd):
             raise ValueError(
                 f"transversal PID gains need kp > 0, kd > 0 and 0 <= ki < kp kd for a Hurwitz "
@@ -102,8 +115,12 @@ class TransversalPID(LeafSystem):
         self.kp, self.ki, self.kd = float(kp), float(ki), float(kd)
         self.integral_limit = float(integral_limit)
         self.reset_on_facet_switch = bool(reset_on_facet_switch)
+        self.integration_period = float(integration_period)
         self._state_port = self.DeclareVectorInputPort("transversal_state", 2)
-        self._integral_index = self.DeclareContinuousState(1)
+        if self.is_discrete():
+            self._integral_index = self.DeclareDiscreteState(1)
+        else:
+            self._integral_index = self.DeclareContinuousState(1)
         self._facet_port = None
         if self.reset_on_facet_switch:
             if not facet_check_period > 0:
@@ -111,16 +128,22 @@ class TransversalPID(LeafSystem):
             self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
             # The last facet index seen; -1 before the first check.
             self._last_facet_index = self.DeclareDiscreteState(np.array([-1.0]))
-            self.DeclarePeriodicUnrestrictedUpdateEvent(
-                facet_check_period, 0.0, self._ResetOnFacetSwitch
+            if not self.is_discrete():
+                self.DeclarePeriodicUnrestrictedUpdateEvent(
+                    facet_check_period, 0.0, self._ResetOnFacetSwitch
+                )
+        if self.is_discrete():
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                self.integration_period, 0.0, self._DiscreteIntegralUpdate
             )
         # The command depends on xi and I only: no feedthrough from `facet`, so a selector that
         # reads the controller's state makes no algebraic loop.
+        integral_ticket = self.xd_ticket() if self.is_discrete() else self.xc_ticket()
         self._command_port = self.DeclareVectorOutputPort(
             "transversal_command",
             1,
             self._CalcCommand,
-            prerequisites_of_calc={self.xc_ticket(), self._state_port.ticket()},
+            prerequisites_of_calc={integral_ticket, self._state_port.ticket()},
         )
 
     def get_transversal_state_input_port(self):
@@ -138,11 +161,20 @@ class TransversalPID(LeafSystem):
     def has_facet_input_port(self) -> bool:
         return self._facet_port is not None
 
+    def is_discrete(self) -> bool:
+        """True if I is discrete state (``integration_period`` > 0)."""
+        return self.integration_period > 0
+
     def GetIntegral(self, context: Context) -> float:
+        if self.is_discrete():
+            return float(context.get_discrete_state(self._integral_index).GetAtIndex(0))
         return float(context.get_continuous_state_vector().GetAtIndex(0))
 
     def SetIntegral(self, context: Context, value: float) -> None:
-        context.get_mutable_continuous_state_vector().SetAtIndex(0, float(value))
+        if self.is_discrete():
+            context.get_mutable_discrete_state(self._integral_index).SetAtIndex(0, float(value))
+        else:
+            context.get_mutable_continuous_state_vector().SetAtIndex(0, float(value))
 
     def NominalCommand(self, transversal_state, integral: float) -> float:
         """-kp xi1 - kd xi2 - ki clamp(I)."""
@@ -159,14 +191,29 @@ class TransversalPID(LeafSystem):
             0, self.Command(self._state_port.Eval(context), self.GetIntegral(context))
         )
 
-    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+    def IntegralRate(self, context: Context) -> float:
+        """I' = xi1, or 0 at the clamp while xi1 pushes outward (conditional integration)."""
         error = float(self._state_port.Eval(context)[0])
         integral = self.GetIntegral(context)
-        # Conditional integration (anti-windup): stop at the clamp while pushing outward.
         winding_up = (integral >= self.integral_limit and error > 0) or (
             integral <= -self.integral_limit and error < 0
         )
-        derivatives.get_mutable_vector().SetAtIndex(0, 0.0 if winding_up else error)
+        return 0.0 if winding_up else error
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        if not self.is_discrete():
+            derivatives.get_mutable_vector().SetAtIndex(0, self.IntegralRate(context))
+
+    def _DiscreteIntegralUpdate(self, context: Context, discrete_state) -> None:
+        # I[k+1] = I[k] + T xi1[k] (forward Euler), or 0 after a facet switch.
+        integral = self.GetIntegral(context) + self.integration_period * self.IntegralRate(context)
+        if self.reset_on_facet_switch:
+            index = float(round(self._facet_port.Eval(context)[0]))
+            last = discrete_state.get_mutable_vector(self._last_facet_index)
+            if index != last.GetAtIndex(0):
+                last.SetAtIndex(0, index)
+                integral = 0.0
+        discrete_state.get_mutable_vector(self._integral_index).SetAtIndex(0, integral)
 
     def _ResetOnFacetSwitch(self, context: Context, state: State) -> None:
         index = float(round(self._facet_port.Eval(context)[0]))
@@ -192,8 +239,8 @@ class TransversalLyapunovRedesign(TransversalPID):
     the disturbance it cancels.
 
     Args:
-        kp, ki, kd, integral_limit, reset_on_facet_switch, facet_check_period: as for
-            ``TransversalPID``.
+        kp, ki, kd, integral_limit, reset_on_facet_switch, facet_check_period,
+            integration_period: as for ``TransversalPID``.
         bound: rho (m/s^2), the bound on the disturbance acceleration to dominate; the
             saturated term's magnitude.
         boundary_layer: mu (m/s^2, as rho |w|), the width of the linear region: inside it
@@ -211,6 +258,7 @@ class TransversalLyapunovRedesign(TransversalPID):
         integral_limit: float = np.inf,
         reset_on_facet_switch: bool = False,
         facet_check_period: float = 0.01,
+        integration_period: float = 0.0,
     ):
         super().__init__(
             kp,
@@ -219,6 +267,7 @@ class TransversalLyapunovRedesign(TransversalPID):
             integral_limit=integral_limit,
             reset_on_facet_switch=reset_on_facet_switch,
             facet_check_period=facet_check_period,
+            integration_period=integration_period,
         )
         if not (bound >= 0 and boundary_layer > 0):
             raise ValueError(
