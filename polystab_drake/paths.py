@@ -12,6 +12,7 @@ Pieces keep their geometry in task-frame coordinates and project it with the tan
 they are given, so they do not depend on how a facet's basis was chosen.
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -126,25 +127,45 @@ class PolylinePiece:
         self.start_arc_length = float(start_arc_length)
         self._segment_starts = self.start_arc_length + np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(lengths.sum())
+        # Tangent basis (bytes) -> its projected segments: a memo of the pure function
+        # `_Segments` (the controller evaluates the piece with its facet's one basis every
+        # control step), not state.
+        self._segments: dict[bytes, list[tuple]] = {}
+
+    def _Segments(self, Q: np.ndarray) -> list[tuple]:
+        """Per segment, in eta1 coordinates of the basis Q: (start, direction, length, arc
+        at start, left normal) with start and direction as floats and arrays."""
+        key = Q.tobytes()
+        segments = self._segments.get(key)
+        if segments is None:
+            handedness = _Handedness(Q, self.normal)
+            segments = []
+            for k in range(len(self.points) - 1):
+                start, end = Q @ self.points[k], Q @ self.points[k + 1]
+                length = float(np.linalg.norm(end - start))
+                direction = (end - start) / length
+                left = handedness * np.array([-direction[1], direction[0]])
+                segments.append((start, direction, length, float(self._segment_starts[k]), left))
+            self._segments[key] = segments
+        return segments
 
     def Evaluate(self, eta1, tangent_basis) -> PathCoordinates:
-        Q = np.asarray(tangent_basis).reshape(2, 3)
-        eta1 = np.asarray(eta1, dtype=float).reshape(2)
+        Q = np.asarray(tangent_basis, dtype=float).reshape(2, 3)
+        e0, e1 = float(eta1[0]), float(eta1[1])
         best = None
-        for k in range(len(self.points) - 1):
-            start, end = Q @ self.points[k], Q @ self.points[k + 1]
-            length = np.linalg.norm(end - start)
-            direction = (end - start) / length
-            along = float(direction @ (eta1 - start))
-            gap = np.linalg.norm(eta1 - (start + np.clip(along, 0.0, length) * direction))
+        # Scalar arithmetic: numpy's per-call overhead on 2-vectors cost ~70 us a step.
+        for start, direction, length, arc0, left in self._Segments(Q):
+            s0, s1 = float(start[0]), float(start[1])
+            d0, d1 = float(direction[0]), float(direction[1])
+            along = d0 * (e0 - s0) + d1 * (e1 - s1)
+            clamped = min(max(along, 0.0), length)
+            gap = math.hypot(e0 - (s0 + clamped * d0), e1 - (s1 + clamped * d1))
             if best is None or gap < best[0] - 1e-12:
-                best = (gap, start, direction, along, self._segment_starts[k])
-        _, start, direction, along, arc0 = best
-        left = _Handedness(Q, self.normal) * np.array([-direction[1], direction[0]])
+                best = (gap, s0, s1, direction, along, arc0, left)
+        _, s0, s1, direction, along, arc0, left = best
         zero = np.zeros((2, 2))
-        return PathCoordinates(
-            float(left @ (eta1 - start)), left, zero, arc0 + along, direction, zero
-        )
+        rho = float(left[0]) * (e0 - s0) + float(left[1]) * (e1 - s1)
+        return PathCoordinates(rho, left.copy(), zero, arc0 + along, direction.copy(), zero)
 
     def Sample(self, count: int = 0) -> np.ndarray:
         return self.points

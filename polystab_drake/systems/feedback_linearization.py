@@ -75,6 +75,46 @@ def CalcTaskKinematics(
     )
 
 
+class _TaskKinematicsCalculator:
+    """`CalcTaskKinematics` for one plant, frame, point and task frame, with the constant
+    parts (world frame, R_TW and p_TW as arrays) hoisted out of the per-step call: the five
+    plant queries cost ~28 us together, and RigidTransform calls from Python added ~40 us
+    more per step. Same numbers as `CalcTaskKinematics` (tested)."""
+
+    def __init__(self, plant, end_effector_frame, p_FE, X_TW: RigidTransform):
+        self.plant = plant
+        self.frame = end_effector_frame
+        self.p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
+        self.world = plant.world_frame()
+        self.R_TW = np.array(X_TW.rotation().matrix())
+        self.p_TW = np.array(X_TW.translation())
+        self.num_q = plant.num_positions()
+
+    def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
+        plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
+        kV = JacobianWrtVariable.kV
+        plant.SetPositionsAndVelocities(plant_context, state)
+        p_WE = plant.CalcPointsPositions(plant_context, frame, p_FE, world)[:, 0]
+        J = R_TW @ plant.CalcJacobianTranslationalVelocity(
+            plant_context, kV, frame, p_FE, world, world
+        )
+        Jdv_W = plant.CalcBiasTranslationalAcceleration(
+            plant_context, kV, frame, p_FE, world, world
+        )[:, 0]
+        v = state[self.num_q :]
+        return TaskKinematics(
+            positions=state[: self.num_q],
+            velocities=v,
+            end_effector=R_TW @ p_WE + self.p_TW,
+            end_effector_velocity=J @ v,
+            jacobian=J,
+            jacobian_dot_times_v=R_TW @ Jdv_W,
+            mass_matrix=plant.CalcMassMatrix(plant_context),
+            bias=plant.CalcBiasTerm(plant_context),
+            gravity=plant.CalcGravityGeneralizedForces(plant_context),
+        )
+
+
 def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
     """D = [J; S]: the task Jacobian stacked on the rows selecting the redundant joints."""
     selector = np.zeros((len(redundant_joints), jacobian.shape[1]))
@@ -147,6 +187,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._frame = end_effector_frame
         self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
+        self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._min_singular_value = float(min_singular_value)
         self._num_q, self._num_v = num_q, num_v
         num_r = len(self._redundant_joints)
@@ -206,11 +247,9 @@ class TransverseFeedbackLinearization(LeafSystem):
     # -- model terms -------------------------------------------------------------------------
     def _CalcKinematics(self, context, abstract_value):
         holder = abstract_value.get_mutable_value()
-        plant_context = holder[0]
-        self._plant.SetPositionsAndVelocities(plant_context, self._arm_state_port.Eval(context))
-        holder[1] = CalcTaskKinematics(
-            self._plant, plant_context, self._frame, self._p_FE, self._X_TW
-        )
+        # A copy: the cached TaskKinematics must not alias the input port's buffer.
+        state = np.array(self._arm_state_port.Eval(context))
+        holder[1] = self._kinematics.Calc(holder[0], state)
 
     def EvalTaskKinematics(self, context) -> TaskKinematics:
         """The cached model terms at this context's arm state."""

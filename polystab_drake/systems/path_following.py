@@ -33,7 +33,8 @@ Python in the simulator's derivative evaluations.
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
 from polystab_drake.paths import SurfacePath
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
@@ -146,6 +147,16 @@ class NestedPathFollowing(LeafSystem):
         self._routes: dict[int, tuple[list[int], np.ndarray]] = {}
         self._state_port = self.DeclareVectorInputPort("tangential_state", 4)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
+        # The path coordinates at the inputs, shared by the command, the path state and the
+        # integrators' update (the piece's evaluation was done three times a step).
+        self._coordinates_cache = self.DeclareCacheEntry(
+            description="path coordinates",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make((None, None, None)),
+                calc=self._CalcCoordinatesCache,
+            ),
+            prerequisites_of_calc={self._state_port.ticket(), self._facet_port.ticket()},
+        )
         self._command_port = self.DeclareVectorOutputPort(
             "tangential_command", 2, self._CalcCommand
         )
@@ -205,9 +216,8 @@ class NestedPathFollowing(LeafSystem):
 
     def SpeedCommand(self, speed_error: float, speed_integral: float = 0.0) -> float:
         """w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J) (varpi'' = w_speed)."""
-        limited = float(
-            np.clip(speed_integral, -self.speed_integral_limit, self.speed_integral_limit)
-        )
+        limit = self.speed_integral_limit
+        limited = min(max(float(speed_integral), -limit), limit)  # np.clip on a float: ~10 us
         return -self.kd_speed * speed_error - self.ki_speed * limited
 
     def SetIntegral(self, context: Context, value: float) -> None:
@@ -221,7 +231,7 @@ class NestedPathFollowing(LeafSystem):
 
     def PathTransversalCommand(self, eps1: float, eps2: float, integral: float = 0.0) -> float:
         """w_eps = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B' P eps)] (eps'' = w_eps)."""
-        limited = float(np.clip(integral, -self.integral_limit, self.integral_limit))
+        limited = min(max(float(integral), -self.integral_limit), self.integral_limit)
         command = -self.kp * eps1 - self.kd * eps2 - self.ki * limited
         if self.redesign_bound > 0:
             command += LyapunovRedesignCommand(
@@ -268,9 +278,26 @@ class NestedPathFollowing(LeafSystem):
         """v_tangential (2,) at (eta1, eta2) on the facet of `facet_signal` (eq. 4.5), with the
         integral states `integral` (ignored unless ki > 0) and `speed_integral` (ignored unless
         ki_speed > 0)."""
+        facet, piece, c = self._Coordinates(tangential_state, facet_signal)
+        return self._Command(tangential_state, facet, piece, c, integral, speed_integral)
+
+    def _Coordinates(self, tangential_state, facet_signal):
+        """(facet frame, piece on it or None, its PathCoordinates at eta1 or None)."""
         facet = UnpackFacet(facet_signal)
-        eta1, eta2 = tangential_state[:2], tangential_state[2:]
         piece = self.path.PieceOnFacet(facet.index)
+        if piece is None:
+            return facet, None, None
+        return facet, piece, piece.Evaluate(tangential_state[:2], facet.tangent_basis)
+
+    def _CalcCoordinatesCache(self, context, abstract_value):
+        tangential_state = np.array(self._state_port.Eval(context))
+        facet_signal = self._facet_port.Eval(context)
+        abstract_value.set_value(
+            (tangential_state, *self._Coordinates(tangential_state, facet_signal))
+        )
+
+    def _Command(self, tangential_state, facet, piece, c, integral, speed_integral):
+        eta1, eta2 = tangential_state[:2], tangential_state[2:]
         if piece is None and self.polytope is not None:
             _, way_point = self.Route(facet.index)
             Q = facet.tangent_basis
@@ -279,8 +306,6 @@ class NestedPathFollowing(LeafSystem):
             Q = facet.tangent_basis
             nearest = self._samples[np.argmin(np.linalg.norm(self._samples @ Q.T - eta1, axis=1))]
             return -self.kp * (eta1 - Q @ nearest) - self.kd * eta2
-        c = piece.Evaluate(eta1, facet.tangent_basis)
-        decoupling = np.vstack([c.transversal_error_gradient, c.arc_length_gradient])
         transversal_rate = c.transversal_error_gradient @ eta2
         arc_rate = c.arc_length_gradient @ eta2
         w = np.array(
@@ -295,16 +320,24 @@ class NestedPathFollowing(LeafSystem):
         curvature = np.array(
             [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
         )
-        return np.linalg.solve(decoupling, w - curvature)
+        # [drho; dvarpi] x = w - curvature, by Cramer's rule (np.linalg.solve: ~25 us).
+        (g0, g1), (a0, a1) = c.transversal_error_gradient, c.arc_length_gradient
+        r0, r1 = w - curvature
+        determinant = g0 * a1 - g1 * a0
+        if determinant == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return np.array([(r0 * a1 - g1 * r1) / determinant, (g0 * r1 - a0 * r0) / determinant])
 
     def CalcPathState(self, tangential_state, facet_signal) -> np.ndarray:
         """(eps1, eps2, varpi, varpi_dot); NaN on a facet the path does not cross."""
-        facet = UnpackFacet(facet_signal)
-        piece = self.path.PieceOnFacet(facet.index)
-        if piece is None:
+        _, _, c = self._Coordinates(tangential_state, facet_signal)
+        return self._PathState(tangential_state, c)
+
+    @staticmethod
+    def _PathState(tangential_state, c) -> np.ndarray:
+        if c is None:
             return np.full(PATH_STATE_SIZE, np.nan)
-        eta1, eta2 = tangential_state[:2], tangential_state[2:]
-        c = piece.Evaluate(eta1, facet.tangent_basis)
+        eta2 = tangential_state[2:]
         return np.array(
             [
                 c.transversal_error,
@@ -316,9 +349,8 @@ class NestedPathFollowing(LeafSystem):
 
     def _CalcCommand(self, context, output):
         output.SetFromVector(
-            self.CalcCommand(
-                self._state_port.Eval(context),
-                self._facet_port.Eval(context),
+            self._Command(
+                *self._coordinates_cache.Eval(context),
                 self.GetIntegral(context),
                 self.GetSpeedIntegral(context),
             )
@@ -334,9 +366,8 @@ class NestedPathFollowing(LeafSystem):
     def IntegralRates(self, context: Context) -> np.ndarray:
         """(I', J') as stored (only the states that exist): I' = eps1 and J' = varpi_dot -
         speed on the path's facets, 0 elsewhere and at a clamp pushed outward."""
-        tangential_state = self._state_port.Eval(context)
-        facet_signal = self._facet_port.Eval(context)
-        path_state = self.CalcPathState(tangential_state, facet_signal)
+        tangential_state, _, piece, c = self._coordinates_cache.Eval(context)
+        path_state = self._PathState(tangential_state, c)
         rates = []
         if self.has_integral():
             rates.append(
@@ -347,7 +378,6 @@ class NestedPathFollowing(LeafSystem):
         if self.has_speed_integral():
             speed_error = np.nan
             if not np.isnan(path_state[0]):
-                piece = self.path.PieceOnFacet(UnpackFacet(facet_signal).index)
                 speed_error = path_state[3] - self.SpeedSetpoint(piece, path_state[2])
             rates.append(
                 self._ConditionalRate(
@@ -370,9 +400,8 @@ class NestedPathFollowing(LeafSystem):
         )
 
     def _CalcPathState(self, context, output):
-        output.SetFromVector(
-            self.CalcPathState(self._state_port.Eval(context), self._facet_port.Eval(context))
-        )
+        tangential_state, _, _, c = self._coordinates_cache.Eval(context)
+        output.SetFromVector(self._PathState(tangential_state, c))
 
     def get_tangential_state_input_port(self):
         return self._state_port
