@@ -115,3 +115,101 @@ def PolygonDistances(
             best = min(best, d0 * d0 + d1 * d1 + d2 * d2)
         result[s] = np.sqrt(best)
     return result
+
+
+@numba.njit(cache=True)
+def NearFacetChoice(
+    y,
+    ydot,
+    current,
+    candidates,
+    centroids,
+    facet_radii,
+    epsilon,
+    hysteresis,
+    hysteresis_speed,
+    printed_score,
+    tangent_bases,
+    normals,
+    offsets,
+    inward,
+    inward_offset,
+    start,
+    edge,
+    inverse_length2,
+):
+    """The selector's near-surface decision around the current facet, in one compiled call:
+    J = the `candidates` (a superset, from the centroid ball query) within epsilon of y,
+    Algorithm 3.2.3 on J (`ChooseOnRidge` with the speed threshold and plane margin) and the
+    hysteresis rule around `current` (`FacetSelector.SelectFacet`).
+
+    Returns the chosen facet, or -1 when the current facet is farther than epsilon or J is
+    empty or misses it (the caller then takes the general path)."""
+    tables = (normals, offsets, inward, inward_offset, start, edge, inverse_length2)
+    if PolygonDistances(y, np.array([current], dtype=np.int64), *tables)[0] > epsilon:
+        return -1
+    # J: the candidates whose centroid is within epsilon + their circumradius, then within
+    # epsilon by the exact point-to-polygon distance (the selector's _LocalFacetsWithin).
+    within_reach = np.empty(len(candidates), dtype=np.int64)
+    count = 0
+    for s in range(len(candidates)):
+        m = candidates[s]
+        c0 = centroids[m, 0] - y[0]
+        c1 = centroids[m, 1] - y[1]
+        c2 = centroids[m, 2] - y[2]
+        reach = epsilon + facet_radii[m]
+        if c0 * c0 + c1 * c1 + c2 * c2 <= reach * reach:
+            within_reach[count] = m
+            count += 1
+    within_reach = within_reach[:count]
+    distances = PolygonDistances(y, within_reach, *tables)
+    near = np.sort(within_reach[distances <= epsilon])
+    count = len(near)
+    if count == 0:
+        return -1
+    scores = np.empty(count)
+    leaving = np.empty(count, dtype=np.bool_)
+    any_leaving = False
+    current_slot = -1
+    for s in range(count):
+        m = near[s]
+        if m == current:
+            current_slot = s
+        plane = normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
+        rate = normals[m, 0] * ydot[0] + normals[m, 1] * ydot[1] + normals[m, 2] * ydot[2]
+        if printed_score:
+            t0 = tangent_bases[m, 0, 0] * ydot[0] + tangent_bases[m, 0, 1] * ydot[1]
+            t0 += tangent_bases[m, 0, 2] * ydot[2]
+            t1 = tangent_bases[m, 1, 0] * ydot[0] + tangent_bases[m, 1, 1] * ydot[1]
+            t1 += tangent_bases[m, 1, 2] * ydot[2]
+            scores[s] = np.sqrt(plane * plane + (t0 * t0 + t1 * t1))
+        else:
+            scores[s] = np.hypot(plane, rate)
+        leaving[s] = rate > hysteresis_speed or (hysteresis > 0 and plane > hysteresis)
+        any_leaving = any_leaving or leaving[s]
+    if current_slot < 0:
+        return -1
+    restricted = not any_leaving
+    if count == 1:
+        choice_slot = 0
+    else:
+        best = 0.0
+        found = False
+        for s in range(count):
+            eligible = restricted or printed_score or leaving[s]
+            if eligible and (not found or (scores[s] < best if restricted else scores[s] > best)):
+                best = scores[s]
+                found = True
+        choice_slot = -1
+        for s in range(count):  # ties to the lowest index (near is ascending)
+            eligible = restricted or printed_score or leaving[s]
+            if eligible and abs(scores[s] - best) <= 1e-12:
+                choice_slot = s
+                break
+    if near[choice_slot] == current:
+        return current
+    if restricted:
+        better = scores[choice_slot] < scores[current_slot] - hysteresis
+    else:
+        better = scores[choice_slot] > scores[current_slot] + hysteresis
+    return near[choice_slot] if better else current

@@ -69,7 +69,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 from scipy.spatial import cKDTree
 
-from polystab_drake.systems._kernels import PolygonDistances
+from polystab_drake.systems._kernels import NearFacetChoice, PolygonDistances
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -85,6 +85,9 @@ SELECTOR_STATE_SIZE = 3
 NEVER = -1e9
 # Scores closer than this are ties (broken to the lowest index).
 TIE_TOLERANCE = 1e-12
+# Up to this many facets the compiled near-surface test scans every facet (a few us) instead
+# of asking the centroid k-d tree for candidates (whose Python list costs more).
+SCAN_ALL_FACETS = 4096
 
 
 class RidgeChoice(NamedTuple):
@@ -237,6 +240,11 @@ class FacetSelector(LeafSystem):
         )
         self._largest_radius = float(self._facet_radii.max())
         self._centroid_tree = cKDTree(self._centroids)
+        self._all_facets = np.arange(len(self._normals), dtype=np.int64)
+        self._tangent_bases_contiguous = np.ascontiguousarray(self._tangent_bases)
+        self._centroids = np.ascontiguousarray(self._centroids)
+        self._facet_radii = np.ascontiguousarray(self._facet_radii, dtype=float)
+        self._NearChoice(self._centroids[0], np.zeros(3), 0)  # compile / load the kernel
         if distance_method == "exact":
             # Build the polytope's lazy locator now (diagram construction), not in the
             # simulator's initialization event, which the run's wall time includes.
@@ -285,6 +293,12 @@ class FacetSelector(LeafSystem):
         """Algorithm 3.2.1 (lines 2-13; the dwell test is the update's) with hysteresis
         around `current` (None: no current facet, no hysteresis)."""
         y, ydot = np.asarray(y, dtype=float), np.asarray(ydot, dtype=float)
+        if current is not None:
+            # The common case, near the surface around the current facet, compiled (the same
+            # rule as below, which decides every other case).
+            chosen = self._NearChoice(y, ydot, current)
+            if chosen >= 0:
+                return chosen
         local = self._LocalFacetsWithin(y, current) if current is not None else None
         if local is not None:
             # Near: the current facet is within epsilon, so d_min <= epsilon and J is local.
@@ -317,6 +331,40 @@ class FacetSelector(LeafSystem):
         else:
             better = score_choice > score_current + self.hysteresis
         return choice.facet if better else current
+
+    def _NearChoice(self, y, ydot, current: int) -> int:
+        """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`); -1 when the
+        current facet is farther than epsilon (or J misses it): then the general path."""
+        if len(self._normals) <= SCAN_ALL_FACETS:
+            candidates = self._all_facets
+        else:
+            candidates = np.asarray(
+                self._centroid_tree.query_ball_point(y, self.epsilon + self._largest_radius),
+                dtype=np.int64,
+            )
+        polygons = self._polygons
+        return int(
+            NearFacetChoice(
+                np.ascontiguousarray(y),
+                np.ascontiguousarray(ydot),
+                int(current),
+                candidates,
+                self._centroids,
+                self._facet_radii,
+                self.epsilon,
+                self.hysteresis,
+                self.hysteresis_speed,
+                self.ridge_score == "printed",
+                self._tangent_bases_contiguous,
+                polygons.normals,
+                polygons.offsets,
+                polygons.inward,
+                polygons.inward_offset,
+                polygons.start,
+                polygons.edge,
+                polygons.inverse_length2,
+            )
+        )
 
     def _ClosestFacet(self, y, current: int | None) -> int:
         """The facet holding the closest point of P (Algorithm 3.2.1, line 7).
