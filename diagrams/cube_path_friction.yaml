@@ -1,5 +1,5 @@
 # Path following around the cube's meridian with joint friction (thesis section 5.3.2,
-# figures 5.24-5.27). Two scenarios in one file, read with
+# figures 5.24-5.27). Three scenarios in one file, read with
 # LoadScenario(filename=..., scenario_name=<key>); each `name` equals its key.
 #
 # Base: cube_path (cube [0.1, 0.2]^3, meridian at z = 0.15, task frame, redundant wrist), with
@@ -7,7 +7,9 @@
 # to 0.025 m/s (cube_path chose 0.05 to keep the ridge overshoot a few mm and show a loop in
 # 20 s; the thesis slowed down "to decrease the overshoot when switching"); robust laws.
 # - cube_path_friction_off: 4 cm off the +x facet (arm.RECOMMENDED_PLACEMENTS "off_cube");
-# - cube_path_friction_on: at rest on the meridian on the +x facet ("on_cube").
+# - cube_path_friction_on: at rest on the meridian on the +x facet ("on_cube");
+# - cube_path_friction_on_1khz: cube_path_friction_on with the controller sampled at 1 kHz
+#   (SPEC: "simulate the controller ... at 100 Hz ... and at 1 kHz"; issue 7's speed target).
 #
 # Friction: LuGre on every joint, unknown to the controller, at circle_friction's magnitudes
 # (plane_friction's Coulomb / stiction / 100: shoulder 0.01 / 0.014 N m, elbow 0.005 / 0.007),
@@ -129,3 +131,11 @@ cube_path_friction_on:
   description: Cube meridian with friction from rest on the +x facet; a full meridian loop.
   initial_positions: [0.0, 0.5943858, 1.796230337, 0.0]
   duration: 20.0
+
+cube_path_friction_on_1khz:
+  <<: *base
+  name: cube_path_friction_on_1khz
+  description: cube_path_friction_on with the controller (and its integrals) sampled at 1 kHz.
+  initial_positions: [0.0, 0.5943858, 1.796230337, 0.0]
+  duration: 20.0
+  control_period: 0.001

@@ -230,18 +230,20 @@ class TransverseFeedbackLinearization(LeafSystem):
             {self._kinematics_cache.ticket()},
         )
         self._torque_port = self.DeclareVectorOutputPort("torque", num_v, self._CalcTorque)
-        # Compile (or load from numba's cache) the torque kernel now, not in the first step.
-        identity = np.eye(num_v)
+        # Compile (or load from numba's cache) the torque kernel now, not in the first step,
+        # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
+        # specializes on layout, and a load inside the run costs ~20 ms of its wall time).
+        kinematics = self._kinematics.Calc(plant_context.Clone(), np.zeros(num_q + num_v))
         FeedbackTorque(
-            identity[:3],
+            kinematics.jacobian,
             self._selector,
             np.zeros(FACET_SIGNAL_SIZE),
             np.zeros(3),
-            np.zeros(3),
+            kinematics.jacobian_dot_times_v,
             np.zeros(num_r),
-            identity,
-            np.zeros(num_v),
-            np.zeros(num_v),
+            kinematics.mass_matrix,
+            kinematics.bias,
+            kinematics.gravity,
         )
 
     # -- model terms -------------------------------------------------------------------------

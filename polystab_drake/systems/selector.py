@@ -244,11 +244,15 @@ class FacetSelector(LeafSystem):
         self._tangent_bases_contiguous = np.ascontiguousarray(self._tangent_bases)
         self._centroids = np.ascontiguousarray(self._centroids)
         self._facet_radii = np.ascontiguousarray(self._facet_radii, dtype=float)
-        self._NearChoice(self._centroids[0], np.zeros(3), 0)  # compile / load the kernel
+        # Load the compiled kernels now, with the argument types of a run (numba specializes
+        # on layout and writability): a load costs 10-20 ms, inside the run's wall time if
+        # left to the first step.
+        self._NearChoice(np.array(self._centroids[0]), np.zeros(3), 0)
         if distance_method == "exact":
             # Build the polytope's lazy locator now (diagram construction), not in the
             # simulator's initialization event, which the run's wall time includes.
             polytope.locator  # noqa: B018
+            polytope.nearest_facet(np.array(self._centroids[0]))
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
         initial = np.array([0.0, NEVER, 0.0])
