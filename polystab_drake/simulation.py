@@ -215,7 +215,9 @@ def _MakeMonitor(built, diagram):
             )
         if t < next_check[0]:
             return succeeded
-        next_check[0] = t + period
+        # The next check at the next log sample (the logs evaluated the end-effector there
+        # already: no extra kinematics), with a rounding allowance for sample times.
+        next_check[0] = t + period * (1.0 - 1e-9)
         y = end_effector_port.Eval(context)[:3]
         off = np.linalg.norm(y - center) - radius
         if off > limit:

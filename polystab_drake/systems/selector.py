@@ -66,7 +66,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from scipy.spatial import cKDTree
 
 from polystab_drake.systems._kernels import NearFacetChoice, PolygonDistances
@@ -80,6 +80,12 @@ FACET_INDEX = 0
 LAST_SWITCH_TIME = 1
 SWITCH_COUNT = 2
 SELECTOR_STATE_SIZE = 3
+
+# An update that keeps the facet reports "did nothing": the simulator then leaves the context
+# alone (applying an unrestricted update invalidates every cached value of the diagram,
+# so the feedback linearization's outputs were computed twice per step).
+_DID_NOTHING = EventStatus.DidNothing()
+_SUCCEEDED = EventStatus.Succeeded()
 
 # "No switch yet": far enough in the past that the dwell test always passes.
 NEVER = -1e9
@@ -276,13 +282,13 @@ class FacetSelector(LeafSystem):
         t = context.get_time()
         # Algorithm 3.2.1, line 1 (with a rounding allowance so t_d = k periods is exact).
         if t - last_switch < self.dwell_time - 1e-9:
-            return
+            return _DID_NOTHING
         y, ydot = self._ReadEndEffector(context)
         chosen = self.SelectFacet(y, ydot, facet)
-        if chosen != facet:
-            state.get_mutable_discrete_state(self._state_index).SetFromVector(
-                [chosen, t, count + 1]
-            )
+        if chosen == facet:
+            return _DID_NOTHING
+        state.get_mutable_discrete_state(self._state_index).SetFromVector([chosen, t, count + 1])
+        return _SUCCEEDED
 
     def _ReadEndEffector(self, context):
         x = self._end_effector_state_port.Eval(context)
