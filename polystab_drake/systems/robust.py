@@ -34,7 +34,7 @@ every T, in place of the unrestricted event. Without it, I is kept across switch
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
+from pydrake.systems.framework import BasicVector, Context, EventStatus, LeafSystem, State
 from scipy.linalg import solve_continuous_lyapunov
 
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
@@ -215,12 +215,14 @@ class TransversalPID(LeafSystem):
                 integral = 0.0
         discrete_state.get_mutable_vector(self._integral_index).SetAtIndex(0, integral)
 
-    def _ResetOnFacetSwitch(self, context: Context, state: State) -> None:
+    def _ResetOnFacetSwitch(self, context: Context, state: State) -> EventStatus:
         index = float(round(self._facet_port.Eval(context)[0]))
-        last = state.get_mutable_discrete_state(self._last_facet_index)
-        if index != last.GetAtIndex(0):
-            last.SetAtIndex(0, index)
-            state.get_mutable_continuous_state().get_mutable_vector().SetAtIndex(0, 0.0)
+        if index == context.get_discrete_state(self._last_facet_index).GetAtIndex(0):
+            # Unchanged: the simulator skips applying it (which would invalidate every cache).
+            return EventStatus.DidNothing()
+        state.get_mutable_discrete_state(self._last_facet_index).SetAtIndex(0, index)
+        state.get_mutable_continuous_state().get_mutable_vector().SetAtIndex(0, 0.0)
+        return EventStatus.Succeeded()
 
 
 class TransversalLyapunovRedesign(TransversalPID):
