@@ -179,8 +179,9 @@ class TransversalPID(LeafSystem):
     def NominalCommand(self, transversal_state, integral: float) -> float:
         """-kp xi1 - kd xi2 - ki clamp(I)."""
         xi = np.asarray(transversal_state, dtype=float)
-        limited = float(np.clip(integral, -self.integral_limit, self.integral_limit))
-        return -self.kp * xi[0] - self.kd * xi[1] - self.ki * limited
+        # A scalar clamp: np.clip on a float costs ~10 us, a tenth of the control step's budget.
+        limited = min(max(float(integral), -self.integral_limit), self.integral_limit)
+        return -self.kp * float(xi[0]) - self.kd * float(xi[1]) - self.ki * limited
 
     def Command(self, transversal_state, integral: float) -> float:
         """The law this system outputs, as a plain function (for tests and plots)."""
