@@ -41,19 +41,29 @@
 #
 # Measured at full duration (away from switches = outside 0.5 s after each switch, from t = 0
 # on the cube, from the first switch off it; peak |torque| per joint against limits
-# 40 / 40 / 15 / 5 N m; no saturation in any run):
-#   on,  robust  (20 s): facets +x, -y, -x, +y, +x, -y, -x (switches 1.45, 5.12, 8.23, 11.97,
-#        15.05, 18.75 s: full loop at 15.05 s); surface max 1.17 / mean 0.24 mm; path max
-#        1.17 / mean 0.36 mm; max |xi1| after switches 14.5-14.7 mm, 0 mm through the new
-#        plane, settling (< 1 mm) 0.40-0.54 s; peak torque 0.32 / 5.25 / 1.40 / 0.07 N m;
-#        1.77x real time.
+# 40 / 40 / 15 / 5 N m; no saturation in any run). The integrals are discrete, forward Euler
+# at the control period (systems/robust.py); with the continuous integrals of the first
+# version every number below was the same to the digits shown except the switch times
+# (0.01-0.04 s later: 1.45, 5.12, 8.23, 11.97, 15.05, 18.75 on; 0.69, 4.22, 7.48, 11.28 off)
+# and the surface / path means (0.24 / 0.36 mm on, 0.26 / 0.31 mm off), and the runs took
+# 1.77x / 1.50x real time.
+#   on,  robust  (20 s): facets +x, -y, -x, +y, +x, -y, -x (switches 1.44, 5.11, 8.22, 11.95,
+#        15.02, 18.71 s: full loop at 15.02 s); surface max 1.17 / mean 0.26 mm; path max
+#        1.17 / mean 0.37 mm; max |xi1| after switches 14.5-14.7 mm, 0 mm through the new
+#        plane, settling (< 1 mm) 0.40-0.54 s; peak torque 0.33 / 5.25 / 1.40 / 0.06 N m;
+#        7.2x real time.
 #   on,  nominal (20 s): same switches (+-0.02 s); surface max 0.56 mm; path max 0.82 mm;
 #        through the plane <= 0.07 mm, settling 0.31-0.39 s; peak 0.38 / 5.25 / 1.42 / 0.07.
 #   off, robust  (12 s): within 2 mm of P at 0.47 s; facets +x, -y, -x, +y, +x (switches
-#        0.69, 4.22, 7.48, 11.28 s); surface max 1.26 / mean 0.26 mm; path max 1.27 mm;
-#        max |xi1| 14.5-14.6 mm, settling 0.41-0.56 s; peak 0.26 / 7.49 / 1.40 / 0.06 N m;
-#        1.50x real time.
+#        0.69, 4.21, 7.46, 11.25 s); surface max 1.27 / mean 0.28 mm; path max 1.27 mm;
+#        max |xi1| 14.4-14.7 mm, settling 0.41-0.56 s; peak 0.26 / 7.49 / 1.40 / 0.06 N m;
+#        6.0x real time.
 #   off, nominal (12 s): at P 0.41 s, same facets; surface max 0.73 mm; path max 0.77 mm.
+#   on_1khz, robust (20 s, 1 kHz control): same facets (switches 1.432, 5.099, 8.209, 11.938,
+#        15.012, 18.703 s); surface max 1.23 / mean 0.24 mm; path max 1.23 / mean 0.33 mm;
+#        max |xi1| after switches 15.0 mm, 0 mm through the plane, settling 0.41-0.55 s;
+#        peak torque 0.33 / 5.25 / 1.40 / 0.06 N m; 1.2-2.2x real time (benchmarks/README.md).
+# (Real-time factors on the project's 2-core machine under a load average of 1.4-2.)
 # See tests/test_cube_path_friction.py (shortened runs).
 cube_path_friction_base: &base
   name: cube_path_friction_base
