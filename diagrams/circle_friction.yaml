@@ -30,7 +30,8 @@
 # transversal integral does not beat the PD here (the arm moving at full speed sees more
 # friction reversal than the near-stuck uncompensated one); the radial error is what the
 # integral and, far more, the redesign on eps (rho 5 m/s^2 >> the friction) remove.
-# Control period: 1 kHz.
+# Control period: 1 kHz. Re-measured with the integrals discrete at the control period
+# (systems/robust.py; they were continuous state): the same numbers to the digits shown.
 circle_friction_base: &base
   name: circle_friction_base
   description: plane_circle with LuGre friction on every joint.
