@@ -1,12 +1,14 @@
 """Real-time factor of every scenario in diagrams/: simulated seconds per wall-clock second.
 
-Run: ``python benchmarks/bench_scenarios.py [--duration 3] [--only NAME ...]``
+Run: ``python benchmarks/bench_scenarios.py [--duration 3] [--repeat 3] [--only NAME ...]``
 
 Each scenario (each top-level key of a multi-scenario file) is built through the same factory
 as the command line and simulated for `--duration` seconds (or its own duration if shorter);
 the time to build the diagram (including the polytope) is reported apart. On the sphere
 scenarios the selector also runs with the thesis's own distance methods beside ours:
 ``projection`` (Algorithm B.1.1, a Python loop over the facets) and ``qp`` (B.2.1, cvxpy).
+With ``--repeat N`` each run is repeated N times and the median reported (on a shared
+machine single runs vary by +-30 %).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import argparse
 import dataclasses as dc
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -34,6 +37,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=3.0)
     parser.add_argument("--only", nargs="*", help="scenario names to run")
+    parser.add_argument("--repeat", type=int, default=1, help="runs per scenario (median)")
     parser.add_argument("--thesis-methods", nargs="*", default=["projection"])
     parser.add_argument(
         "--thesis-max-facets",
@@ -60,10 +64,12 @@ def main() -> None:
                     scenario, selection=dc.replace(scenario.selection, distance_method=method)
                 )
                 try:
-                    rate, setup = Measure(variant, duration)
+                    runs = [Measure(variant, duration) for _ in range(max(1, args.repeat))]
                 except ps.SimulationError as error:
                     print(f"  {scenario.name} ({method}): failed: {error}")
                     continue
+                rate = statistics.median(run[0] for run in runs)
+                setup = statistics.median(run[1] for run in runs)
                 period = scenario.control_period
                 rows.append((scenario.name, method, period, duration, rate, setup))
                 print(f"  {scenario.name:<34} {method:<10} {rate:8.2f}x")
