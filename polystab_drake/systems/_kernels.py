@@ -213,3 +213,29 @@ def NearFacetChoice(
     else:
         better = scores[choice_slot] > scores[current_slot] + hysteresis
     return near[choice_slot] if better else current
+
+
+@numba.njit(cache=True)
+def GridCandidates(y, origin, cell_size, shape, cell_starts, cell_facets):
+    """The facets whose centroid lies in the 27 grid cells around y's cell (`CentroidGrid`):
+    a superset of the facets with centroid within `cell_size` of y. Empty far outside the
+    grid."""
+    index = np.empty(3, dtype=np.int64)
+    for d in range(3):
+        index[d] = np.int64(np.floor((y[d] - origin[d]) / cell_size))
+        if index[d] < -1 or index[d] > shape[d]:
+            return np.empty(0, dtype=np.int64)
+    count = 0
+    for pass_ in range(2):  # count, then fill
+        if pass_ == 1:
+            result = np.empty(count, dtype=np.int64)
+            count = 0
+        for i in range(max(index[0] - 1, 0), min(index[0] + 2, shape[0])):
+            for j in range(max(index[1] - 1, 0), min(index[1] + 2, shape[1])):
+                for k in range(max(index[2] - 1, 0), min(index[2] + 2, shape[2])):
+                    cell = (i * shape[1] + j) * shape[2] + k
+                    start, end = cell_starts[cell], cell_starts[cell + 1]
+                    if pass_ == 1:
+                        result[count : count + end - start] = cell_facets[start:end]
+                    count += end - start
+    return result

@@ -69,7 +69,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from scipy.spatial import cKDTree
 
-from polystab_drake.systems._kernels import NearFacetChoice, PolygonDistances
+from polystab_drake.systems._kernels import GridCandidates, NearFacetChoice, PolygonDistances
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -91,9 +91,40 @@ _SUCCEEDED = EventStatus.Succeeded()
 NEVER = -1e9
 # Scores closer than this are ties (broken to the lowest index).
 TIE_TOLERANCE = 1e-12
-# Up to this many facets the compiled near-surface test scans every facet (a few us) instead
-# of asking the centroid k-d tree for candidates (whose Python list costs more).
+# Up to this many facets the compiled near-surface test scans every facet (a few us); above,
+# it takes its candidates from a grid of the facet centroids (`CentroidGrid`).
 SCAN_ALL_FACETS = 4096
+# The most cells a centroid grid may have (its cells grow beyond the query radius if needed).
+MAX_GRID_CELLS = 1 << 21
+
+
+class CentroidGrid:
+    """A uniform grid of the facet centroids, read-only, for compiled candidate queries:
+    `GridCandidates` returns the facets in the 27 cells around a point, a superset of those
+    with centroid within `radius` of it (cells at least `radius` wide). The k-d tree's ball
+    query gives the same superset role from Python but returns a list (~30 us at 12000
+    facets, ~120 us at 100000, per step)."""
+
+    def __init__(self, centroids: np.ndarray, radius: float):
+        lower, upper = centroids.min(axis=0), centroids.max(axis=0)
+        cell_size = float(radius)
+        while np.prod(np.floor((upper - lower) / cell_size) + 1) > MAX_GRID_CELLS:
+            cell_size *= 1.5
+        self.origin = np.ascontiguousarray(lower, dtype=float)
+        self.cell_size = cell_size
+        self.shape = (np.floor((upper - lower) / cell_size) + 1).astype(np.int64)
+        cells = np.floor((centroids - lower) / cell_size).astype(np.int64)
+        cells = np.minimum(cells, self.shape - 1)
+        flat = (cells[:, 0] * self.shape[1] + cells[:, 1]) * self.shape[2] + cells[:, 2]
+        order = np.argsort(flat, kind="stable")
+        self.cell_facets = np.ascontiguousarray(order, dtype=np.int64)
+        counts = np.bincount(flat, minlength=int(np.prod(self.shape)))
+        self.cell_starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+    def Candidates(self, y: np.ndarray) -> np.ndarray:
+        return GridCandidates(
+            y, self.origin, self.cell_size, self.shape, self.cell_starts, self.cell_facets
+        )
 
 
 class RidgeChoice(NamedTuple):
@@ -247,6 +278,11 @@ class FacetSelector(LeafSystem):
         self._largest_radius = float(self._facet_radii.max())
         self._centroid_tree = cKDTree(self._centroids)
         self._all_facets = np.arange(len(self._normals), dtype=np.int64)
+        self._centroid_grid = None
+        if len(self._normals) > SCAN_ALL_FACETS:
+            self._centroid_grid = CentroidGrid(
+                self._centroids, self.epsilon + self._largest_radius
+            )
         self._tangent_bases_contiguous = np.ascontiguousarray(self._tangent_bases)
         self._centroids = np.ascontiguousarray(self._centroids)
         self._facet_radii = np.ascontiguousarray(self._facet_radii, dtype=float)
@@ -345,13 +381,10 @@ class FacetSelector(LeafSystem):
     def _NearChoice(self, y, ydot, current: int) -> int:
         """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`); -1 when the
         current facet is farther than epsilon (or J misses it): then the general path."""
-        if len(self._normals) <= SCAN_ALL_FACETS:
+        if self._centroid_grid is None:
             candidates = self._all_facets
         else:
-            candidates = np.asarray(
-                self._centroid_tree.query_ball_point(y, self.epsilon + self._largest_radius),
-                dtype=np.int64,
-            )
+            candidates = self._centroid_grid.Candidates(y)
         polygons = self._polygons
         return int(
             NearFacetChoice(
