@@ -163,7 +163,7 @@ def NearFacetChoice(
             count += 1
     within_reach = within_reach[:count]
     distances = PolygonDistances(y, within_reach, *tables)
-    near = np.sort(within_reach[distances <= epsilon])
+    near = within_reach[distances <= epsilon]  # any order: ties go to the lowest index below
     count = len(near)
     if count == 0:
         return -1
@@ -201,11 +201,14 @@ def NearFacetChoice(
                 best = scores[s]
                 found = True
         choice_slot = -1
-        for s in range(count):  # ties to the lowest index (near is ascending)
+        for s in range(count):  # ties to the lowest index
             eligible = restricted or printed_score or leaving[s]
-            if eligible and abs(scores[s] - best) <= 1e-12:
+            if (
+                eligible
+                and abs(scores[s] - best) <= 1e-12
+                and (choice_slot < 0 or near[s] < near[choice_slot])
+            ):
                 choice_slot = s
-                break
     if near[choice_slot] == current:
         return current
     if restricted:
