@@ -50,7 +50,8 @@ def FeedbackTorque(
     jacobian,
     selector,
     facet_signal,
-    task_command,
+    transversal_command,
+    tangential_command,
     jacobian_dot_times_v,
     redundant_command,
     mass_matrix,
@@ -58,8 +59,9 @@ def FeedbackTorque(
     gravity,
 ):
     """Eq. (3.15): tau = M D^-1 ([a; Q]^T v_task - Jdot v; v_redundant) + C v - tau_g, with
-    D = [J; S]; returns (tau, D, det D). [a; Q] (rows 1:4 and 5:11 of the facet signal) is
-    orthonormal, so its inverse is its transpose."""
+    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, D, det D, ||D||_F).
+    [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse is its
+    transpose."""
     num_v = jacobian.shape[1]
     num_r = selector.shape[0]
     decoupling = np.empty((num_v, num_v))
@@ -69,16 +71,16 @@ def FeedbackTorque(
     for d in range(3):
         # [a; Q]^T v_task: row 0 is a (signal[1:4]), rows 1, 2 are Q (signal[5:11]).
         rhs[d] = (
-            facet_signal[1 + d] * task_command[0]
-            + facet_signal[5 + d] * task_command[1]
-            + facet_signal[8 + d] * task_command[2]
+            facet_signal[1 + d] * transversal_command[0]
+            + facet_signal[5 + d] * tangential_command[0]
+            + facet_signal[8 + d] * tangential_command[1]
             - jacobian_dot_times_v[d]
         )
     for r in range(num_r):
         rhs[3 + r] = redundant_command[r]
     accelerations, det = SolveWithDeterminant(decoupling, rhs)
     torque = mass_matrix @ accelerations + bias - gravity
-    return torque, decoupling, det
+    return torque, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
 
 
 @numba.njit(cache=True)

@@ -238,7 +238,8 @@ class TransverseFeedbackLinearization(LeafSystem):
             kinematics.jacobian,
             self._selector,
             np.zeros(FACET_SIGNAL_SIZE),
-            np.zeros(3),
+            np.zeros(1),
+            np.zeros(2),
             kinematics.jacobian_dot_times_v,
             np.zeros(num_r),
             kinematics.mass_matrix,
@@ -289,31 +290,26 @@ class TransverseFeedbackLinearization(LeafSystem):
     def _CalcTorque(self, context, output):
         kin = self.EvalTaskKinematics(context)
         # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
-        # one compiled call (it also returns D = [J; S] and det D for the rank check).
-        torque, decoupling, determinant = FeedbackTorque(
+        # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank check).
+        torque, decoupling, determinant, frobenius = FeedbackTorque(
             kin.jacobian,
             self._selector,
             self._facet_port.Eval(context),
-            np.concatenate(
-                [
-                    self._transversal_command_port.Eval(context),
-                    self._tangential_command_port.Eval(context),
-                ]
-            ),
+            self._transversal_command_port.Eval(context),
+            self._tangential_command_port.Eval(context),
             kin.jacobian_dot_times_v,
             self._redundant_command_port.Eval(context),
             kin.mass_matrix,
             kin.bias,
             kin.gravity,
         )
-        self._CheckRank(decoupling, context, kin, determinant)
+        self._CheckRank(decoupling, context, kin, determinant, frobenius)
         output.SetFromVector(torque)
 
-    def _CheckRank(self, decoupling, context, kin, determinant):
+    def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
         # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound
         # clears almost every step; the SVD runs only when it cannot.
         n = decoupling.shape[0]
-        frobenius = np.sqrt(np.sum(decoupling * decoupling))
         if abs(determinant) >= self._min_singular_value * frobenius ** (n - 1):
             return
         smallest = np.linalg.svd(decoupling, compute_uv=False)[-1]

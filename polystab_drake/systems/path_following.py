@@ -32,6 +32,8 @@ alike), as ``TransversalPID``'s: the sampled controller behind the zero-order ho
 Python in the simulator's derivative evaluations.
 """
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
@@ -361,30 +363,31 @@ class NestedPathFollowing(LeafSystem):
         """The integrator's rate: `error`, but 0 off the path (NaN) or while the integral sits
         at its clamp and `error` pushes it outward (anti-windup); it may always unwind."""
         winding_up = (integral >= limit and error > 0) or (integral <= -limit and error < 0)
-        return 0.0 if (np.isnan(error) or winding_up) else float(error)
+        return 0.0 if (math.isnan(error) or winding_up) else float(error)
 
     def IntegralRates(self, context: Context) -> np.ndarray:
         """(I', J') as stored (only the states that exist): I' = eps1 and J' = varpi_dot -
         speed on the path's facets, 0 elsewhere and at a clamp pushed outward."""
-        tangential_state, _, piece, c = self._coordinates_cache.Eval(context)
-        path_state = self._PathState(tangential_state, c)
-        rates = []
+        return self._Rates(context, self._IntegralVector(context).CopyToVector())
+
+    def _Rates(self, context: Context, integrals: np.ndarray) -> np.ndarray:
+        _, _, piece, c = self._coordinates_cache.Eval(context)
+        rates = np.zeros(len(integrals))
+        if c is None:  # off the path's facets: hold
+            return rates
         if self.has_integral():
-            rates.append(
-                self._ConditionalRate(
-                    path_state[0], self.GetIntegral(context), self.integral_limit
-                )
+            rates[0] = self._ConditionalRate(
+                float(c.transversal_error), integrals[0], self.integral_limit
             )
         if self.has_speed_integral():
-            speed_error = np.nan
-            if not np.isnan(path_state[0]):
-                speed_error = path_state[3] - self.SpeedSetpoint(piece, path_state[2])
-            rates.append(
-                self._ConditionalRate(
-                    speed_error, self.GetSpeedIntegral(context), self.speed_integral_limit
-                )
+            tangential_state = self._coordinates_cache.Eval(context)[0]
+            arc_rate = float(c.arc_length_gradient @ tangential_state[2:])
+            rates[self._speed_index] = self._ConditionalRate(
+                arc_rate - self.SpeedSetpoint(piece, c.arc_length),
+                integrals[self._speed_index],
+                self.speed_integral_limit,
             )
-        return np.array(rates)
+        return rates
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         if self.is_discrete() or not (self.has_integral() or self.has_speed_integral()):
@@ -393,10 +396,9 @@ class NestedPathFollowing(LeafSystem):
 
     def _DiscreteIntegralUpdate(self, context: Context, discrete_state) -> None:
         # x[k+1] = x[k] + T x'[k] (forward Euler) for x = (I, J).
-        vector = discrete_state.get_mutable_vector(self._integral_group)
-        vector.SetFromVector(
-            self._IntegralVector(context).CopyToVector()
-            + self.integration_period * self.IntegralRates(context)
+        integrals = self._IntegralVector(context).CopyToVector()
+        discrete_state.get_mutable_vector(self._integral_group).SetFromVector(
+            integrals + self.integration_period * self._Rates(context, integrals)
         )
 
     def _CalcPathState(self, context, output):
