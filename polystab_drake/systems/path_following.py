@@ -65,8 +65,9 @@ class NestedPathFollowing(LeafSystem):
     ``ridge_speed_fraction`` of ``speed`` over the last ``ridge_slowdown`` of arc length
     before the piece ends at a ridge, which limits the transversal overshoot at the switch.
 
-    Robust w_eps (module docstring): ``ki`` > 0 adds the integral I of eps1 as continuous
-    state (held constant on a facet the path does not cross); ``redesign_bound`` > 0 adds the
+    Robust w_eps (module docstring): ``ki`` > 0 adds the integral I of eps1 as state
+    (continuous, or discrete with ``integration_period`` > 0; held constant on a facet the
+    path does not cross); ``redesign_bound`` > 0 adds the
     Lyapunov redesign term. ki must satisfy 0 <= ki < kp kd (s^3 + kd s^2 + kp s + ki Hurwitz).
 
     .. pydrake_system::
