@@ -50,7 +50,8 @@ def FeedbackTorque(
     jacobian,
     selector,
     facet_signal,
-    task_command,
+    transversal_command,
+    tangential_command,
     jacobian_dot_times_v,
     redundant_command,
     mass_matrix,
@@ -58,8 +59,9 @@ def FeedbackTorque(
     gravity,
 ):
     """Eq. (3.15): tau = M D^-1 ([a; Q]^T v_task - Jdot v; v_redundant) + C v - tau_g, with
-    D = [J; S]; returns (tau, D, det D). [a; Q] (rows 1:4 and 5:11 of the facet signal) is
-    orthonormal, so its inverse is its transpose."""
+    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, D, det D, ||D||_F).
+    [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse is its
+    transpose."""
     num_v = jacobian.shape[1]
     num_r = selector.shape[0]
     decoupling = np.empty((num_v, num_v))
@@ -69,16 +71,16 @@ def FeedbackTorque(
     for d in range(3):
         # [a; Q]^T v_task: row 0 is a (signal[1:4]), rows 1, 2 are Q (signal[5:11]).
         rhs[d] = (
-            facet_signal[1 + d] * task_command[0]
-            + facet_signal[5 + d] * task_command[1]
-            + facet_signal[8 + d] * task_command[2]
+            facet_signal[1 + d] * transversal_command[0]
+            + facet_signal[5 + d] * tangential_command[0]
+            + facet_signal[8 + d] * tangential_command[1]
             - jacobian_dot_times_v[d]
         )
     for r in range(num_r):
         rhs[3 + r] = redundant_command[r]
     accelerations, det = SolveWithDeterminant(decoupling, rhs)
     torque = mass_matrix @ accelerations + bias - gravity
-    return torque, decoupling, det
+    return torque, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
 
 
 @numba.njit(cache=True)
@@ -114,4 +116,131 @@ def PolygonDistances(
             d0, d1, d2 = r0 - along * e0, r1 - along * e1, r2 - along * e2
             best = min(best, d0 * d0 + d1 * d1 + d2 * d2)
         result[s] = np.sqrt(best)
+    return result
+
+
+@numba.njit(cache=True)
+def NearFacetChoice(
+    y,
+    ydot,
+    current,
+    candidates,
+    centroids,
+    facet_radii,
+    epsilon,
+    hysteresis,
+    hysteresis_speed,
+    printed_score,
+    tangent_bases,
+    normals,
+    offsets,
+    inward,
+    inward_offset,
+    start,
+    edge,
+    inverse_length2,
+):
+    """The selector's near-surface decision around the current facet, in one compiled call:
+    J = the `candidates` (a superset, from the centroid ball query) within epsilon of y,
+    Algorithm 3.2.3 on J (`ChooseOnRidge` with the speed threshold and plane margin) and the
+    hysteresis rule around `current` (`FacetSelector.SelectFacet`).
+
+    Returns the chosen facet, or -1 when the current facet is farther than epsilon or J is
+    empty or misses it (the caller then takes the general path)."""
+    tables = (normals, offsets, inward, inward_offset, start, edge, inverse_length2)
+    if PolygonDistances(y, np.array([current], dtype=np.int64), *tables)[0] > epsilon:
+        return -1
+    # J: the candidates whose centroid is within epsilon + their circumradius, then within
+    # epsilon by the exact point-to-polygon distance (the selector's _LocalFacetsWithin).
+    within_reach = np.empty(len(candidates), dtype=np.int64)
+    count = 0
+    for s in range(len(candidates)):
+        m = candidates[s]
+        c0 = centroids[m, 0] - y[0]
+        c1 = centroids[m, 1] - y[1]
+        c2 = centroids[m, 2] - y[2]
+        reach = epsilon + facet_radii[m]
+        if c0 * c0 + c1 * c1 + c2 * c2 <= reach * reach:
+            within_reach[count] = m
+            count += 1
+    within_reach = within_reach[:count]
+    distances = PolygonDistances(y, within_reach, *tables)
+    near = within_reach[distances <= epsilon]  # any order: ties go to the lowest index below
+    count = len(near)
+    if count == 0:
+        return -1
+    scores = np.empty(count)
+    leaving = np.empty(count, dtype=np.bool_)
+    any_leaving = False
+    current_slot = -1
+    for s in range(count):
+        m = near[s]
+        if m == current:
+            current_slot = s
+        plane = normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
+        rate = normals[m, 0] * ydot[0] + normals[m, 1] * ydot[1] + normals[m, 2] * ydot[2]
+        if printed_score:
+            t0 = tangent_bases[m, 0, 0] * ydot[0] + tangent_bases[m, 0, 1] * ydot[1]
+            t0 += tangent_bases[m, 0, 2] * ydot[2]
+            t1 = tangent_bases[m, 1, 0] * ydot[0] + tangent_bases[m, 1, 1] * ydot[1]
+            t1 += tangent_bases[m, 1, 2] * ydot[2]
+            scores[s] = np.sqrt(plane * plane + (t0 * t0 + t1 * t1))
+        else:
+            scores[s] = np.hypot(plane, rate)
+        leaving[s] = rate > hysteresis_speed or (hysteresis > 0 and plane > hysteresis)
+        any_leaving = any_leaving or leaving[s]
+    if current_slot < 0:
+        return -1
+    restricted = not any_leaving
+    if count == 1:
+        choice_slot = 0
+    else:
+        best = 0.0
+        found = False
+        for s in range(count):
+            eligible = restricted or printed_score or leaving[s]
+            if eligible and (not found or (scores[s] < best if restricted else scores[s] > best)):
+                best = scores[s]
+                found = True
+        choice_slot = -1
+        for s in range(count):  # ties to the lowest index
+            eligible = restricted or printed_score or leaving[s]
+            if (
+                eligible
+                and abs(scores[s] - best) <= 1e-12
+                and (choice_slot < 0 or near[s] < near[choice_slot])
+            ):
+                choice_slot = s
+    if near[choice_slot] == current:
+        return current
+    if restricted:
+        better = scores[choice_slot] < scores[current_slot] - hysteresis
+    else:
+        better = scores[choice_slot] > scores[current_slot] + hysteresis
+    return near[choice_slot] if better else current
+
+
+@numba.njit(cache=True)
+def GridCandidates(y, origin, cell_size, shape, cell_starts, cell_facets):
+    """The facets whose centroid lies in the 27 grid cells around y's cell (`CentroidGrid`):
+    a superset of the facets with centroid within `cell_size` of y. Empty far outside the
+    grid."""
+    index = np.empty(3, dtype=np.int64)
+    for d in range(3):
+        index[d] = np.int64(np.floor((y[d] - origin[d]) / cell_size))
+        if index[d] < -1 or index[d] > shape[d]:
+            return np.empty(0, dtype=np.int64)
+    count = 0
+    for pass_ in range(2):  # count, then fill
+        if pass_ == 1:
+            result = np.empty(count, dtype=np.int64)
+            count = 0
+        for i in range(max(index[0] - 1, 0), min(index[0] + 2, shape[0])):
+            for j in range(max(index[1] - 1, 0), min(index[1] + 2, shape[1])):
+                for k in range(max(index[2] - 1, 0), min(index[2] + 2, shape[2])):
+                    cell = (i * shape[1] + j) * shape[2] + k
+                    start, end = cell_starts[cell], cell_starts[cell + 1]
+                    if pass_ == 1:
+                        result[count : count + end - start] = cell_facets[start:end]
+                    count += end - start
     return result

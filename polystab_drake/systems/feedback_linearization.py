@@ -75,6 +75,46 @@ def CalcTaskKinematics(
     )
 
 
+class _TaskKinematicsCalculator:
+    """`CalcTaskKinematics` for one plant, frame, point and task frame, with the constant
+    parts (world frame, R_TW and p_TW as arrays) hoisted out of the per-step call: the five
+    plant queries cost ~28 us together, and RigidTransform calls from Python added ~40 us
+    more per step. Same numbers as `CalcTaskKinematics` (tested)."""
+
+    def __init__(self, plant, end_effector_frame, p_FE, X_TW: RigidTransform):
+        self.plant = plant
+        self.frame = end_effector_frame
+        self.p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
+        self.world = plant.world_frame()
+        self.R_TW = np.array(X_TW.rotation().matrix())
+        self.p_TW = np.array(X_TW.translation())
+        self.num_q = plant.num_positions()
+
+    def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
+        plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
+        kV = JacobianWrtVariable.kV
+        plant.SetPositionsAndVelocities(plant_context, state)
+        p_WE = plant.CalcPointsPositions(plant_context, frame, p_FE, world)[:, 0]
+        J = R_TW @ plant.CalcJacobianTranslationalVelocity(
+            plant_context, kV, frame, p_FE, world, world
+        )
+        Jdv_W = plant.CalcBiasTranslationalAcceleration(
+            plant_context, kV, frame, p_FE, world, world
+        )[:, 0]
+        v = state[self.num_q :]
+        return TaskKinematics(
+            positions=state[: self.num_q],
+            velocities=v,
+            end_effector=R_TW @ p_WE + self.p_TW,
+            end_effector_velocity=J @ v,
+            jacobian=J,
+            jacobian_dot_times_v=R_TW @ Jdv_W,
+            mass_matrix=plant.CalcMassMatrix(plant_context),
+            bias=plant.CalcBiasTerm(plant_context),
+            gravity=plant.CalcGravityGeneralizedForces(plant_context),
+        )
+
+
 def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
     """D = [J; S]: the task Jacobian stacked on the rows selecting the redundant joints."""
     selector = np.zeros((len(redundant_joints), jacobian.shape[1]))
@@ -147,6 +187,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._frame = end_effector_frame
         self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
+        self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._min_singular_value = float(min_singular_value)
         self._num_q, self._num_v = num_q, num_v
         num_r = len(self._redundant_joints)
@@ -189,28 +230,29 @@ class TransverseFeedbackLinearization(LeafSystem):
             {self._kinematics_cache.ticket()},
         )
         self._torque_port = self.DeclareVectorOutputPort("torque", num_v, self._CalcTorque)
-        # Compile (or load from numba's cache) the torque kernel now, not in the first step.
-        identity = np.eye(num_v)
+        # Compile (or load from numba's cache) the torque kernel now, not in the first step,
+        # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
+        # specializes on layout, and a load inside the run costs ~20 ms of its wall time).
+        kinematics = self._kinematics.Calc(plant_context.Clone(), np.zeros(num_q + num_v))
         FeedbackTorque(
-            identity[:3],
+            kinematics.jacobian,
             self._selector,
             np.zeros(FACET_SIGNAL_SIZE),
-            np.zeros(3),
-            np.zeros(3),
+            np.zeros(1),
+            np.zeros(2),
+            kinematics.jacobian_dot_times_v,
             np.zeros(num_r),
-            identity,
-            np.zeros(num_v),
-            np.zeros(num_v),
+            kinematics.mass_matrix,
+            kinematics.bias,
+            kinematics.gravity,
         )
 
     # -- model terms -------------------------------------------------------------------------
     def _CalcKinematics(self, context, abstract_value):
         holder = abstract_value.get_mutable_value()
-        plant_context = holder[0]
-        self._plant.SetPositionsAndVelocities(plant_context, self._arm_state_port.Eval(context))
-        holder[1] = CalcTaskKinematics(
-            self._plant, plant_context, self._frame, self._p_FE, self._X_TW
-        )
+        # A copy: the cached TaskKinematics must not alias the input port's buffer.
+        state = np.array(self._arm_state_port.Eval(context))
+        holder[1] = self._kinematics.Calc(holder[0], state)
 
     def EvalTaskKinematics(self, context) -> TaskKinematics:
         """The cached model terms at this context's arm state."""
@@ -248,31 +290,26 @@ class TransverseFeedbackLinearization(LeafSystem):
     def _CalcTorque(self, context, output):
         kin = self.EvalTaskKinematics(context)
         # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
-        # one compiled call (it also returns D = [J; S] and det D for the rank check).
-        torque, decoupling, determinant = FeedbackTorque(
+        # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank check).
+        torque, decoupling, determinant, frobenius = FeedbackTorque(
             kin.jacobian,
             self._selector,
             self._facet_port.Eval(context),
-            np.concatenate(
-                [
-                    self._transversal_command_port.Eval(context),
-                    self._tangential_command_port.Eval(context),
-                ]
-            ),
+            self._transversal_command_port.Eval(context),
+            self._tangential_command_port.Eval(context),
             kin.jacobian_dot_times_v,
             self._redundant_command_port.Eval(context),
             kin.mass_matrix,
             kin.bias,
             kin.gravity,
         )
-        self._CheckRank(decoupling, context, kin, determinant)
+        self._CheckRank(decoupling, context, kin, determinant, frobenius)
         output.SetFromVector(torque)
 
-    def _CheckRank(self, decoupling, context, kin, determinant):
+    def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
         # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound
         # clears almost every step; the SVD runs only when it cannot.
         n = decoupling.shape[0]
-        frobenius = np.sqrt(np.sum(decoupling * decoupling))
         if abs(determinant) >= self._min_singular_value * frobenius ** (n - 1):
             return
         smallest = np.linalg.svd(decoupling, compute_uv=False)[-1]

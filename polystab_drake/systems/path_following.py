@@ -25,10 +25,18 @@ J' = varpi_dot - speed (the arc-length lag behind the reference), a continuous s
 with only kd_speed * speed (0.06 m/s^2 for table 5.3), which joint stiction easily holds.
 With the defaults (ki = 0, rho = 0, ki_speed = 0) the system has no state and is exactly the
 nominal law.
+
+Integral states are continuous by default; with ``integration_period`` T > 0 (the diagram
+passes the control period) they are discrete, forward-Euler I[k+1] = I[k] + T eps1[k] (and J
+alike), as ``TransversalPID``'s: the sampled controller behind the zero-order hold, and no
+Python in the simulator's derivative evaluations.
 """
 
+import math
+
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
 from polystab_drake.paths import SurfacePath
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
@@ -57,8 +65,9 @@ class NestedPathFollowing(LeafSystem):
     ``ridge_speed_fraction`` of ``speed`` over the last ``ridge_slowdown`` of arc length
     before the piece ends at a ridge, which limits the transversal overshoot at the switch.
 
-    Robust w_eps (module docstring): ``ki`` > 0 adds the integral I of eps1 as continuous
-    state (held constant on a facet the path does not cross); ``redesign_bound`` > 0 adds the
+    Robust w_eps (module docstring): ``ki`` > 0 adds the integral I of eps1 as state
+    (continuous, or discrete with ``integration_period`` > 0; held constant on a facet the
+    path does not cross); ``redesign_bound`` > 0 adds the
     Lyapunov redesign term. ki must satisfy 0 <= ki < kp kd (s^3 + kd s^2 + kp s + ki Hurwitz).
 
     .. pydrake_system::
@@ -91,8 +100,11 @@ class NestedPathFollowing(LeafSystem):
         polytope=None,
         route_kp: float = 1.0,
         route_kd: float = 2.0,
+        integration_period: float = 0.0,
     ):
         super().__init__()
+        if not integration_period >= 0:
+            raise ValueError(f"integration_period must be >= 0, got {integration_period}")
         if not (route_kp > 0 and route_kd > 0):
             raise ValueError(f"route gains must be positive: {route_kp}, {route_kd}")
         if not (kp > 0 and kd > 0 and kd_speed > 0):
@@ -138,18 +150,49 @@ class NestedPathFollowing(LeafSystem):
         self._routes: dict[int, tuple[list[int], np.ndarray]] = {}
         self._state_port = self.DeclareVectorInputPort("tangential_state", 4)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
+        # The path coordinates at the inputs, shared by the command, the path state and the
+        # integrators' update (the piece's evaluation was done three times a step).
+        self._coordinates_cache = self.DeclareCacheEntry(
+            description="path coordinates",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make((None, None, None)),
+                calc=self._CalcCoordinatesCache,
+            ),
+            prerequisites_of_calc={self._state_port.ticket(), self._facet_port.ticket()},
+        )
         self._command_port = self.DeclareVectorOutputPort(
             "tangential_command", 2, self._CalcCommand
         )
         self._path_state_port = self.DeclareVectorOutputPort(
             "path_state", BasicVector(PATH_STATE_SIZE), self._CalcPathState
         )
-        # Continuous state: [I] if ki > 0 (integral of eps1, m s), then [J] if ki_speed > 0
-        # (integral of the arc-rate error, m).
+        # State: [I] if ki > 0 (integral of eps1, m s), then [J] if ki_speed > 0 (integral of
+        # the arc-rate error, m); continuous, or one discrete group updated every
+        # integration_period.
+        self.integration_period = float(integration_period)
         self._speed_index = 1 if self.ki > 0 else 0
         num_states = int(self.ki > 0) + int(self.ki_speed > 0)
-        if num_states:
+        if num_states and self.is_discrete():
+            self._integral_group = self.DeclareDiscreteState(num_states)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                self.integration_period, 0.0, self._DiscreteIntegralUpdate
+            )
+        elif num_states:
             self.DeclareContinuousState(num_states)
+
+    def is_discrete(self) -> bool:
+        """True if the integral states are discrete (``integration_period`` > 0)."""
+        return self.integration_period > 0
+
+    def _IntegralVector(self, context: Context):
+        if self.is_discrete():
+            return context.get_discrete_state(self._integral_group)
+        return context.get_continuous_state_vector()
+
+    def _MutableIntegralVector(self, context: Context):
+        if self.is_discrete():
+            return context.get_mutable_discrete_state(self._integral_group)
+        return context.get_mutable_continuous_state_vector()
 
     def has_integral(self) -> bool:
         return self.ki > 0
@@ -158,7 +201,7 @@ class NestedPathFollowing(LeafSystem):
         """I (m s); 0 without integral action."""
         if not self.has_integral():
             return 0.0
-        return float(context.get_continuous_state_vector().GetAtIndex(0))
+        return float(self._IntegralVector(context).GetAtIndex(0))
 
     def has_speed_integral(self) -> bool:
         return self.ki_speed > 0
@@ -167,24 +210,23 @@ class NestedPathFollowing(LeafSystem):
         """J (m), the integral of the arc-rate error; 0 without speed integral action."""
         if not self.has_speed_integral():
             return 0.0
-        return float(context.get_continuous_state_vector().GetAtIndex(self._speed_index))
+        return float(self._IntegralVector(context).GetAtIndex(self._speed_index))
 
     def SetSpeedIntegral(self, context: Context, value: float) -> None:
         if not self.has_speed_integral():
             raise RuntimeError("this NestedPathFollowing has no speed integral (ki_speed = 0)")
-        context.get_mutable_continuous_state_vector().SetAtIndex(self._speed_index, float(value))
+        self._MutableIntegralVector(context).SetAtIndex(self._speed_index, float(value))
 
     def SpeedCommand(self, speed_error: float, speed_integral: float = 0.0) -> float:
         """w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J) (varpi'' = w_speed)."""
-        limited = float(
-            np.clip(speed_integral, -self.speed_integral_limit, self.speed_integral_limit)
-        )
+        limit = self.speed_integral_limit
+        limited = min(max(float(speed_integral), -limit), limit)  # np.clip on a float: ~10 us
         return -self.kd_speed * speed_error - self.ki_speed * limited
 
     def SetIntegral(self, context: Context, value: float) -> None:
         if not self.has_integral():
             raise RuntimeError("this NestedPathFollowing has no integral state (ki = 0)")
-        context.get_mutable_continuous_state_vector().SetAtIndex(0, float(value))
+        self._MutableIntegralVector(context).SetAtIndex(0, float(value))
 
     def RedesignSignal(self, eps1: float, eps2: float) -> float:
         """w = 2 B' P (eps1, eps2)."""
@@ -192,7 +234,7 @@ class NestedPathFollowing(LeafSystem):
 
     def PathTransversalCommand(self, eps1: float, eps2: float, integral: float = 0.0) -> float:
         """w_eps = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B' P eps)] (eps'' = w_eps)."""
-        limited = float(np.clip(integral, -self.integral_limit, self.integral_limit))
+        limited = min(max(float(integral), -self.integral_limit), self.integral_limit)
         command = -self.kp * eps1 - self.kd * eps2 - self.ki * limited
         if self.redesign_bound > 0:
             command += LyapunovRedesignCommand(
@@ -239,9 +281,26 @@ class NestedPathFollowing(LeafSystem):
         """v_tangential (2,) at (eta1, eta2) on the facet of `facet_signal` (eq. 4.5), with the
         integral states `integral` (ignored unless ki > 0) and `speed_integral` (ignored unless
         ki_speed > 0)."""
+        facet, piece, c = self._Coordinates(tangential_state, facet_signal)
+        return self._Command(tangential_state, facet, piece, c, integral, speed_integral)
+
+    def _Coordinates(self, tangential_state, facet_signal):
+        """(facet frame, piece on it or None, its PathCoordinates at eta1 or None)."""
         facet = UnpackFacet(facet_signal)
-        eta1, eta2 = tangential_state[:2], tangential_state[2:]
         piece = self.path.PieceOnFacet(facet.index)
+        if piece is None:
+            return facet, None, None
+        return facet, piece, piece.Evaluate(tangential_state[:2], facet.tangent_basis)
+
+    def _CalcCoordinatesCache(self, context, abstract_value):
+        tangential_state = np.array(self._state_port.Eval(context))
+        facet_signal = self._facet_port.Eval(context)
+        abstract_value.set_value(
+            (tangential_state, *self._Coordinates(tangential_state, facet_signal))
+        )
+
+    def _Command(self, tangential_state, facet, piece, c, integral, speed_integral):
+        eta1, eta2 = tangential_state[:2], tangential_state[2:]
         if piece is None and self.polytope is not None:
             _, way_point = self.Route(facet.index)
             Q = facet.tangent_basis
@@ -250,8 +309,6 @@ class NestedPathFollowing(LeafSystem):
             Q = facet.tangent_basis
             nearest = self._samples[np.argmin(np.linalg.norm(self._samples @ Q.T - eta1, axis=1))]
             return -self.kp * (eta1 - Q @ nearest) - self.kd * eta2
-        c = piece.Evaluate(eta1, facet.tangent_basis)
-        decoupling = np.vstack([c.transversal_error_gradient, c.arc_length_gradient])
         transversal_rate = c.transversal_error_gradient @ eta2
         arc_rate = c.arc_length_gradient @ eta2
         w = np.array(
@@ -266,16 +323,24 @@ class NestedPathFollowing(LeafSystem):
         curvature = np.array(
             [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
         )
-        return np.linalg.solve(decoupling, w - curvature)
+        # [drho; dvarpi] x = w - curvature, by Cramer's rule (np.linalg.solve: ~25 us).
+        (g0, g1), (a0, a1) = c.transversal_error_gradient, c.arc_length_gradient
+        r0, r1 = w - curvature
+        determinant = g0 * a1 - g1 * a0
+        if determinant == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return np.array([(r0 * a1 - g1 * r1) / determinant, (g0 * r1 - a0 * r0) / determinant])
 
     def CalcPathState(self, tangential_state, facet_signal) -> np.ndarray:
         """(eps1, eps2, varpi, varpi_dot); NaN on a facet the path does not cross."""
-        facet = UnpackFacet(facet_signal)
-        piece = self.path.PieceOnFacet(facet.index)
-        if piece is None:
+        _, _, c = self._Coordinates(tangential_state, facet_signal)
+        return self._PathState(tangential_state, c)
+
+    @staticmethod
+    def _PathState(tangential_state, c) -> np.ndarray:
+        if c is None:
             return np.full(PATH_STATE_SIZE, np.nan)
-        eta1, eta2 = tangential_state[:2], tangential_state[2:]
-        c = piece.Evaluate(eta1, facet.tangent_basis)
+        eta2 = tangential_state[2:]
         return np.array(
             [
                 c.transversal_error,
@@ -287,9 +352,8 @@ class NestedPathFollowing(LeafSystem):
 
     def _CalcCommand(self, context, output):
         output.SetFromVector(
-            self.CalcCommand(
-                self._state_port.Eval(context),
-                self._facet_port.Eval(context),
+            self._Command(
+                *self._coordinates_cache.Eval(context),
                 self.GetIntegral(context),
                 self.GetSpeedIntegral(context),
             )
@@ -300,39 +364,47 @@ class NestedPathFollowing(LeafSystem):
         """The integrator's rate: `error`, but 0 off the path (NaN) or while the integral sits
         at its clamp and `error` pushes it outward (anti-windup); it may always unwind."""
         winding_up = (integral >= limit and error > 0) or (integral <= -limit and error < 0)
-        return 0.0 if (np.isnan(error) or winding_up) else float(error)
+        return 0.0 if (math.isnan(error) or winding_up) else float(error)
 
-    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
-        if not (self.has_integral() or self.has_speed_integral()):
-            return
-        # I' = eps1 and J' = varpi_dot - speed on the path's facets, 0 elsewhere.
-        tangential_state = self._state_port.Eval(context)
-        facet_signal = self._facet_port.Eval(context)
-        path_state = self.CalcPathState(tangential_state, facet_signal)
-        vector = derivatives.get_mutable_vector()
+    def IntegralRates(self, context: Context) -> np.ndarray:
+        """(I', J') as stored (only the states that exist): I' = eps1 and J' = varpi_dot -
+        speed on the path's facets, 0 elsewhere and at a clamp pushed outward."""
+        return self._Rates(context, self._IntegralVector(context).CopyToVector())
+
+    def _Rates(self, context: Context, integrals: np.ndarray) -> np.ndarray:
+        _, _, piece, c = self._coordinates_cache.Eval(context)
+        rates = np.zeros(len(integrals))
+        if c is None:  # off the path's facets: hold
+            return rates
         if self.has_integral():
-            vector.SetAtIndex(
-                0,
-                self._ConditionalRate(
-                    path_state[0], self.GetIntegral(context), self.integral_limit
-                ),
+            rates[0] = self._ConditionalRate(
+                float(c.transversal_error), integrals[0], self.integral_limit
             )
         if self.has_speed_integral():
-            speed_error = np.nan
-            if not np.isnan(path_state[0]):
-                piece = self.path.PieceOnFacet(UnpackFacet(facet_signal).index)
-                speed_error = path_state[3] - self.SpeedSetpoint(piece, path_state[2])
-            vector.SetAtIndex(
-                self._speed_index,
-                self._ConditionalRate(
-                    speed_error, self.GetSpeedIntegral(context), self.speed_integral_limit
-                ),
+            tangential_state = self._coordinates_cache.Eval(context)[0]
+            arc_rate = float(c.arc_length_gradient @ tangential_state[2:])
+            rates[self._speed_index] = self._ConditionalRate(
+                arc_rate - self.SpeedSetpoint(piece, c.arc_length),
+                integrals[self._speed_index],
+                self.speed_integral_limit,
             )
+        return rates
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        if self.is_discrete() or not (self.has_integral() or self.has_speed_integral()):
+            return
+        derivatives.get_mutable_vector().SetFromVector(self.IntegralRates(context))
+
+    def _DiscreteIntegralUpdate(self, context: Context, discrete_state) -> None:
+        # x[k+1] = x[k] + T x'[k] (forward Euler) for x = (I, J).
+        integrals = self._IntegralVector(context).CopyToVector()
+        discrete_state.get_mutable_vector(self._integral_group).SetFromVector(
+            integrals + self.integration_period * self._Rates(context, integrals)
+        )
 
     def _CalcPathState(self, context, output):
-        output.SetFromVector(
-            self.CalcPathState(self._state_port.Eval(context), self._facet_port.Eval(context))
-        )
+        tangential_state, _, _, c = self._coordinates_cache.Eval(context)
+        output.SetFromVector(self._PathState(tangential_state, c))
 
     def get_tangential_state_input_port(self):
         return self._state_port
@@ -359,8 +431,13 @@ def MakeSurfacePath(config, polytope) -> SurfacePath:
     raise ValueError(f"unknown path kind {type(config).__name__}")
 
 
-def MakeSurfaceMotionController(config, polytope, fixed_facet: int | None) -> LeafSystem:
+def MakeSurfaceMotionController(
+    config, polytope, fixed_facet: int | None, integration_period: float = 0.0
+) -> LeafSystem:
     """The tangential controller of a `PathFollowing` or `Tracking` scenario config.
+
+    `integration_period` (the control period, or 0 for continuous control) makes the path
+    law's integral states discrete (see `NestedPathFollowing`).
 
     Raises:
         ScenarioError: the path is invalid (the message names the `PathError`), or tracking
@@ -391,6 +468,7 @@ def MakeSurfaceMotionController(config, polytope, fixed_facet: int | None) -> Le
             polytope=polytope,
             route_kp=config.route_kp,
             route_kd=config.route_kd,
+            integration_period=integration_period,
         )
     if isinstance(config, Tracking) and config.way_points is not None:
         from polystab_drake.systems.tracking import (

@@ -66,10 +66,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from scipy.spatial import cKDTree
 
-from polystab_drake.systems._kernels import PolygonDistances
+from polystab_drake.systems._kernels import GridCandidates, NearFacetChoice, PolygonDistances
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -81,10 +81,50 @@ LAST_SWITCH_TIME = 1
 SWITCH_COUNT = 2
 SELECTOR_STATE_SIZE = 3
 
+# An update that keeps the facet reports "did nothing": the simulator then leaves the context
+# alone (applying an unrestricted update invalidates every cached value of the diagram,
+# so the feedback linearization's outputs were computed twice per step).
+_DID_NOTHING = EventStatus.DidNothing()
+_SUCCEEDED = EventStatus.Succeeded()
+
 # "No switch yet": far enough in the past that the dwell test always passes.
 NEVER = -1e9
 # Scores closer than this are ties (broken to the lowest index).
 TIE_TOLERANCE = 1e-12
+# Up to this many facets the compiled near-surface test scans every facet (a few us); above,
+# it takes its candidates from a grid of the facet centroids (`CentroidGrid`).
+SCAN_ALL_FACETS = 4096
+# The most cells a centroid grid may have (its cells grow beyond the query radius if needed).
+MAX_GRID_CELLS = 1 << 21
+
+
+class CentroidGrid:
+    """A uniform grid of the facet centroids, read-only, for compiled candidate queries:
+    `GridCandidates` returns the facets in the 27 cells around a point, a superset of those
+    with centroid within `radius` of it (cells at least `radius` wide). The k-d tree's ball
+    query gives the same superset role from Python but returns a list (~30 us at 12000
+    facets, ~120 us at 100000, per step)."""
+
+    def __init__(self, centroids: np.ndarray, radius: float):
+        lower, upper = centroids.min(axis=0), centroids.max(axis=0)
+        cell_size = float(radius)
+        while np.prod(np.floor((upper - lower) / cell_size) + 1) > MAX_GRID_CELLS:
+            cell_size *= 1.5
+        self.origin = np.ascontiguousarray(lower, dtype=float)
+        self.cell_size = cell_size
+        self.shape = (np.floor((upper - lower) / cell_size) + 1).astype(np.int64)
+        cells = np.floor((centroids - lower) / cell_size).astype(np.int64)
+        cells = np.minimum(cells, self.shape - 1)
+        flat = (cells[:, 0] * self.shape[1] + cells[:, 1]) * self.shape[2] + cells[:, 2]
+        order = np.argsort(flat, kind="stable")
+        self.cell_facets = np.ascontiguousarray(order, dtype=np.int64)
+        counts = np.bincount(flat, minlength=int(np.prod(self.shape)))
+        self.cell_starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+    def Candidates(self, y: np.ndarray) -> np.ndarray:
+        return GridCandidates(
+            y, self.origin, self.cell_size, self.shape, self.cell_starts, self.cell_facets
+        )
 
 
 class RidgeChoice(NamedTuple):
@@ -237,10 +277,24 @@ class FacetSelector(LeafSystem):
         )
         self._largest_radius = float(self._facet_radii.max())
         self._centroid_tree = cKDTree(self._centroids)
+        self._all_facets = np.arange(len(self._normals), dtype=np.int64)
+        self._centroid_grid = None
+        if len(self._normals) > SCAN_ALL_FACETS:
+            self._centroid_grid = CentroidGrid(
+                self._centroids, self.epsilon + self._largest_radius
+            )
+        self._tangent_bases_contiguous = np.ascontiguousarray(self._tangent_bases)
+        self._centroids = np.ascontiguousarray(self._centroids)
+        self._facet_radii = np.ascontiguousarray(self._facet_radii, dtype=float)
+        # Load the compiled kernels now, with the argument types of a run (numba specializes
+        # on layout and writability): a load costs 10-20 ms, inside the run's wall time if
+        # left to the first step.
+        self._NearChoice(np.array(self._centroids[0]), np.zeros(3), 0)
         if distance_method == "exact":
             # Build the polytope's lazy locator now (diagram construction), not in the
             # simulator's initialization event, which the run's wall time includes.
             polytope.locator  # noqa: B018
+            polytope.nearest_facet(np.array(self._centroids[0]))
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
         initial = np.array([0.0, NEVER, 0.0])
@@ -264,13 +318,13 @@ class FacetSelector(LeafSystem):
         t = context.get_time()
         # Algorithm 3.2.1, line 1 (with a rounding allowance so t_d = k periods is exact).
         if t - last_switch < self.dwell_time - 1e-9:
-            return
+            return _DID_NOTHING
         y, ydot = self._ReadEndEffector(context)
         chosen = self.SelectFacet(y, ydot, facet)
-        if chosen != facet:
-            state.get_mutable_discrete_state(self._state_index).SetFromVector(
-                [chosen, t, count + 1]
-            )
+        if chosen == facet:
+            return _DID_NOTHING
+        state.get_mutable_discrete_state(self._state_index).SetFromVector([chosen, t, count + 1])
+        return _SUCCEEDED
 
     def _ReadEndEffector(self, context):
         x = self._end_effector_state_port.Eval(context)
@@ -285,6 +339,12 @@ class FacetSelector(LeafSystem):
         """Algorithm 3.2.1 (lines 2-13; the dwell test is the update's) with hysteresis
         around `current` (None: no current facet, no hysteresis)."""
         y, ydot = np.asarray(y, dtype=float), np.asarray(ydot, dtype=float)
+        if current is not None:
+            # The common case, near the surface around the current facet, compiled (the same
+            # rule as below, which decides every other case).
+            chosen = self._NearChoice(y, ydot, current)
+            if chosen >= 0:
+                return chosen
         local = self._LocalFacetsWithin(y, current) if current is not None else None
         if local is not None:
             # Near: the current facet is within epsilon, so d_min <= epsilon and J is local.
@@ -317,6 +377,37 @@ class FacetSelector(LeafSystem):
         else:
             better = score_choice > score_current + self.hysteresis
         return choice.facet if better else current
+
+    def _NearChoice(self, y, ydot, current: int) -> int:
+        """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`); -1 when the
+        current facet is farther than epsilon (or J misses it): then the general path."""
+        if self._centroid_grid is None:
+            candidates = self._all_facets
+        else:
+            candidates = self._centroid_grid.Candidates(y)
+        polygons = self._polygons
+        return int(
+            NearFacetChoice(
+                np.ascontiguousarray(y),
+                np.ascontiguousarray(ydot),
+                int(current),
+                candidates,
+                self._centroids,
+                self._facet_radii,
+                self.epsilon,
+                self.hysteresis,
+                self.hysteresis_speed,
+                self.ridge_score == "printed",
+                self._tangent_bases_contiguous,
+                polygons.normals,
+                polygons.offsets,
+                polygons.inward,
+                polygons.inward_offset,
+                polygons.start,
+                polygons.edge,
+                polygons.inverse_length2,
+            )
+        )
 
     def _ClosestFacet(self, y, current: int | None) -> int:
         """The facet holding the closest point of P (Algorithm 3.2.1, line 7).
