@@ -353,7 +353,7 @@ class FacetSelector(LeafSystem):
             # Coarse distances from xi1 (Algorithm 3.2.1, lines 2-4).
             if np.min(np.abs(self._normals @ y + self._offsets)) > self.epsilon:
                 return self._ClosestFacet(y, current)
-            near, near_distances = self._GlobalFacetsWithin(y)
+            near, near_distances = self._GlobalFacetsWithin(y, current)
         if len(near) == 0:
             # Near a facet's plane but not its polygon: use the closest point after all.
             return self._ClosestFacet(y, current)
@@ -420,7 +420,7 @@ class FacetSelector(LeafSystem):
         stays while its violation is within h of the largest.
         """
         tolerance = self.hysteresis if current is not None else TIE_TOLERANCE
-        facets = self._LocateNearestFacets(y, max(tolerance, TIE_TOLERANCE))
+        facets = self._LocateNearestFacets(y, max(tolerance, TIE_TOLERANCE), current)
         violations = self._normals[facets] @ y + self._offsets[facets]
         best = violations.max()
         winner = int(facets[np.flatnonzero(violations >= best - TIE_TOLERANCE)].min())
@@ -429,7 +429,7 @@ class FacetSelector(LeafSystem):
                 return current
         return winner
 
-    def _LocateNearestFacets(self, y, tolerance: float) -> np.ndarray:
+    def _LocateNearestFacets(self, y, tolerance: float, hint: int | None = None) -> np.ndarray:
         """The facets whose distance to y is within `tolerance` of the smallest (ascending):
         the one global geometry query.
 
@@ -438,14 +438,14 @@ class FacetSelector(LeafSystem):
         d + tolerance lie in a small ball (below), so a k-d tree ball query on the facet
         centroids (widened by the largest facet circumradius) and exact distances of those
         candidates give the rest. The thesis's methods ("projection", B.1.1; "qp", B.2.1)
-        scan every facet.
+        scan every facet. `hint` (the current facet) only makes the locator faster.
         """
         if self.distance_method != "exact":
             return np.asarray(
                 self._polytope.nearest_facets(y, tolerance=tolerance, method=self.distance_method),
                 dtype=int,
             )
-        nearest, signed, closest = self._polytope.nearest_facet(y)
+        nearest, signed, closest = self._polytope.nearest_facet(y, -1 if hint is None else hint)
         reach = abs(signed) + tolerance
         if signed > 0:
             # Outside, with c the closest point of P: every p in P has |p - y|^2 >=
@@ -461,13 +461,13 @@ class FacetSelector(LeafSystem):
         candidates = candidates[self.FacetDistances(y, candidates) <= reach]
         return np.union1d(candidates, [nearest])
 
-    def _GlobalFacetsWithin(self, y) -> tuple[np.ndarray, np.ndarray]:
-        nearest = self._LocateNearestFacets(y, 0.0)
+    def _GlobalFacetsWithin(self, y, hint: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        nearest = self._LocateNearestFacets(y, 0.0, hint)
         distance = float(self.FacetDistances(y, nearest[:1])[0])
         if distance > self.epsilon:
             return np.zeros(0, dtype=int), np.zeros(0)
         # J: every facet within epsilon (Algorithm 3.2.3's point-to-set distances).
-        facets = self._LocateNearestFacets(y, self.epsilon - distance)
+        facets = self._LocateNearestFacets(y, self.epsilon - distance, int(nearest[0]))
         distances = self.FacetDistances(y, facets)
         keep = distances <= self.epsilon
         return facets[keep], distances[keep]
