@@ -32,3 +32,11 @@ selection:
   hysteresis: 0.001
   hysteresis_speed: 0.005
   distance_method: exact
+# runge_kutta3 at accuracy 1e-4 instead of the default 1e-6 (as plane_friction): about 20 %
+# faster (12000 facets: 15-17x -> 19-20x real time over 3 s), and the run is the same: the
+# same 29 switches over 10 s, the final distance to the surface 0.23383 mm against 0.23376
+# mm (1200 facets: 19 switches, 0.25307 / 0.25298 mm; 100000: 29, 0.16946 / 0.16941 mm).
+simulator:
+  integration_scheme: runge_kutta3
+  accuracy: 1.0e-4
+  max_step_size: 0.01
