@@ -252,6 +252,23 @@ def _record(candidates, distances, planes, count, best, tolerance, position, dis
     return count + 1, best
 
 
+@njit(cache=True, inline="always")
+def _consider(
+    floats, ints, facet, y0, y1, y2, slack, tolerance, candidates, distances, planes, count, best
+):
+    """Evaluate facet `facet` and `_record` it if it can be (among) the nearest; with
+    count < 0 only the best distance is kept. Returns (count, best) as `_record` does."""
+    distance, plane = _facet_distance(floats, ints, facet, y0, y1, y2, best + slack)
+    if distance <= best + tolerance:
+        if count >= 0:
+            count, best = _record(
+                candidates, distances, planes, count, best, tolerance, facet, distance, plane
+            )
+        elif distance < best:
+            best = distance
+    return count, best
+
+
 @njit(cache=True)
 def _box_distance(floats, base, x0, x1, x2):
     """Distance from x to a node's oriented box."""
@@ -494,14 +511,10 @@ def _record_star(
             facet = ints[ints[H_STAR_INDICES] + s]
         if facet == position:
             continue
-        distance, plane = _facet_distance(floats, ints, facet, y0, y1, y2, best + slack)
-        if distance <= best + tolerance:
-            if count >= 0:
-                count, best = _record(
-                    candidates, distances, planes, count, best, tolerance, facet, distance, plane
-                )
-            elif distance < best:
-                best = distance
+        count, best = _consider(
+            floats, ints, facet, y0, y1, y2, slack, tolerance, candidates, distances, planes,
+            count, best,
+        )  # fmt: skip
     return count, best
 
 
@@ -546,24 +559,10 @@ def _ball_query(
                 first = ints[node_ints + NODE_INT_WIDTH * opened]
                 leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
                 for facet in range(first, first + leaf_size):
-                    distance, plane = _facet_distance(
-                        floats, ints, facet, y0, y1, y2, best + slack
-                    )
-                    if distance <= best + tolerance:
-                        if count >= 0:
-                            count, best = _record(
-                                candidates,
-                                distances,
-                                planes,
-                                count,
-                                best,
-                                tolerance,
-                                facet,
-                                distance,
-                                plane,
-                            )
-                        elif distance < best:
-                            best = distance
+                    count, best = _consider(
+                        floats, ints, facet, y0, y1, y2, slack, tolerance, candidates,
+                        distances, planes, count, best,
+                    )  # fmt: skip
             else:
                 first = 2 * opened + 1
                 for child in range(first, first + 2):
@@ -721,24 +720,10 @@ def _branch_and_bound(
                 first = ints[node_ints + NODE_INT_WIDTH * opened]
                 leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
                 for facet in range(first, first + leaf_size):
-                    distance, plane = _facet_distance(
-                        floats, ints, facet, y0, y1, y2, best + slack
-                    )
-                    if distance <= best + tolerance:
-                        if count >= 0:
-                            count, best = _record(
-                                candidates,
-                                distances,
-                                planes,
-                                count,
-                                best,
-                                tolerance,
-                                facet,
-                                distance,
-                                plane,
-                            )
-                        elif distance < best:
-                            best = distance
+                    count, best = _consider(
+                        floats, ints, facet, y0, y1, y2, slack, tolerance, candidates,
+                        distances, planes, count, best,
+                    )  # fmt: skip
             else:
                 first = 2 * opened + 1
                 near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
