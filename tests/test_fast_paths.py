@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 import polystab_drake.systems.selector as selector_module
 from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm
@@ -12,25 +13,69 @@ from polystab_drake.systems import feedback_linearization as fl
 from polystab_drake.systems.selector import FacetSelector
 
 
-def test_task_kinematics_calculator_matches_calc_task_kinematics():
+def test_task_kinematics_agree_with_drakes_other_routes():
+    """y and J from the spatial Jacobian and a relative transform, Jdot v and ydot by central
+    differences along the motion, M, C v and tau_g from inverse dynamics."""
     plant = MultibodyPlant(0.0)
     AddArm(plant)
     plant.Finalize()
     frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
+    world = plant.world_frame()
     X_TW = RigidTransform(RollPitchYaw(0.3, -0.2, 0.7), [0.2, -0.15, 0.15]).inverse()
+    R_TW = X_TW.rotation().matrix()
     p_FE = np.array([0.01, -0.02, 0.03])
     calculator = fl._TaskKinematicsCalculator(plant, frame, p_FE, X_TW)
-    fast_context, context = plant.CreateDefaultContext(), plant.CreateDefaultContext()
+    context = plant.CreateDefaultContext()
     generator = np.random.default_rng(3)
+    n = plant.num_positions()
+    forces = MultibodyForces(plant)
+
+    def At(q, v):
+        return calculator.Calc(plant.CreateDefaultContext(), np.concatenate([q, v]))
+
     for _ in range(5):
-        state = generator.uniform(-1.0, 1.0, plant.num_multibody_states())
-        plant.SetPositionsAndVelocities(context, state)
-        expected = fl.CalcTaskKinematics(plant, context, frame, p_FE.reshape(3, 1), X_TW)
-        fast = calculator.Calc(fast_context, state)
-        for field in expected.__dataclass_fields__:
-            np.testing.assert_allclose(
-                getattr(fast, field), getattr(expected, field), rtol=1e-14, atol=1e-14
-            )
+        q, v = generator.uniform(-1.0, 1.0, n), generator.uniform(-1.0, 1.0, n)
+        plant.SetPositionsAndVelocities(context, np.concatenate([q, v]))
+        kinematics = calculator.Calc(plant.CreateDefaultContext(), np.concatenate([q, v]))
+        y = X_TW.multiply(plant.CalcRelativeTransform(context, world, frame).multiply(p_FE))
+        np.testing.assert_allclose(kinematics.end_effector, y, atol=1e-14)
+        spatial = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, frame, p_FE, world, world
+        )
+        np.testing.assert_allclose(kinematics.jacobian, R_TW @ spatial[3:], atol=1e-14)
+        h = 1e-6
+        ahead, behind = At(q + h * v, v), At(q - h * v, v)
+        np.testing.assert_allclose(
+            kinematics.end_effector_velocity,
+            (ahead.end_effector - behind.end_effector) / (2 * h),
+            atol=1e-8,
+        )
+        np.testing.assert_allclose(
+            kinematics.jacobian_dot_times_v,
+            (ahead.jacobian - behind.jacobian) @ v / (2 * h),
+            atol=1e-7,
+        )
+        np.testing.assert_allclose(
+            kinematics.mass_matrix, plant.CalcMassMatrixViaInverseDynamics(context), atol=1e-12
+        )
+        # Inverse dynamics is M vdot + C v - (applied forces): at vdot = 0 and no applied
+        # force it is C v; with the force elements (gravity) applied at v = 0 it is -tau_g.
+        forces.SetZero()
+        np.testing.assert_allclose(
+            kinematics.bias, plant.CalcInverseDynamics(context, np.zeros(n), forces), atol=1e-12
+        )
+        plant.SetVelocities(context, np.zeros(n))
+        forces.SetZero()
+        plant.CalcForceElementsContribution(context, forces)
+        np.testing.assert_allclose(
+            -kinematics.gravity,
+            plant.CalcInverseDynamics(context, np.zeros(n), forces),
+            atol=1e-12,
+        )
+        # The public function goes through the same calculator from a context.
+        plant.SetVelocities(context, v)
+        public = fl.CalcTaskKinematics(plant, context, frame, p_FE.reshape(3, 1), X_TW)
+        np.testing.assert_allclose(public.jacobian_dot_times_v, kinematics.jacobian_dot_times_v)
 
 
 def _SlowSelect(selector, y, ydot, current):

@@ -51,35 +51,15 @@ def CalcTaskKinematics(
     plant, plant_context, end_effector_frame, p_FE, X_TW: RigidTransform
 ) -> TaskKinematics:
     """Evaluates y, J, Jdot v, M, C v and tau_g at the plant context's state."""
-    world = plant.world_frame()
-    R_TW = X_TW.rotation().matrix()
-    p_WE = plant.CalcPointsPositions(plant_context, end_effector_frame, p_FE, world)[:, 0]
-    J_W = plant.CalcJacobianTranslationalVelocity(
-        plant_context, JacobianWrtVariable.kV, end_effector_frame, p_FE, world, world
-    )
-    Jdv_W = plant.CalcBiasTranslationalAcceleration(
-        plant_context, JacobianWrtVariable.kV, end_effector_frame, p_FE, world, world
-    )[:, 0]
-    v = plant.GetVelocities(plant_context)
-    J = R_TW @ J_W
-    return TaskKinematics(
-        positions=plant.GetPositions(plant_context),
-        velocities=v,
-        end_effector=X_TW.multiply(p_WE),
-        end_effector_velocity=J @ v,
-        jacobian=J,
-        jacobian_dot_times_v=R_TW @ Jdv_W,
-        mass_matrix=plant.CalcMassMatrix(plant_context),
-        bias=plant.CalcBiasTerm(plant_context),
-        gravity=plant.CalcGravityGeneralizedForces(plant_context),
-    )
+    calculator = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, X_TW)
+    return calculator.Calc(plant_context, plant.GetPositionsAndVelocities(plant_context))
 
 
 class _TaskKinematicsCalculator:
     """`CalcTaskKinematics` for one plant, frame, point and task frame, with the constant
     parts (world frame, R_TW and p_TW as arrays) hoisted out of the per-step call: the five
     plant queries cost ~28 us together, and RigidTransform calls from Python added ~40 us
-    more per step. Same numbers as `CalcTaskKinematics` (tested)."""
+    more per step (tests/test_fast_paths.py checks it against Drake's other routes)."""
 
     def __init__(self, plant, end_effector_frame, p_FE, X_TW: RigidTransform):
         self.plant = plant
