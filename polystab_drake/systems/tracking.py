@@ -11,7 +11,8 @@ poles of A1 + B1 F1, and so e = D1 (w1 - X w2) -> 0.
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 
@@ -340,12 +341,22 @@ class SurfaceExosystemTracking(LeafSystem):
         self.closed_loop_poles = np.linalg.eigvals(A1 + B1 @ self.F1)
         self._state_port = self.DeclareVectorInputPort("tangential_state", 4)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
-        state_ticket = {self.time_ticket()}
+        time_ticket = {self.time_ticket()}
+        # (r, rdot, rddot) once per time: the command, the transversal error and the
+        # feedforward of a control step all read it.
+        self._reference_cache = self.DeclareCacheEntry(
+            description="reference at the context's time",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make((None, None, None)),
+                calc=self._CalcReferenceCache,
+            ),
+            prerequisites_of_calc=time_ticket,
+        )
         self._command_port = self.DeclareVectorOutputPort(
             "tangential_command", 2, self._CalcCommand
         )
         self._reference_port = self.DeclareVectorOutputPort(
-            "reference", 6, self._CalcReference, prerequisites_of_calc=state_ticket
+            "reference", 6, self._CalcReference, prerequisites_of_calc=time_ticket
         )
         self._error_port = self.DeclareVectorOutputPort("tracking_error", 4, self._CalcError)
         self._transversal_state_port = self.DeclareVectorInputPort("transversal_state", 2)
@@ -363,11 +374,18 @@ class SurfaceExosystemTracking(LeafSystem):
         """The exosystem's clock: the context's time (the reference starts at t = 0)."""
         return context.get_time()
 
+    def _CalcReferenceCache(self, context, value):
+        value.set_value(self.reference.Evaluate(self.ReferenceTime(context)))
+
+    def _EvalReference(self, context):
+        """(r, rdot, rddot) at the context's time (cached)."""
+        return self._reference_cache.Eval(context)
+
     def _TangentBasis(self, context):
         return UnpackFacet(self._facet_port.Eval(context)).tangent_basis
 
     def _CalcCommand(self, context, output):
-        r, rdot, rddot = self.reference.Evaluate(self.ReferenceTime(context))
+        r, rdot, rddot = self._EvalReference(context)
         output.SetFromVector(
             CrossFacetTrackingCommand(
                 self._TangentBasis(context),
@@ -380,17 +398,17 @@ class SurfaceExosystemTracking(LeafSystem):
         )
 
     def _CalcReference(self, context, output):
-        r, rdot, _ = self.reference.Evaluate(self.ReferenceTime(context))
+        r, rdot, _ = self._EvalReference(context)
         output.SetFromVector(np.concatenate([r, rdot]))
 
     def _CalcError(self, context, output):
         Q = self._TangentBasis(context)
-        r, rdot, _ = self.reference.Evaluate(self.ReferenceTime(context))
+        r, rdot, _ = self._EvalReference(context)
         output.SetFromVector(np.concatenate([Q @ r, Q @ rdot]) - self._state_port.Eval(context))
 
     def _CalcTransversalError(self, context, output):
         facet = UnpackFacet(self._facet_port.Eval(context))
-        r, rdot, _ = self.reference.Evaluate(self.ReferenceTime(context))
+        r, rdot, _ = self._EvalReference(context)
         xi = self._transversal_state_port.Eval(context)
         output.SetFromVector(
             [xi[0] - (facet.normal @ r + facet.offset), xi[1] - facet.normal @ rdot]
@@ -398,7 +416,7 @@ class SurfaceExosystemTracking(LeafSystem):
 
     def _CalcTransversalFeedforward(self, context, output):
         normal = UnpackFacet(self._facet_port.Eval(context)).normal
-        _, _, rddot = self.reference.Evaluate(self.ReferenceTime(context))
+        _, _, rddot = self._EvalReference(context)
         output.SetAtIndex(0, float(normal @ rddot))
 
     def get_tangential_state_input_port(self):
