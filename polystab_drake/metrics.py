@@ -52,12 +52,16 @@ def AwayFromSwitches(log, window: float = 0.5, start: float = 0.0) -> np.ndarray
     return mask
 
 
+def _MaxAfterSwitches(log, values: np.ndarray, window: float) -> np.ndarray:
+    """max of `values` (one per log sample) within `window` s after each switch."""
+    return np.array(
+        [np.max(values[(log.time >= t) & (log.time < t + window)]) for t in log.switch_times]
+    )
+
+
 def SwitchOvershoots(log, window: float = 0.5) -> np.ndarray:
     """max |xi1| (m) within `window` s after each switch (one number per switch)."""
-    xi1 = np.abs(log.transversal_state[:, 0])
-    return np.array(
-        [np.max(xi1[(log.time >= t) & (log.time < t + window)]) for t in log.switch_times]
-    )
+    return _MaxAfterSwitches(log, np.abs(log.transversal_state[:, 0]), window)
 
 
 def SwitchPlaneOvershoots(log, window: float = 0.5) -> np.ndarray:
@@ -78,10 +82,7 @@ def SwitchPathDeviations(log, path: SurfacePath, window: float = 0.5) -> np.ndar
     """max distance (m) from the end-effector to the path within `window` s after each
     switch: the tool's excursion at a corner, in the task frame (unlike |xi1|, which is
     measured from the newly selected plane while the point is still on the old facet)."""
-    distance = PathDistances(path, log.end_effector)
-    return np.array(
-        [np.max(distance[(log.time >= t) & (log.time < t + window)]) for t in log.switch_times]
-    )
+    return _MaxAfterSwitches(log, PathDistances(path, log.end_effector), window)
 
 
 def SwitchSettlingTimes(log, tolerance: float = 1e-3) -> np.ndarray:
