@@ -32,6 +32,8 @@
 # integral and, far more, the redesign on eps (rho 5 m/s^2 >> the friction) remove.
 # Control period: 1 kHz. Re-measured with the integrals discrete at the control period
 # (systems/robust.py; they were continuous state): the same numbers to the digits shown.
+templates: [circle_friction_base]  # bases of the scenarios below, not runnable
+
 circle_friction_base: &base
   name: circle_friction_base
   description: plane_circle with LuGre friction on every joint.

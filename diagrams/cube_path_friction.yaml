@@ -65,6 +65,8 @@
 #        peak torque 0.33 / 5.25 / 1.40 / 0.06 N m; 1.2-2.2x real time (benchmarks/README.md).
 # (Real-time factors on the project's 2-core machine under a load average of 1.4-2.)
 # See tests/test_cube_path_friction.py (shortened runs).
+templates: [cube_path_friction_base]  # bases of the scenarios below, not runnable
+
 cube_path_friction_base: &base
   name: cube_path_friction_base
   description: cube_path with LuGre friction, robust transversal and nested laws.

@@ -5,26 +5,36 @@ Actuated Euler-Lagrange Systems*) on Drake. The public API:
 
 - geometry: `Polytope`, `PolytopeError`;
 - scenarios: `LoadScenario`, `Scenario`, `ScenarioError`;
-- diagrams: `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`;
+- diagrams (the factory): `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`,
+  `SetInitialState`;
 - runs: `simulate`, `SimulationLog`, `SimulationError`.
 
 Names are imported lazily, so ``import polystab_drake`` does not load Drake.
 """
 
+from importlib.metadata import PackageNotFoundError, version
+
 from polystab_drake.geometry import Polytope, PolytopeError
+
+try:
+    __version__ = version("polystab_drake")
+except PackageNotFoundError:  # a source tree that is not installed
+    __version__ = "0+unknown"
 
 _LAZY = {
     "LoadScenario": "polystab_drake.scenarios",
     "Scenario": "polystab_drake.scenarios",
     "ScenarioError": "polystab_drake.scenarios",
-    "MakePolytopeStabilizationDiagram": "polystab_drake.diagram",
-    "BuildPolytopeStabilization": "polystab_drake.diagram",
+    "MakePolytopeStabilizationDiagram": "polystab_drake.factory",
+    "BuildPolytopeStabilization": "polystab_drake.factory",
+    "SetInitialState": "polystab_drake.factory",
+    "StabilizationDiagram": "polystab_drake.factory",
     "simulate": "polystab_drake.simulation",
     "SimulationLog": "polystab_drake.simulation",
     "SimulationError": "polystab_drake.simulation",
 }
 
-__all__ = ["Polytope", "PolytopeError", *_LAZY]
+__all__ = ["Polytope", "PolytopeError", "__version__", *_LAZY]
 
 
 def __getattr__(name):

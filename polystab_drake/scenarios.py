@@ -1,16 +1,28 @@
-"""Typed scenarios: a YAML file in `diagrams/` describes one experiment.
+"""The scenario schema: a YAML file in `diagrams/` describes one experiment.
 
-`LoadScenario` checks the file against the `Scenario` dataclass with Drake's
-`yaml_load_typed`: a misspelled key is an error that names the key. Scenarios are plain data
-(picklable), so a sweep can ship them to workers that each build their own diagram.
+This module is the whole schema and nothing else: the config dataclasses, their validation
+and `LoadScenario`. It builds no system; `polystab_drake.factory` is the one place that
+turns a `Scenario` into a diagram (docs/design.md).
+
+`LoadScenario` reads a file with Drake's `yaml_load_typed` (a misspelled key is an error
+that names it) and then checks every value it can without simulating: signs, finiteness,
+index ranges, list lengths, enum strings, the polytope constructible. Every problem is a
+`ScenarioError` naming the key path (``transversal.kp``) and the file. Scenarios are plain
+data: they pickle and compare equal, so a sweep can ship them to worker processes.
 
 Variants (polytope kind, transversal law, tangential task) are YAML tags::
 
     polytope: !Box {lower: [-1, -0.1, -1], upper: [1, 0.5, 1]}
     transversal: !LQR {state_cost: 10, input_cost: 1}
     tangential: !DampedMotion {damping: 0.1}
+
+A file may hold several scenarios, one per top-level key, sharing a base through YAML
+anchors and merge keys (``<<: *base``); its ``templates:`` list names the keys that are
+bases only, not runnable scenarios.
 """
 
+# No `from __future__ import annotations`: yaml_load_typed reads the dataclass field types
+# at run time and does not resolve string annotations.
 import dataclasses as dc
 import math
 import os
@@ -19,11 +31,8 @@ from typing import Union
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.analysis import SimulatorConfig
 
 from polystab_drake.geometry import Polytope, PolytopeError
-from polystab_drake.robustness import PID, JointFriction, LyapunovRedesign  # noqa: F401
 
 
 class ScenarioError(ValueError):
@@ -89,6 +98,43 @@ class LQR:
 
     state_cost: float = 10.0
     input_cost: float = 1.0
+
+
+@dc.dataclass
+class PID:
+    """Transversal PID, v = -kp xi1 - kd xi2 - ki integral(xi1) (table 5.4: 9 / 12 / 6)."""
+
+    kp: float = 9.0
+    ki: float = 12.0
+    kd: float = 6.0
+    integral_limit: float = math.inf
+    """Anti-windup clamp on |integral(xi1)| (m s)."""
+    reset_on_facet_switch: bool = False
+    """Zero the integral when the selected facet changes (else it is kept)."""
+
+
+@dc.dataclass
+class LyapunovRedesign:
+    """PID (PD if ki = 0) plus Khalil's Lyapunov redesign, eq. (3.23) as corrected in
+    docs/thesis_corrections.md.
+
+    Table 5.5 (mu 0.2, K0 20, K1 70, K2 70) is for the hardware's units and its form of the
+    law; here: K0, an extra proportional gain, is part of `kp`; K1, the magnitude of the
+    saturated term, is `bound` (rho, m/s^2), which must exceed the friction's acceleration
+    along the normal; the inner slope K2 becomes rho^2 / mu with mu = `boundary_layer`.
+    """
+
+    kp: float = 9.0
+    ki: float = 12.0
+    kd: float = 6.0
+    bound: float = 1.0
+    """rho (m/s^2): the bound on the disturbance acceleration."""
+    boundary_layer: float = 0.2
+    """mu (m/s^2): the redesign is linear, of gain rho^2 / mu on w = 2 B'P xi, for rho |w| < mu."""
+    integral_limit: float = math.inf
+    """Anti-windup clamp on |integral(xi1)| (m s)."""
+    reset_on_facet_switch: bool = False
+    """Zero the integral when the selected facet changes (else it is kept)."""
 
 
 TransversalConfig = Union[PD, LQR, PID, LyapunovRedesign]  # noqa: UP007
@@ -238,9 +284,6 @@ class TaskFrame:
     translation: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     rpy_degrees: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
-    def ToRigidTransform(self) -> RigidTransform:
-        return RigidTransform(RollPitchYaw(np.radians(self.rpy_degrees)), self.translation)
-
 
 @dc.dataclass
 class ExternalForce:
@@ -254,8 +297,57 @@ class ExternalForce:
     """When it ends (s)."""
 
 
-def _DefaultSimulatorConfig() -> SimulatorConfig:
-    return SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-6, max_step_size=0.01)
+@dc.dataclass
+class LuGreJoint:
+    """LuGre friction parameters of one joint (section 3.4.1; SI units, torques in N m).
+
+    The defaults describe a small geared lab-arm joint: breakaway torque 0.5 N m, sliding
+    torque 0.3 N m, a pre-sliding range Fs / sigma0 = 0.5 mrad.
+    """
+
+    stiffness: float = 1.0e3
+    """sigma0, bristle stiffness (N m/rad). > 0."""
+    damping: float = 1.0
+    """sigma1, bristle damping (N m s/rad). >= 0."""
+    viscous: float = 0.05
+    """sigma2, viscous friction coefficient (N m s/rad). >= 0."""
+    coulomb: float = 0.3
+    """Fc, Coulomb (sliding) friction torque (N m). 0 <= Fc <= Fs."""
+    stiction: float = 0.5
+    """Fs, static (breakaway) friction torque (N m). > 0."""
+    stribeck_velocity: float = 0.05
+    """v_s, Stribeck velocity (rad/s), the thesis's 1 / alpha. > 0."""
+    stribeck_exponent: float = 1.0
+    """Exponent of |v| / v_s in s(v): 1 is the thesis's eq. (3.22), 2 Canudas de Wit's. > 0."""
+
+
+@dc.dataclass
+class JointFriction:
+    """LuGre friction on the arm's joints (section 3.4.1), unknown to the controller."""
+
+    joints: list[LuGreJoint] = dc.field(default_factory=lambda: [LuGreJoint()])
+    """One entry per joint in the plant's velocity order, or a single entry for every joint."""
+    implementation: str = "symbolic"
+    """"symbolic" (a C++-evaluated SymbolicVectorSystem, ~5x cheaper) or "python" (the
+    LuGreFriction LeafSystem)."""
+
+
+@dc.dataclass
+class SimulatorSettings:
+    """The integrator (the fields of Drake's `SimulatorConfig`, as plain picklable data)."""
+
+    integration_scheme: str = "runge_kutta3"
+    """One of `pydrake.systems.analysis.GetIntegrationSchemes()`."""
+    max_step_size: float = 0.01
+    """The integrator's largest step (s)."""
+    accuracy: float = 1.0e-6
+    """The error-controlled integrator's target accuracy."""
+    use_error_control: bool = True
+    """Error control (needs an error-controlled scheme)."""
+    target_realtime_rate: float = 0.0
+    """0: as fast as possible; 1: paced at real time (for live viewing)."""
+    publish_every_time_step: bool = False
+    """Publish at every integrator step (off: publish events only)."""
 
 
 @dc.dataclass
@@ -265,12 +357,15 @@ class Scenario:
     name: str = ""
     """A short name, used in plots and recordings."""
     description: str = ""
+    """One line on what the experiment shows."""
     polytope: PolytopeConfig = dc.field(default_factory=Box)
+    """The part (task-frame coordinates)."""
     task_frame: TaskFrame = dc.field(default_factory=TaskFrame)
+    """Where the part's frame sits in the arm's world frame."""
     initial_positions: list[float] = dc.field(default_factory=lambda: [0.0, 0.6, -1.2, -0.9])
     """Joint positions at t = 0 (rad)."""
-    initial_velocities: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
-    """Joint velocities at t = 0 (rad/s)."""
+    initial_velocities: list[float] | None = None
+    """Joint velocities at t = 0 (rad/s); None: at rest."""
     initial_end_effector_velocity: list[float] | None = None
     """If set, the end-effector velocity at t = 0 in the task frame (m/s), redundant joints at
     rest; it replaces `initial_velocities`."""
@@ -281,9 +376,13 @@ class Scenario:
     log_period: float = 0.01
     """Sampling period of the log when the controller is continuous (s)."""
     transversal: TransversalConfig = dc.field(default_factory=PD)
+    """The transversal law on (xi1, xi2)."""
     tangential: TangentialConfig = dc.field(default_factory=DampedMotion)
+    """The tangential task on the selected facet."""
     redundant: RedundantJoints = dc.field(default_factory=RedundantJoints)
+    """The joints the task leaves free and their PD."""
     selection: FacetSelection = dc.field(default_factory=FacetSelection)
+    """Which facet is stabilized."""
     external_force: ExternalForce | None = None
     """An external force on the end-effector (a disturbance the controller does not know)."""
     min_singular_value: float = 1e-3
@@ -292,7 +391,8 @@ class Scenario:
     divergence_distance: float = 1.0
     """The simulation stops with a named error when the end-effector is farther than this from
     the polytope's surface (m)."""
-    simulator: SimulatorConfig = dc.field(default_factory=_DefaultSimulatorConfig)
+    simulator: SimulatorSettings = dc.field(default_factory=SimulatorSettings)
+    """The integrator."""
     friction: JointFriction | None = None
     """LuGre joint friction between the controller and the plant (None: frictionless)."""
     torque_limits: bool = True
@@ -301,23 +401,30 @@ class Scenario:
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths."""
 
 
+# --- loading ----------------------------------------------------------------------------------
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+PACKAGE_PREFIX = "package://polystab_drake/diagrams/"
+
+
 def LoadScenario(
     *,
     filename: str | os.PathLike | None = None,
     data: str | None = None,
     scenario_name: str | None = None,
-) -> "Scenario":
+) -> Scenario:
     """Loads and checks a scenario from a YAML file or string.
 
     Args:
-        filename: a YAML file (for example ``diagrams/plane_point.yaml``). Names that are not
-            found as given are also looked up among the scenarios shipped with the package.
+        filename: a YAML file (for example ``diagrams/plane_point.yaml``), the bare name of a
+            scenario shipped with the package (``plane_point``), or its package path
+            (``package://polystab_drake/diagrams/plane_point.yaml``). A path that does not
+            exist is an error, never a silent fallback to a shipped file.
         data: YAML text, instead of (or, with `filename`, overriding) the file.
         scenario_name: the top-level key to read, for files holding several scenarios.
 
     Raises:
-        ScenarioError: the file is missing or malformed, a key is unknown, or a value is out
-            of range; the message names the file and the problem.
+        ScenarioError: the file is missing or malformed, a key is unknown, a value is out of
+            range, or `scenario_name` is a template; the message names the file and the key.
     """
     if filename is None and data is None:
         raise ScenarioError("LoadScenario needs a filename or data")
@@ -327,24 +434,30 @@ def LoadScenario(
         if filename is not None:
             path = ResolveScenarioPath(filename)
             where = str(path)
+            if scenario_name is not None:
+                _CheckRunnable(path, scenario_name)
             scenario = yaml_load_typed(
                 schema=Scenario, filename=str(path), child_name=scenario_name, defaults=scenario
             )
-            scenario.source_directory = str(path.parent)
+            scenario.source_directory = str(path.parent.resolve())
         if data is not None:
             scenario = yaml_load_typed(
                 schema=Scenario, data=data, child_name=scenario_name, defaults=scenario
             )
+    except ScenarioError:
+        raise
     except (RuntimeError, ValueError, TypeError, KeyError) as error:
-        raise ScenarioError(f"{where}: {error}") from error
+        raise ScenarioError(f"{where}: {_FirstLine(error)}") from error
     ValidateScenario(scenario, where=where)
     return scenario
 
 
-def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
-    """[None] for a one-scenario file; the top-level keys of a multi-scenario file (one whose
-    top-level mapping has no `name` but holds mappings), for `LoadScenario(scenario_name=)`.
-    """
+def _FirstLine(error: Exception) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__
+
+
+def _ReadTopLevel(path: Path) -> dict:
     import yaml
 
     class _Loader(yaml.SafeLoader):
@@ -352,89 +465,363 @@ def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
 
     # Scenario files use Drake's variant tags (!Box, !PD, ...): read them as plain data.
     _Loader.add_multi_constructor("!", lambda loader, suffix, node: None)
-    path = ResolveScenarioPath(filename)
     try:
         top = yaml.load(path.read_text(), Loader=_Loader)
     except yaml.YAMLError as error:
-        raise ScenarioError(f"{path}: not valid YAML: {error}") from error
+        raise ScenarioError(f"{path}: not valid YAML: {_FirstLine(error)}") from error
+    except OSError as error:
+        raise ScenarioError(f"{path}: cannot be read: {error.strerror}") from error
     if not isinstance(top, dict):
         raise ScenarioError(f"{path}: a scenario file holds a mapping, got {type(top).__name__}")
+    return top
+
+
+def TemplateNamesInFile(filename: str | os.PathLike) -> list[str]:
+    """The keys a multi-scenario file lists under ``templates:`` (bases, not runnable)."""
+    path = ResolveScenarioPath(filename)
+    templates = _ReadTopLevel(path).get("templates", [])
+    if not isinstance(templates, list) or not all(isinstance(t, str) for t in templates):
+        raise ScenarioError(f"{path}: templates: must be a list of top-level keys")
+    return list(templates)
+
+
+def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
+    """[None] for a one-scenario file; the runnable top-level keys of a multi-scenario file
+    (one whose top-level mapping has no `name` but holds mappings), templates left out."""
+    path = ResolveScenarioPath(filename)
+    top = _ReadTopLevel(path)
     if "name" in top or not any(isinstance(value, dict) for value in top.values()):
         return [None]
-    return [key for key, value in top.items() if isinstance(value, dict)]
+    templates = set(TemplateNamesInFile(path))
+    return [
+        key
+        for key, value in top.items()
+        if isinstance(value, dict) and key not in templates and key != "templates"
+    ]
+
+
+def _CheckRunnable(path: Path, scenario_name: str) -> None:
+    names = ScenarioNamesInFile(path)
+    if scenario_name in TemplateNamesInFile(path):
+        raise ScenarioError(
+            f"{path}: {scenario_name!r} is a template, not a runnable scenario; runnable: "
+            f"{', '.join(str(name) for name in names)}"
+        )
+    if names != [None] and scenario_name not in names:
+        raise ScenarioError(
+            f"{path}: no scenario {scenario_name!r}; runnable: "
+            f"{', '.join(str(name) for name in names)}"
+        )
+
+
+def ShippedScenarioDirectory() -> Path:
+    """The folder of the scenarios shipped with the package (``diagrams/``)."""
+    from importlib.resources import files
+
+    return Path(str(files("polystab_drake.diagrams")))
 
 
 def ResolveScenarioPath(filename: str | os.PathLike) -> Path:
-    """The scenario file's path: as given, else among the package's shipped `diagrams/`."""
-    path = Path(filename)
+    """The scenario file's path.
+
+    ``filename`` is a path to a file (it must exist), the bare name of a shipped scenario
+    (``plane_point`` or ``plane_point.yaml``, no folder), or a package path
+    ``package://polystab_drake/diagrams/NAME.yaml``.
+    """
+    text = os.fspath(filename)
+    if text.startswith("package://"):
+        if not text.startswith(PACKAGE_PREFIX):
+            raise ScenarioError(
+                f"scenario {text}: only {PACKAGE_PREFIX}NAME.yaml package paths are known"
+            )
+        shipped = ShippedScenarioDirectory() / text[len(PACKAGE_PREFIX) :]
+        if not shipped.is_file():
+            raise ScenarioError(f"scenario {text} is not shipped with the package")
+        return shipped
+    path = Path(text)
     if path.is_file():
         return path
-    from importlib.resources import files
+    if path.is_dir():
+        raise ScenarioError(f"scenario {text} is a folder, not a scenario file")
+    if path.parent == Path(".") and not path.exists():
+        stem = path.name[: -len(path.suffix)] if path.suffix in SCENARIO_SUFFIXES else path.name
+        shipped = ShippedScenarioDirectory() / f"{stem}.yaml"
+        if shipped.is_file() and path.suffix in ("", *SCENARIO_SUFFIXES):
+            return shipped
+        shipped_names = sorted(p.stem for p in ShippedScenarioDirectory().glob("*.yaml"))
+        raise ScenarioError(
+            f"scenario file {text} does not exist (nor is it a shipped scenario: "
+            f"{', '.join(shipped_names)})"
+        )
+    raise ScenarioError(f"scenario file {text} does not exist")
 
-    shipped = Path(str(files("polystab_drake.diagrams"))) / path.name
-    if shipped.is_file():
-        return shipped
-    raise ScenarioError(f"scenario file {filename} does not exist")
+
+# --- validation -------------------------------------------------------------------------------
+DISTANCE_METHODS = ("exact", "projection", "qp")
+"""`selection.distance_method`: exact geometry, thesis Algorithm B.1.1, or B.2.1 (cvxpy)."""
+RIDGE_SCORES = ("transversal", "printed")
+"""`selection.ridge_score` (docs/thesis_corrections.md)."""
+LEVEL_SETS = ("distance", "squared")
+"""`Circle.level_set`."""
+FRICTION_IMPLEMENTATIONS = ("symbolic", "python")
+"""`friction.implementation`."""
 
 
-def _Check(condition: bool, where: str, message: str):
-    if not condition:
-        raise ScenarioError(f"{where}: {message}")
+class _Checker:
+    """Collects the checks of one scenario; each failure names the key path and the file."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def fail(self, key: str, message: str):
+        raise ScenarioError(f"{self.where}: {key}: {message}")
+
+    def number(self, key, value, *, low=None, low_open=False, allow_inf=False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
+            self.fail(key, f"must be a number, got {value!r}")
+        value = float(value)
+        if math.isnan(value) or (math.isinf(value) and not (allow_inf and value > 0)):
+            self.fail(key, f"must be finite, got {value}")
+        if low is not None:
+            if low_open and not value > low:
+                self.fail(key, f"must be > {low:g}, got {value:g}")
+            if not low_open and not value >= low:
+                self.fail(key, f"must be >= {low:g}, got {value:g}")
+        return value
+
+    def positive(self, key, value, *, allow_inf=False) -> float:
+        return self.number(key, value, low=0.0, low_open=True, allow_inf=allow_inf)
+
+    def nonnegative(self, key, value) -> float:
+        return self.number(key, value, low=0.0)
+
+    def vector(self, key, values, size=None) -> np.ndarray:
+        try:
+            array = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            self.fail(key, f"must be a list of numbers, got {values!r}")
+        if array.ndim != 1:
+            self.fail(key, f"must be a flat list of numbers, got shape {array.shape}")
+        if size is not None and array.size != size:
+            self.fail(key, f"needs {size} numbers, got {array.size}")
+        if not np.all(np.isfinite(array)):
+            self.fail(key, f"must be finite, got {list(values)}")
+        return array
+
+    def points(self, key, values, *, minimum) -> np.ndarray:
+        try:
+            array = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            self.fail(key, "must be a list of [x, y, z] points")
+        if array.ndim != 2 or array.shape[1] != 3:
+            self.fail(key, f"must be a list of [x, y, z] points, got shape {array.shape}")
+        if len(array) < minimum:
+            self.fail(key, f"needs at least {minimum} points, got {len(array)}")
+        bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
+        if len(bad):
+            self.fail(f"{key}[{bad[0]}]", f"must be finite, got {list(values[bad[0]])}")
+        return array
+
+    def choice(self, key, value, choices):
+        if value not in choices:
+            self.fail(key, f"must be one of {', '.join(choices)}, got {value!r}")
+
+    def gains(self, key, config, names):
+        for name in names:
+            self.positive(f"{key}.{name}", getattr(config, name))
 
 
 def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
-    """Checks values the schema cannot: sizes, signs, finite numbers."""
+    """Checks every value of `scenario` that can be checked without building the arm.
 
-    def finite(values, name, size=None):
-        array = np.asarray(values, dtype=float)
-        _Check(np.all(np.isfinite(array)), where, f"{name} must be finite, got {values}")
-        if size is not None:
-            _Check(array.size == size, where, f"{name} needs {size} numbers, got {array.size}")
+    `LoadScenario` calls it on what it read; the factory calls it again on the `Scenario` it
+    is given, so a scenario built or changed in code is checked the same way.
 
-    finite(scenario.initial_positions, "initial_positions")
-    finite(scenario.initial_velocities, "initial_velocities", len(scenario.initial_positions))
+    Raises:
+        ScenarioError: naming the key path (``transversal.kp``) and `where`.
+    """
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(f"{where}: expected a Scenario, got {type(scenario).__name__}")
+    check = _Checker(where)
+    num_joints = len(check.vector("initial_positions", scenario.initial_positions))
+    if num_joints < 3:
+        check.fail("initial_positions", f"needs one angle per joint (>= 3), got {num_joints}")
+    if scenario.initial_velocities is not None:
+        check.vector("initial_velocities", scenario.initial_velocities, num_joints)
     if scenario.initial_end_effector_velocity is not None:
-        finite(scenario.initial_end_effector_velocity, "initial_end_effector_velocity", 3)
-    finite(scenario.task_frame.translation, "task_frame.translation", 3)
-    finite(scenario.task_frame.rpy_degrees, "task_frame.rpy_degrees", 3)
-    _Check(scenario.duration > 0, where, f"duration must be positive, got {scenario.duration}")
-    _Check(
-        scenario.control_period >= 0,
-        where,
-        f"control_period must be >= 0 (0 = continuous), got {scenario.control_period}",
-    )
-    _Check(
-        scenario.log_period > 0, where, f"log_period must be positive, got {scenario.log_period}"
-    )
-    if isinstance(scenario.tangential, PointTarget):
-        finite(scenario.tangential.target, "tangential.target", 3)
-    if isinstance(scenario.tangential, Tracking) and scenario.tangential.way_points is not None:
-        way_points = scenario.tangential.way_points
-        _Check(len(way_points) >= 2, where, "tangential.way_points needs at least two points")
-        for k, point in enumerate(way_points):
-            finite(point, f"tangential.way_points[{k}]", 3)
-        speed = scenario.tangential.speed
-        _Check(
-            np.isfinite(speed) and speed > 0, where, f"tangential.speed must be > 0, got {speed}"
-        )
-    if isinstance(scenario.tangential, Tracking) and scenario.tangential.way_points is None:
-        _Check(
-            not scenario.tangential.rest_at_way_points,
-            where,
-            "tangential.rest_at_way_points needs tangential.way_points (the straight-line "
-            "exosystem has no way-points to rest at)",
-        )
-    if scenario.redundant.setpoints is not None:
-        finite(scenario.redundant.setpoints, "redundant.setpoints", len(scenario.redundant.joints))
-    _ValidateSelection(scenario, where)
+        check.vector("initial_end_effector_velocity", scenario.initial_end_effector_velocity, 3)
+    check.vector("task_frame.translation", scenario.task_frame.translation, 3)
+    check.vector("task_frame.rpy_degrees", scenario.task_frame.rpy_degrees, 3)
+    check.positive("duration", scenario.duration)
+    check.nonnegative("control_period", scenario.control_period)
+    check.positive("log_period", scenario.log_period)
+    check.positive("min_singular_value", scenario.min_singular_value)
+    check.positive("divergence_distance", scenario.divergence_distance)
+    if not isinstance(scenario.torque_limits, bool):
+        check.fail("torque_limits", f"must be true or false, got {scenario.torque_limits!r}")
+    _ValidatePolytope(check, scenario)
+    _ValidateTransversal(check, scenario.transversal)
+    _ValidateTangential(check, scenario.tangential)
+    _ValidateRedundant(check, scenario.redundant, num_joints)
+    _ValidateSelection(check, scenario)
+    _ValidateFriction(check, scenario.friction, num_joints)
+    _ValidateSimulator(check, scenario.simulator)
     force = scenario.external_force
     if force is not None:
-        finite(force.force, "external_force.force", 3)
-        _Check(
-            0 <= force.start <= force.end,
-            where,
-            f"external_force needs 0 <= start <= end, got start {force.start}, end {force.end}",
+        check.vector("external_force.force", force.force, 3)
+        start = check.nonnegative("external_force.start", force.start)
+        end = check.number("external_force.end", force.end)
+        if not end >= start:
+            check.fail("external_force", f"needs start <= end, got start {start}, end {end}")
+
+
+def _ValidatePolytope(check: _Checker, scenario: Scenario) -> None:
+    config = scenario.polytope
+    if isinstance(config, Box):
+        lower = check.vector("polytope.lower", config.lower, 3)
+        upper = check.vector("polytope.upper", config.upper, 3)
+        if not np.all(lower < upper):
+            check.fail(
+                "polytope", f"a box needs lower < upper, got {config.lower}, {config.upper}"
+            )
+    elif isinstance(config, Sphere):
+        check.vector("polytope.center", config.center, 3)
+        check.positive("polytope.radius", config.radius)
+        if isinstance(config.num_facets, bool) or not isinstance(config.num_facets, int):
+            check.fail("polytope.num_facets", f"must be an integer, got {config.num_facets!r}")
+        if config.num_facets < 4:
+            check.fail("polytope.num_facets", f"must be >= 4, got {config.num_facets}")
+    elif isinstance(config, Vertices):
+        points = check.points("polytope.points", config.points, minimum=4)
+        _Constructible(check, "polytope.points", lambda: Polytope.from_vertices(points))
+    elif isinstance(config, Halfspaces):
+        normals = check.points("polytope.normals", config.normals, minimum=4)
+        offsets = check.vector("polytope.offsets", config.offsets, len(normals))
+        _Constructible(check, "polytope", lambda: Polytope.from_halfspaces(normals, offsets))
+    elif isinstance(config, MeshFile):
+        check.positive("polytope.scale", config.scale)
+        path = MeshPath(scenario)
+        if not path.is_file():
+            check.fail("polytope.filename", f"mesh file {path} does not exist")
+    else:
+        check.fail("polytope", f"unknown polytope kind {type(config).__name__}")
+
+
+def _Constructible(check: _Checker, key: str, build) -> None:
+    try:
+        build()
+    except PolytopeError as error:
+        check.fail(key, str(error))
+
+
+def MeshPath(scenario: Scenario) -> Path:
+    """The `MeshFile` polytope's path: absolute, or relative to the scenario's folder."""
+    path = Path(scenario.polytope.filename)
+    if not path.is_absolute():
+        path = Path(scenario.source_directory or ".") / path
+    return path
+
+
+def _ValidateTransversal(check: _Checker, config) -> None:
+    if isinstance(config, PD):
+        check.gains("transversal", config, ("kp", "kd"))
+    elif isinstance(config, LQR):
+        check.gains("transversal", config, ("state_cost", "input_cost"))
+    elif isinstance(config, (PID, LyapunovRedesign)):
+        check.gains("transversal", config, ("kp", "kd"))
+        ki = check.nonnegative("transversal.ki", config.ki)
+        # s^3 + kd s^2 + kp s + ki is Hurwitz iff ki < kp kd (Routh).
+        if not ki < config.kp * config.kd:
+            check.fail(
+                "transversal.ki",
+                f"must be < kp * kd = {config.kp * config.kd:g} for a stable loop, got {ki:g}",
+            )
+        check.positive("transversal.integral_limit", config.integral_limit, allow_inf=True)
+        if isinstance(config, LyapunovRedesign):
+            check.nonnegative("transversal.bound", config.bound)
+            check.positive("transversal.boundary_layer", config.boundary_layer)
+    else:
+        check.fail("transversal", f"unknown transversal controller {type(config).__name__}")
+
+
+def _ValidateTangential(check: _Checker, config) -> None:
+    if isinstance(config, PointTarget):
+        check.vector("tangential.target", config.target, 3)
+        check.gains("tangential", config, ("kp", "kd"))
+    elif isinstance(config, DampedMotion):
+        check.nonnegative("tangential.damping", config.damping)
+    elif isinstance(config, PathFollowing):
+        path = config.path
+        if isinstance(path, Circle):
+            check.vector("tangential.path.center", path.center, 3)
+            check.positive("tangential.path.radius", path.radius)
+            check.choice("tangential.path.level_set", path.level_set, LEVEL_SETS)
+        elif isinstance(path, Polyline):
+            check.points("tangential.path.way_points", path.way_points, minimum=2)
+        else:
+            check.fail("tangential.path", f"unknown path kind {type(path).__name__}")
+        speed = check.number("tangential.speed", config.speed)
+        if speed == 0:
+            check.fail("tangential.speed", "must be non-zero (its sign sets the direction)")
+        check.gains("tangential", config, ("kp", "kd", "kd_speed", "route_kp", "route_kd"))
+        check.nonnegative("tangential.ridge_slowdown", config.ridge_slowdown)
+        fraction = check.positive("tangential.ridge_speed_fraction", config.ridge_speed_fraction)
+        if fraction > 1:
+            check.fail("tangential.ridge_speed_fraction", f"must be <= 1, got {fraction:g}")
+        ki = check.nonnegative("tangential.ki", config.ki)
+        if not ki < config.kp * config.kd:
+            check.fail(
+                "tangential.ki",
+                f"must be < kp * kd = {config.kp * config.kd:g} for a stable loop, got {ki:g}",
+            )
+        check.positive("tangential.integral_limit", config.integral_limit, allow_inf=True)
+        check.nonnegative("tangential.redesign_bound", config.redesign_bound)
+        check.positive("tangential.redesign_boundary_layer", config.redesign_boundary_layer)
+        check.nonnegative("tangential.ki_speed", config.ki_speed)
+        check.positive(
+            "tangential.speed_integral_limit", config.speed_integral_limit, allow_inf=True
         )
+    elif isinstance(config, Tracking):
+        check.vector("tangential.start", config.start, 3)
+        check.vector("tangential.velocity", config.velocity, 3)
+        poles = check.vector("tangential.poles", config.poles, 4)
+        if not np.all(poles < 0):
+            check.fail("tangential.poles", f"must all be negative (stable), got {config.poles}")
+        if config.way_points is not None:
+            check.points("tangential.way_points", config.way_points, minimum=2)
+            check.positive("tangential.speed", config.speed)
+        elif config.rest_at_way_points:
+            check.fail(
+                "tangential.rest_at_way_points",
+                "needs tangential.way_points (the straight-line exosystem has no way-points "
+                "to rest at)",
+            )
+    else:
+        check.fail("tangential", f"unknown tangential controller {type(config).__name__}")
+
+
+def _ValidateRedundant(check: _Checker, config: RedundantJoints, num_joints: int) -> None:
+    joints = config.joints
+    if not all(isinstance(j, int) and not isinstance(j, bool) for j in joints):
+        check.fail("redundant.joints", f"must be joint indices (integers), got {joints}")
+    for j in joints:
+        if not 0 <= j < num_joints:
+            check.fail(
+                "redundant.joints",
+                f"joint {j} does not exist: the arm has joints 0 to {num_joints - 1} "
+                f"(initial_positions has {num_joints} entries)",
+            )
+    if len(set(joints)) != len(joints):
+        check.fail("redundant.joints", f"lists a joint twice: {joints}")
+    if len(joints) != num_joints - 3:
+        check.fail(
+            "redundant.joints",
+            f"a {num_joints}-joint arm leaves {num_joints - 3} joint(s) to the redundant PD "
+            f"(the task takes 3), got {len(joints)}: {joints}",
+        )
+    if config.setpoints is not None:
+        check.vector("redundant.setpoints", config.setpoints, len(joints))
+    check.gains("redundant", config, ("kp", "kd"))
 
 
 def SelectorPeriod(scenario: Scenario) -> float:
@@ -447,72 +834,64 @@ def SelectorPeriod(scenario: Scenario) -> float:
     return float(scenario.log_period)
 
 
-def _ValidateSelection(scenario: Scenario, where: str) -> None:
-    from polystab_drake.systems.selector import DISTANCE_METHODS, RIDGE_SCORES
-
+def _ValidateSelection(check: _Checker, scenario: Scenario) -> None:
     selection = scenario.selection
-    for name in ("dwell_time", "epsilon"):
-        value = getattr(selection, name)
-        _Check(
-            np.isfinite(value) and value > 0,
-            where,
-            f"selection.{name} must be positive, got {value}",
-        )
-    if selection.period is not None:
-        _Check(
-            np.isfinite(selection.period) and selection.period > 0,
-            where,
-            f"selection.period must be positive (or null), got {selection.period}",
-        )
-    for name in ("hysteresis", "hysteresis_speed"):
-        value = getattr(selection, name)
-        _Check(
-            np.isfinite(value) and value >= 0,
-            where,
-            f"selection.{name} must be >= 0, got {value}",
-        )
-    period = SelectorPeriod(scenario)
-    _Check(
-        selection.dwell_time >= period - 1e-12,
-        where,
-        f"selection.dwell_time {selection.dwell_time} s is shorter than the selector period "
-        f"{period} s",
-    )
-    _Check(
-        selection.distance_method in DISTANCE_METHODS,
-        where,
-        f"selection.distance_method must be one of {DISTANCE_METHODS}, got "
-        f"{selection.distance_method!r}",
-    )
-    _Check(
-        selection.ridge_score in RIDGE_SCORES,
-        where,
-        f"selection.ridge_score must be one of {RIDGE_SCORES}, got {selection.ridge_score!r}",
-    )
-
-
-def MakePolytope(scenario: Scenario) -> Polytope:
-    """Builds the scenario's polytope (task-frame coordinates)."""
-    config = scenario.polytope
-    try:
-        if isinstance(config, Box):
-            return Polytope.box(config.lower, config.upper)
-        if isinstance(config, Sphere):
-            return Polytope.sphere(config.center, config.radius, config.num_facets)
-        if isinstance(config, Vertices):
-            return Polytope.from_vertices(np.asarray(config.points, dtype=float))
-        if isinstance(config, Halfspaces):
-            return Polytope.from_halfspaces(
-                np.asarray(config.normals, dtype=float), np.asarray(config.offsets, dtype=float)
+    if selection.fixed_facet is not None:
+        if isinstance(selection.fixed_facet, bool) or not isinstance(selection.fixed_facet, int):
+            check.fail(
+                "selection.fixed_facet", f"must be a facet index, got {selection.fixed_facet!r}"
             )
-        if isinstance(config, MeshFile):
-            path = Path(config.filename)
-            if not path.is_absolute():
-                path = Path(scenario.source_directory or ".") / path
-            polytope = Polytope.from_mesh(path)
-            if config.scale != 1.0:
-                polytope = Polytope.from_vertices(polytope.vertices * config.scale)
-            return polytope
-    except PolytopeError as error:
-        raise ScenarioError(f"scenario {scenario.name!r}: polytope: {error}") from error
-    raise ScenarioError(f"unknown polytope kind {type(config).__name__}")
+        if selection.fixed_facet < 0:
+            check.fail("selection.fixed_facet", f"must be >= 0, got {selection.fixed_facet}")
+    if selection.fixed_facet_normal is not None:
+        normal = check.vector("selection.fixed_facet_normal", selection.fixed_facet_normal, 3)
+        if not np.linalg.norm(normal) > 0:
+            check.fail("selection.fixed_facet_normal", "must be a non-zero direction")
+    check.positive("selection.dwell_time", selection.dwell_time)
+    check.positive("selection.epsilon", selection.epsilon)
+    if selection.period is not None:
+        check.positive("selection.period", selection.period)
+    check.nonnegative("selection.hysteresis", selection.hysteresis)
+    check.nonnegative("selection.hysteresis_speed", selection.hysteresis_speed)
+    period = SelectorPeriod(scenario)
+    if not selection.dwell_time >= period - 1e-12:
+        check.fail(
+            "selection.dwell_time",
+            f"{selection.dwell_time} s is shorter than the selector period {period} s",
+        )
+    check.choice("selection.distance_method", selection.distance_method, DISTANCE_METHODS)
+    check.choice("selection.ridge_score", selection.ridge_score, RIDGE_SCORES)
+
+
+def _ValidateFriction(check: _Checker, friction: JointFriction | None, num_joints: int) -> None:
+    if friction is None:
+        return
+    check.choice("friction.implementation", friction.implementation, FRICTION_IMPLEMENTATIONS)
+    if len(friction.joints) not in (1, num_joints):
+        check.fail(
+            "friction.joints",
+            f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
+            "entry for every joint",
+        )
+    for k, joint in enumerate(friction.joints):
+        key = f"friction.joints[{k}]"
+        check.positive(f"{key}.stiffness", joint.stiffness)
+        check.nonnegative(f"{key}.damping", joint.damping)
+        check.nonnegative(f"{key}.viscous", joint.viscous)
+        coulomb = check.nonnegative(f"{key}.coulomb", joint.coulomb)
+        stiction = check.positive(f"{key}.stiction", joint.stiction)
+        if stiction < coulomb:
+            check.fail(f"{key}.stiction", f"must be >= coulomb ({coulomb:g}), got {stiction:g}")
+        check.positive(f"{key}.stribeck_velocity", joint.stribeck_velocity)
+        check.positive(f"{key}.stribeck_exponent", joint.stribeck_exponent)
+
+
+def _ValidateSimulator(check: _Checker, settings: SimulatorSettings) -> None:
+    from pydrake.systems.analysis import GetIntegrationSchemes
+
+    check.choice(
+        "simulator.integration_scheme", settings.integration_scheme, GetIntegrationSchemes()
+    )
+    check.positive("simulator.max_step_size", settings.max_step_size)
+    check.positive("simulator.accuracy", settings.accuracy)
+    check.nonnegative("simulator.target_realtime_rate", settings.target_realtime_rate)

@@ -11,12 +11,17 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from polystab_drake.geometry import Polytope
-from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError
-from polystab_drake.systems.feedback_linearization import DecouplingMatrix
+from polystab_drake.paths import SurfacePath
+from polystab_drake.scenarios import Scenario, ScenarioError
+from polystab_drake.systems.tracking import SurfaceReference
 
 
-class SimulationError(RuntimeError):
-    """A simulation diverged or left the model's valid region; the message says when and why."""
+class SimulationError(ValueError):
+    """A simulation diverged or left the model's valid region; the message says when and why.
+
+    A `ValueError`, as `ScenarioError` and `PolytopeError` are: every error a user's input
+    can cause is one of the three.
+    """
 
 
 @dc.dataclass
@@ -41,6 +46,13 @@ class SimulationLog:
     saturated_time: float = 0.0  # seconds during which any joint's torque was saturated
     friction_torque: np.ndarray | None = None  # (K, N) LuGre friction torques, if modelled
     switch_count: int | None = None  # the selector's own count (None: a fixed facet)
+    path_state: np.ndarray | None = None  # (K, 4) (eps1, eps2, arc, arc rate), path following
+    tracking_reference: np.ndarray | None = None  # (K, .) the tracking reference, if tracking
+    tracking_error: np.ndarray | None = None  # (K, 4) the tangential tracking error
+    signals: dict = dc.field(default_factory=dict)  # every logged signal by name (SIGNALS)
+    path: SurfacePath | None = None  # the surface path of path following
+    reference: SurfaceReference | None = None  # the surface reference of cross-facet tracking
+    interrupted: bool = False  # the run was stopped (Ctrl-C) before its end
 
     @property
     def realtime_rate(self) -> float:
@@ -72,105 +84,6 @@ class SimulationLog:
         if outside[-1] == len(self.time) - 1:
             return float("inf")
         return float(self.time[outside[-1] + 1])
-
-
-def _ArmReach(plant, plant_context, end_effector_frame):
-    """(shoulder position in world, reach): the chain length from joint 2 to the end-effector."""
-    world = plant.world_frame()
-    joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
-    joints = [joint for joint in joints if joint.num_velocities() == 1]
-    points = [
-        joint.frame_on_child().CalcPoseInWorld(plant_context).translation() for joint in joints[1:]
-    ]
-    points.append(
-        plant.CalcPointsPositions(plant_context, end_effector_frame, np.zeros(3), world)[:, 0]
-    )
-    reach = sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True))
-    return points[0], reach
-
-
-def CheckScenarioFeasible(built) -> None:
-    """Named errors before simulating: polytope out of reach, singular initial pose or target."""
-    from polystab_drake.arm import END_EFFECTOR_FRAME
-
-    scenario, plant = built.scenario, built.plant
-    context = plant.CreateDefaultContext()
-    frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
-    shoulder_W, reach = _ArmReach(plant, context, frame)
-    shoulder_T = built.X_WT.inverse().multiply(shoulder_W)
-    polytope = built.polytope
-    gap = 0.0 if polytope.contains(shoulder_T) else float(polytope.distance_to_surface(shoulder_T))
-    if gap > reach:
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: the polytope lies outside the arm's reach: its "
-            f"nearest point is {gap:.3f} m from the shoulder, the arm reaches {reach:.3f} m"
-        )
-    plant.SetPositions(context, scenario.initial_positions)
-    CheckDecouplingRank(built, context, "the initial pose")
-    if isinstance(scenario.tangential, PointTarget):
-        from polystab_drake.arm import SolveArmPositions
-
-        target_W = built.X_WT.multiply(np.asarray(scenario.tangential.target, dtype=float))
-        if np.linalg.norm(target_W - shoulder_W) > reach:
-            raise ScenarioError(
-                f"scenario {scenario.name!r}: tangential.target {scenario.tangential.target} "
-                f"is {np.linalg.norm(target_W - shoulder_W):.3f} m from the shoulder; the arm "
-                f"reaches {reach:.3f} m"
-            )
-        wrist = [scenario.initial_positions[j] for j in scenario.redundant.joints]
-        if scenario.redundant.setpoints is not None:
-            wrist = scenario.redundant.setpoints
-        try:
-            q_target = SolveArmPositions(
-                plant, context, target_W, wrist[0], np.asarray(scenario.initial_positions)
-            )
-        except ValueError as error:
-            raise ScenarioError(
-                f"scenario {scenario.name!r}: tangential.target: {error}"
-            ) from error
-        plant.SetPositions(context, q_target)
-        CheckDecouplingRank(built, context, f"the target {scenario.tangential.target}")
-
-
-def CheckDecouplingRank(built, plant_context, what: str) -> float:
-    """Raises ScenarioError if the decoupling matrix is singular at `plant_context`."""
-    from polystab_drake.arm import END_EFFECTOR_FRAME
-    from polystab_drake.systems.feedback_linearization import CalcTaskKinematics
-
-    plant, scenario = built.plant, built.scenario
-    kinematics = CalcTaskKinematics(
-        plant,
-        plant_context,
-        plant.GetFrameByName(END_EFFECTOR_FRAME),
-        np.zeros((3, 1)),
-        built.X_WT.inverse(),
-    )
-    decoupling = DecouplingMatrix(kinematics.jacobian, scenario.redundant.joints)
-    smallest = float(np.linalg.svd(decoupling, compute_uv=False)[-1])
-    if smallest < scenario.min_singular_value:
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: at {what} the Jacobian loses rank: the decoupling "
-            f"matrix [J; S] has smallest singular value {smallest:.2e} (< "
-            f"min_singular_value {scenario.min_singular_value:.1e})"
-        )
-    return smallest
-
-
-def _SetInitialState(built, context) -> None:
-    scenario, plant = built.scenario, built.plant
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    q0 = np.asarray(scenario.initial_positions, dtype=float)
-    plant.SetPositions(plant_context, q0)
-    v0 = np.asarray(scenario.initial_velocities, dtype=float)
-    if scenario.initial_end_effector_velocity is not None:
-        linearization = built.subsystem("feedback_linearization")
-        kinematics = linearization.EvalTaskKinematics(linearization.GetMyContextFromRoot(context))
-        decoupling = DecouplingMatrix(kinematics.jacobian, scenario.redundant.joints)
-        rhs = np.concatenate(
-            [scenario.initial_end_effector_velocity, np.zeros(len(scenario.redundant.joints))]
-        )
-        v0 = np.linalg.solve(decoupling, rhs)
-    plant.SetVelocities(plant_context, v0)
 
 
 def _MakeMonitor(built, diagram):
@@ -231,42 +144,57 @@ def _MakeMonitor(built, diagram):
     return monitor
 
 
+def ReadSignals(built, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(time, {signal: (K, n) array}) of every signal the factory logged (`SIGNALS`), cut to
+    the samples all of them hold."""
+    logs = {}
+    for name in built.signals:
+        found = built.subsystem(f"{name}_log").FindLog(context)
+        logs[name] = (found.sample_times(), found.data().T)
+    k = min(len(times) for times, _ in logs.values())
+    return logs["arm_state"][0][:k], {name: data[:k] for name, (_, data) in logs.items()}
+
+
 def _ReadLogs(built, context) -> dict:
-    diagram = built.diagram
-
-    def log(name):
-        logger = diagram.GetSubsystemByName(name)
-        found = logger.FindLog(context)
-        return found.sample_times(), found.data().T
-
-    time, arm = log("arm_state_log")
+    time, signals = ReadSignals(built, context)
     n = built.plant.num_positions()
-    _, end_effector = log("end_effector_log")
-    _, facet = log("facet_log")
-    _, torque = log("torque_log")
-    _, transversal = log("transversal_log")
-    _, tangential = log("tangential_log")
-    k = min(len(time), len(end_effector), len(facet), len(torque))
+    arm, end_effector, torque = (
+        signals["arm_state"],
+        signals["end_effector_state"],
+        signals["torque"],
+    )
     extra = {}
-    names = {system.get_name() for system in diagram.GetSystems()}
-    if "commanded_torque_log" in names:
-        _, commanded = log("commanded_torque_log")
-        saturated = np.any(np.abs(commanded[:k] - torque[:k]) > 1e-9, axis=1)
+    if "commanded_torque" in signals:
+        saturated = np.any(np.abs(signals["commanded_torque"] - torque) > 1e-9, axis=1)
         extra["saturated_time"] = float(np.count_nonzero(saturated) * built.log_period)
-    if "friction_log" in names:
-        extra["friction_torque"] = log("friction_log")[1][:k]
     return dict(
         **extra,
-        time=time[:k],
-        q=arm[:k, :n],
-        v=arm[:k, n:],
-        end_effector=end_effector[:k, :3],
-        end_effector_velocity=end_effector[:k, 3:],
-        facet=np.round(facet[:k, 0]).astype(int),
-        torque=torque[:k],
-        transversal_state=transversal[:k],
-        tangential_state=tangential[:k],
+        time=time,
+        q=arm[:, :n],
+        v=arm[:, n:],
+        end_effector=end_effector[:, :3],
+        end_effector_velocity=end_effector[:, 3:],
+        facet=np.round(signals["facet"][:, 0]).astype(int),
+        torque=torque,
+        transversal_state=signals["transversal_state"],
+        tangential_state=signals["tangential_state"],
+        friction_torque=signals.get("friction_torque"),
+        path_state=signals.get("path_state"),
+        tracking_reference=signals.get("tracking_reference"),
+        tracking_error=signals.get("tracking_error"),
+        signals=signals,
     )
+
+
+def CheckDuration(duration, name: str = "duration") -> float:
+    """`duration` as a float, or a `ScenarioError` if it is not finite and positive."""
+    try:
+        value = float(duration)
+    except (TypeError, ValueError):
+        raise ScenarioError(f"{name} must be a number of seconds, got {duration!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise ScenarioError(f"{name} must be finite and positive, got {duration!r}")
+    return value
 
 
 def simulate(
@@ -279,6 +207,9 @@ def simulate(
 ) -> SimulationLog:
     """Builds the scenario's diagram, simulates it and returns the log.
 
+    Ctrl-C (KeyboardInterrupt) stops the run cleanly: the log of what was simulated is
+    returned with ``interrupted`` set, and the recording (if asked for) is written.
+
     Args:
         scenario: the experiment (see `LoadScenario`).
         duration: simulated seconds (default: the scenario's).
@@ -288,25 +219,23 @@ def simulate(
         progress: show a progress bar.
 
     Raises:
-        ScenarioError: the scenario is infeasible (polytope out of reach, singular pose).
+        ScenarioError: the scenario is malformed or infeasible (polytope out of reach,
+            singular pose).
         SimulationError: the run diverged; the message says when and why.
     """
-    from polystab_drake.diagram import BuildPolytopeStabilization
+    from polystab_drake.factory import BuildPolytopeStabilization, SetInitialState
 
-    duration = scenario.duration if duration is None else float(duration)
-    if not duration > 0:
-        raise ScenarioError(f"duration must be positive, got {duration}")
+    duration = CheckDuration(scenario.duration if duration is None else duration)
     if html_path is not None and meshcat is None:
         from polystab_drake.visualization import StartLocalMeshcat
 
         meshcat = StartLocalMeshcat()
     built = BuildPolytopeStabilization(scenario, meshcat)
-    CheckScenarioFeasible(built)
     diagram = built.diagram
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    ApplySimulatorConfig(built.simulator_config, simulator)
     context = simulator.get_mutable_context()
-    _SetInitialState(built, context)
+    SetInitialState(built, context)
     simulator.set_monitor(_MakeMonitor(built, diagram))
     if meshcat is not None and html_path is not None:
         meshcat.StartRecording(set_visualizations_while_recording=True)
@@ -323,12 +252,15 @@ def simulate(
             "[{elapsed}<{remaining}]",
         )
     start = wall_clock.perf_counter()
+    interrupted = False
     try:
         simulator.Initialize()
         for t in steps:
             simulator.AdvanceTo(t)
             if bar is not None:
                 bar.update(t - bar.n)
+    except KeyboardInterrupt:
+        interrupted = True
     except RuntimeError as error:
         raise SimulationError(
             f"scenario {scenario.name!r} stopped at t = {context.get_time():.4f} s: {error}"
@@ -339,7 +271,7 @@ def simulate(
     wall_time = wall_clock.perf_counter() - start
     selector = built.subsystem("facet_selector")
     switch_count = None
-    if hasattr(selector, "GetSwitchCount"):
+    if selector.HasOutputPort("switch_count"):
         switch_count = selector.GetSwitchCount(selector.GetMyContextFromRoot(context))
     log = SimulationLog(
         **_ReadLogs(built, context),
@@ -347,6 +279,9 @@ def simulate(
         scenario=scenario,
         wall_time=wall_time,
         switch_count=switch_count,
+        path=built.path,
+        reference=built.reference,
+        interrupted=interrupted,
     )
     if meshcat is not None:
         from polystab_drake.visualization import DrawTrail, SaveRecording

@@ -209,6 +209,7 @@ class FacetSelector(LeafSystem):
         - end_effector_state
         output_ports:
         - facet
+        - switch_count
 
     ``end_effector_state`` is (y, ydot) in the task frame (6). The discrete state is
     [facet, last_switch_time, switch_count]; it is set at initialization to the facet of
@@ -304,6 +305,12 @@ class FacetSelector(LeafSystem):
         self.DeclareForcedUnrestrictedUpdateEvent(self._Update)  # for benchmarks and tests
         self._facet_port = self.DeclareVectorOutputPort(
             "facet", FACET_SIGNAL_SIZE, self._CalcFacet, prerequisites_of_calc={self.xd_ticket()}
+        )
+        self._switch_count_port = self.DeclareVectorOutputPort(
+            "switch_count",
+            1,
+            lambda context, output: output.SetAtIndex(0, self.GetSwitchCount(context)),
+            prerequisites_of_calc={self.xd_ticket()},
         )
 
     # -- events ------------------------------------------------------------------------------
@@ -507,6 +514,10 @@ class FacetSelector(LeafSystem):
     def get_facet_output_port(self):
         return self._facet_port
 
+    def get_switch_count_output_port(self):
+        """The number of switches so far (1), for logging."""
+        return self._switch_count_port
+
     def GetSelectedFacet(self, context) -> int:
         """The selected facet in this system's context."""
         return int(context.get_discrete_state(self._state_index).GetAtIndex(FACET_INDEX))
@@ -562,29 +573,3 @@ class _FacetPolygons:
             self.edge,
             self.inverse_length2,
         )
-
-
-def AddFacetSelector(builder, scenario, polytope, linearization):
-    """Adds the scenario's `FacetSelector` as "facet_selector", reading the feedback
-    linearization's ``end_effector_state``; returns its ``facet`` output port."""
-    from polystab_drake.scenarios import SelectorPeriod
-
-    selection = scenario.selection
-    selector = builder.AddNamedSystem(
-        "facet_selector",
-        FacetSelector(
-            polytope,
-            period=SelectorPeriod(scenario),
-            dwell_time=selection.dwell_time,
-            epsilon=selection.epsilon,
-            hysteresis=selection.hysteresis,
-            hysteresis_speed=selection.hysteresis_speed,
-            distance_method=selection.distance_method,
-            ridge_score=selection.ridge_score,
-        ),
-    )
-    builder.Connect(
-        linearization.get_end_effector_state_output_port(),
-        selector.get_end_effector_state_input_port(),
-    )
-    return selector.get_facet_output_port()

@@ -1,0 +1,323 @@
+"""`MakePolytopeStabilizationDiagram`: the one factory from a `Scenario` to a Drake diagram.
+
+    plant state --> feedback_linearization --(xi, eta, zeta)--> controllers
+         ^                ^      |                                   |
+         |   facet source-+      +-- torque <-- (v_transversal, v_tangential, v_redundant)
+         |                              |
+         +------- plant <-- zero-order hold (control_period) <--+
+
+The facet source is a constant (a fixed facet) or the switching selector. With `meshcat`
+None nothing is drawn, so the same call runs headless in tests, sweeps and notebooks. The
+built diagram is the experiment: its default context holds the scenario's initial joint
+positions. Every named signal is logged (`SIGNALS`), so runs and plots read them back
+instead of recomputing them.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, ZeroOrderHold
+
+from polystab_drake import scenarios as schema
+from polystab_drake.arm import END_EFFECTOR_FRAME
+from polystab_drake.geometry import Polytope
+from polystab_drake.paths import SurfacePath
+from polystab_drake.scenarios import Scenario, ValidateScenario
+from polystab_drake.systems.facet_signal import PackPolytopeFacet
+from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.tracking import SurfaceReference
+
+from .controllers import (
+    AddFacetSelector,
+    MakeRedundantController,
+    MakeSurfaceReference,
+    MakeTangentialController,
+    MakeTransversalController,
+)
+from .parts import (
+    FixedFacetIndex,
+    MakePolytope,
+    MakeSimulatorConfig,
+    MakeSurfacePath,
+    TaskFrameTransform,
+)
+from .plant import (
+    AddArmPlant,
+    AddExternalForce,
+    AddJointFriction,
+    AddTorqueLimits,
+    CheckScenarioFeasible,
+    InitialVelocities,
+)
+
+SIGNALS = {
+    "arm_state": "(q, v) of the plant",
+    "end_effector_state": "(y, ydot) in the task frame",
+    "facet": "the selected facet's 11-number signal (index first)",
+    "torque": "the joint torques applied by the actuators (after the hold and the limits)",
+    "commanded_torque": "the controller's torque before the limits (with torque_limits)",
+    "transversal_state": "(xi1, xi2) of the selected facet",
+    "tangential_state": "(eta1, eta2) of the selected facet",
+    "path_state": "(eps1, eps2, arc length, arc rate) of path following, NaN off the path",
+    "tracking_reference": "the tracking reference: (r, rdot) task frame, or the exosystem",
+    "tracking_error": "the tangential tracking error of the tracking controller",
+    "transversal_error": "(xi1, xi2) minus the reference's normal part (surface tracking)",
+    "friction_torque": "the LuGre friction torques (with friction)",
+    "switch_count": "the selector's number of facet switches (switching selector)",
+}
+"""Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
+
+
+@dc.dataclass
+class StabilizationDiagram:
+    """A built diagram and the handles `simulate` and users need.
+
+    Attributes:
+        diagram: the Drake diagram; its default context is the scenario's start, except
+            for initial velocities, which Drake cannot hold as defaults (`SetInitialState`).
+        plant: the arm's MultibodyPlant.
+        polytope: the part, task frame.
+        X_WT: the task frame in the world.
+        scenario: the (validated) scenario it was built from.
+        log_period: the loggers' period (s).
+        initial_velocities: the joint velocities at t = 0 (resolved from
+            `initial_end_effector_velocity` if set).
+        simulator_config: Drake's `SimulatorConfig` of the scenario.
+        signals: the logged signals' names (keys of `SIGNALS`) in this diagram.
+        path: the surface path of path following (None otherwise).
+        reference: the surface reference of cross-facet tracking (None otherwise).
+    """
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    polytope: Polytope
+    X_WT: RigidTransform
+    scenario: Scenario
+    log_period: float
+    initial_velocities: np.ndarray
+    simulator_config: SimulatorConfig
+    signals: tuple[str, ...] = ()
+    path: SurfacePath | None = None
+    reference: SurfaceReference | None = None
+
+    def subsystem(self, name: str):
+        return self.diagram.GetSubsystemByName(name)
+
+    def CreateInitialContext(self) -> Context:
+        """A new context at the scenario's start (positions and velocities)."""
+        context = self.diagram.CreateDefaultContext()
+        SetInitialState(self, context)
+        return context
+
+
+def SetInitialState(built: StabilizationDiagram, context: Context) -> None:
+    """Puts the scenario's initial state into a root `context` of ``built.diagram``.
+
+    The default context already holds the initial joint positions (the plant's default
+    positions); Drake has no default joint velocities, so this sets them (to zero when the
+    scenario starts at rest, where it changes nothing). `simulate` calls it; so must a user
+    who runs ``Simulator(diagram)`` on a scenario that starts moving.
+    """
+    plant_context = built.plant.GetMyMutableContextFromRoot(context)
+    built.plant.SetPositions(plant_context, np.asarray(built.scenario.initial_positions, float))
+    built.plant.SetVelocities(plant_context, built.initial_velocities)
+
+
+def BuildPolytopeStabilization(
+    scenario: Scenario, meshcat=None, polytope: Polytope | None = None
+) -> StabilizationDiagram:
+    """Builds the diagram of `scenario`; returns it with its plant, polytope and task frame.
+
+    Args:
+        scenario: the experiment; validated again here (`ValidateScenario`), so a scenario
+            built or changed in code is checked as a loaded one is.
+        meshcat: a `pydrake.geometry.Meshcat` to draw in, or None for headless.
+        polytope: the scenario's polytope if the caller built it already.
+
+    Raises:
+        ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
+    """
+    ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
+    builder = DiagramBuilder()
+    plant, scene_graph = AddArmPlant(builder, scenario)
+    polytope = polytope if polytope is not None else MakePolytope(scenario)
+    X_WT = TaskFrameTransform(scenario)
+    CheckScenarioFeasible(scenario, plant, polytope, X_WT)
+    control_period = scenario.control_period
+    log_period = control_period if control_period > 0 else scenario.log_period
+    signals: dict[str, OutputPort] = {}
+
+    linearization = builder.AddNamedSystem(
+        "feedback_linearization",
+        TransverseFeedbackLinearization(
+            plant,
+            plant.GetFrameByName(END_EFFECTOR_FRAME),
+            X_WT,
+            redundant_joints=scenario.redundant.joints,
+            min_singular_value=scenario.min_singular_value,
+        ),
+    )
+    builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    end_effector_state = linearization.get_end_effector_state_output_port()
+
+    fixed_facet = FixedFacetIndex(scenario, polytope)
+    if fixed_facet is not None:
+        facet_source = builder.AddNamedSystem(
+            "facet_selector", ConstantVectorSource(PackPolytopeFacet(polytope, fixed_facet))
+        )
+        facet_output = facet_source.get_output_port()
+    else:
+        selector = AddFacetSelector(builder, scenario, polytope, end_effector_state)
+        facet_output = selector.get_facet_output_port()
+        signals["switch_count"] = selector.get_switch_count_output_port()
+    builder.Connect(facet_output, linearization.get_facet_input_port())
+
+    transversal = builder.AddNamedSystem(
+        "transversal_controller", MakeTransversalController(scenario.transversal, control_period)
+    )
+    if transversal.HasInputPort("facet"):
+        builder.Connect(facet_output, transversal.GetInputPort("facet"))
+
+    config = scenario.tangential
+    path = reference = None
+    if isinstance(config, schema.PathFollowing):
+        path = MakeSurfacePath(config.path, polytope)
+    if isinstance(config, schema.Tracking) and config.way_points is not None:
+        reference = MakeSurfaceReference(config, polytope)
+    tangential = builder.AddNamedSystem(
+        "tangential_controller",
+        MakeTangentialController(
+            config, polytope, fixed_facet, control_period, path=path, reference=reference
+        ),
+    )
+    builder.Connect(
+        linearization.get_tangential_state_output_port(),
+        tangential.GetInputPort("tangential_state"),
+    )
+    if tangential.HasInputPort("facet"):
+        builder.Connect(facet_output, tangential.GetInputPort("facet"))
+    builder.Connect(
+        tangential.GetOutputPort("tangential_command"),
+        linearization.get_tangential_command_input_port(),
+    )
+    _ConnectTransversal(builder, scenario, linearization, transversal, tangential)
+    for signal, port in (
+        ("path_state", "path_state"),
+        ("tracking_reference", "reference"),
+        ("tracking_error", "tracking_error"),
+        ("transversal_error", "transversal_error"),
+    ):
+        if tangential.HasOutputPort(port):
+            signals[signal] = tangential.GetOutputPort(port)
+
+    redundant = builder.AddNamedSystem("redundant_controller", MakeRedundantController(scenario))
+    builder.Connect(
+        linearization.get_redundant_state_output_port(),
+        redundant.get_redundant_state_input_port(),
+    )
+    builder.Connect(
+        redundant.get_redundant_command_output_port(),
+        linearization.get_redundant_command_input_port(),
+    )
+
+    if scenario.external_force is not None:
+        AddExternalForce(builder, plant, scenario.external_force, X_WT)
+
+    torque_output = linearization.get_torque_output_port()
+    if control_period > 0:
+        hold = builder.AddNamedSystem(
+            "zero_order_hold", ZeroOrderHold(control_period, plant.num_actuators())
+        )
+        builder.Connect(torque_output, hold.get_input_port())
+        torque_output = hold.get_output_port()
+    if scenario.torque_limits:
+        signals["commanded_torque"] = torque_output
+        torque_output = AddTorqueLimits(builder, plant, torque_output)
+    actuation = torque_output
+    if scenario.friction is not None:
+        actuation, signals["friction_torque"] = AddJointFriction(
+            builder, plant, scenario.friction, torque_output
+        )
+    builder.Connect(actuation, plant.get_actuation_input_port())
+
+    signals.update(
+        arm_state=plant.get_state_output_port(),
+        end_effector_state=end_effector_state,
+        facet=facet_output,
+        torque=torque_output,
+        transversal_state=linearization.get_transversal_state_output_port(),
+        tangential_state=linearization.get_tangential_state_output_port(),
+    )
+    for name, port in signals.items():
+        LogVectorOutput(port, builder, publish_period=log_period).set_name(f"{name}_log")
+
+    if meshcat is not None:
+        from polystab_drake.visualization import AddVisualization
+
+        AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output, log_period)
+
+    for name in ("torque", "end_effector_state", "facet", "arm_state"):
+        builder.ExportOutput(signals[name], name)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "polytope_stabilization")
+    return StabilizationDiagram(
+        diagram=diagram,
+        plant=plant,
+        polytope=polytope,
+        X_WT=X_WT,
+        scenario=scenario,
+        log_period=log_period,
+        initial_velocities=InitialVelocities(scenario, plant, X_WT),
+        simulator_config=MakeSimulatorConfig(scenario.simulator),
+        signals=tuple(name for name in SIGNALS if name in signals),
+        path=path,
+        reference=reference,
+    )
+
+
+def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):
+    """transversal_state -> transversal controller -> transversal_command; for surface tracking
+    with `transversal_reference`, through the reference's normal part (the controller sees
+    the error to the reference, and a rddot is added to its command)."""
+    from pydrake.systems.primitives import Adder
+
+    state = linearization.get_transversal_state_output_port()
+    command = transversal.GetOutputPort("transversal_command")
+    config = scenario.tangential
+    if (
+        isinstance(config, schema.Tracking)
+        and config.transversal_reference
+        and tangential.HasOutputPort("transversal_error")
+    ):
+        builder.Connect(state, tangential.GetInputPort("transversal_state"))
+        state = tangential.GetOutputPort("transversal_error")
+        feedforward = builder.AddNamedSystem("transversal_feedforward", Adder(2, 1))
+        builder.Connect(command, feedforward.get_input_port(0))
+        builder.Connect(
+            tangential.GetOutputPort("transversal_feedforward"), feedforward.get_input_port(1)
+        )
+        command = feedforward.get_output_port()
+    builder.Connect(state, transversal.GetInputPort("transversal_state"))
+    builder.Connect(command, linearization.get_transversal_command_input_port())
+
+
+def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagram:
+    """The diagram of `scenario` (see `BuildPolytopeStabilization` for the handles).
+
+    ``Simulator(diagram)`` runs the experiment: the default context holds the scenario's
+    initial joint positions (and the velocities are zero: a scenario that starts moving
+    needs `SetInitialState` on the context, see `StabilizationDiagram.CreateInitialContext`).
+
+    Subsystems are named: ``plant``, ``scene_graph``, ``feedback_linearization``,
+    ``facet_selector``, ``transversal_controller``, ``tangential_controller``,
+    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0) and the
+    loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
+    ``end_effector_state``, ``facet``, ``arm_state``.
+    """
+    return BuildPolytopeStabilization(scenario, meshcat).diagram

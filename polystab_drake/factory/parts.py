@@ -1,0 +1,139 @@
+"""Scenario configs -> the objects systems are built from: the polytope, the task frame, the
+surface path or reference, the facet to hold, the LuGre parameters, the integrator settings.
+
+The polytope is built once per configuration and process (`MakePolytope` keeps a small
+cache): a sweep's runs share the part, and at 100 000 facets the build costs more than a
+short run.
+"""
+
+from __future__ import annotations
+
+import pickle
+from collections import OrderedDict
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import SimulatorConfig
+
+from polystab_drake import scenarios as schema
+from polystab_drake.geometry import Polytope, PolytopeError
+from polystab_drake.paths import CirclePath, PathError, PolylinePath, SurfacePath
+from polystab_drake.scenarios import Scenario, ScenarioError
+from polystab_drake.systems.friction import LuGreParameters
+
+_POLYTOPE_CACHE: OrderedDict[bytes, Polytope] = OrderedDict()
+_POLYTOPE_CACHE_SIZE = 4
+
+
+def MakePolytope(scenario: Scenario) -> Polytope:
+    """The scenario's polytope (task-frame coordinates), cached per configuration.
+
+    Raises:
+        ScenarioError: the polytope cannot be built (the message names ``polytope``).
+    """
+    config = scenario.polytope
+    mesh_path = None
+    if isinstance(config, schema.MeshFile):
+        mesh_path = schema.MeshPath(scenario).resolve()
+    key = pickle.dumps((config, str(mesh_path)))
+    if key in _POLYTOPE_CACHE:
+        _POLYTOPE_CACHE.move_to_end(key)
+        return _POLYTOPE_CACHE[key]
+    try:
+        if isinstance(config, schema.Box):
+            polytope = Polytope.box(config.lower, config.upper)
+        elif isinstance(config, schema.Sphere):
+            polytope = Polytope.sphere(config.center, config.radius, config.num_facets)
+        elif isinstance(config, schema.Vertices):
+            polytope = Polytope.from_vertices(np.asarray(config.points, dtype=float))
+        elif isinstance(config, schema.Halfspaces):
+            polytope = Polytope.from_halfspaces(
+                np.asarray(config.normals, dtype=float), np.asarray(config.offsets, dtype=float)
+            )
+        elif isinstance(config, schema.MeshFile):
+            polytope = Polytope.from_mesh(mesh_path)
+            if config.scale != 1.0:
+                polytope = Polytope.from_vertices(polytope.vertices * config.scale)
+        else:
+            raise ScenarioError(f"polytope: unknown kind {type(config).__name__}")
+    except PolytopeError as error:
+        raise ScenarioError(f"scenario {scenario.name!r}: polytope: {error}") from error
+    _POLYTOPE_CACHE[key] = polytope
+    while len(_POLYTOPE_CACHE) > _POLYTOPE_CACHE_SIZE:
+        _POLYTOPE_CACHE.popitem(last=False)
+    return polytope
+
+
+def TaskFrameTransform(scenario: Scenario) -> RigidTransform:
+    """X_WT: the task frame (the polytope's frame) in the arm's world frame."""
+    frame = scenario.task_frame
+    return RigidTransform(RollPitchYaw(np.radians(frame.rpy_degrees)), frame.translation)
+
+
+def MakeSimulatorConfig(settings: schema.SimulatorSettings) -> SimulatorConfig:
+    """Drake's `SimulatorConfig` of the scenario's `simulator` settings."""
+    return SimulatorConfig(
+        integration_scheme=settings.integration_scheme,
+        max_step_size=settings.max_step_size,
+        accuracy=settings.accuracy,
+        use_error_control=settings.use_error_control,
+        target_realtime_rate=settings.target_realtime_rate,
+        publish_every_time_step=settings.publish_every_time_step,
+    )
+
+
+def FixedFacetIndex(scenario: Scenario, polytope: Polytope) -> int | None:
+    """The facet a `selection.fixed_facet` / `fixed_facet_normal` holds, or None (switching)."""
+    selection = scenario.selection
+    if selection.fixed_facet is not None:
+        if not 0 <= selection.fixed_facet < polytope.num_facets:
+            raise ScenarioError(
+                f"scenario {scenario.name!r}: selection.fixed_facet {selection.fixed_facet} "
+                f"does not exist: the polytope has {polytope.num_facets} facets"
+            )
+        return selection.fixed_facet
+    if selection.fixed_facet_normal is not None:
+        direction = np.asarray(selection.fixed_facet_normal, dtype=float)
+        return int(np.argmax(polytope.normals @ (direction / np.linalg.norm(direction))))
+    return None
+
+
+def MakeSurfacePath(config, polytope: Polytope) -> SurfacePath:
+    """The `SurfacePath` of a `Circle` or `Polyline` path config.
+
+    Raises:
+        ScenarioError: the path is not on the surface, re-enters a facet or runs along a
+            ridge (the message names the `PathError`).
+    """
+    try:
+        if isinstance(config, schema.Circle):
+            return CirclePath(polytope, config.center, config.radius, level_set=config.level_set)
+        if isinstance(config, schema.Polyline):
+            return PolylinePath(polytope, config.way_points)
+    except PathError as error:
+        raise ScenarioError(f"tangential.path: {type(error).__name__}: {error}") from error
+    raise ScenarioError(f"tangential.path: unknown path kind {type(config).__name__}")
+
+
+def LuGreJointParameters(friction: schema.JointFriction, num_joints: int) -> list[LuGreParameters]:
+    """One `LuGreParameters` per joint (a single entry of the config serves every joint)."""
+    joints = list(friction.joints)
+    if len(joints) == 1:
+        joints = joints * num_joints
+    if len(joints) != num_joints:
+        raise ScenarioError(
+            f"friction.joints has {len(joints)} entries: give one per joint ({num_joints}) or "
+            "a single entry for every joint"
+        )
+    return [
+        LuGreParameters(
+            stiffness=joint.stiffness,
+            damping=joint.damping,
+            viscous=joint.viscous,
+            coulomb=joint.coulomb,
+            stiction=joint.stiction,
+            stribeck_velocity=joint.stribeck_velocity,
+            stribeck_exponent=joint.stribeck_exponent,
+        )
+        for joint in joints
+    ]
