@@ -1,11 +1,37 @@
-"""Command line: ``polystab run SCENARIO.yaml [--duration T] [--html F] [--plot F]``."""
+"""Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE].
+
+SCENARIO is a scenario file (diagrams/plane_point.yaml) or the bare name of a scenario
+shipped with the package (plane_point). Every mistake in the input is one line on stderr
+and exit status 2, before anything is simulated; Ctrl-C stops a run and still writes the
+recording and the plot of what was simulated (exit status 130).
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from pathlib import Path
 
 import numpy as np
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (the full usage is under --help)."""
+
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class UsageError(ValueError):
+    """A command-line argument is unusable; the message names it."""
+
+
+def _When(t: float) -> str:
+    return "never (not within the run)" if not math.isfinite(t) else f"at t = {t:.3f} s"
 
 
 def _Summary(log) -> str:
@@ -13,52 +39,142 @@ def _Summary(log) -> str:
     lines = [
         f"scenario        {log.scenario.name}",
         f"simulated       {log.time[-1]:.3f} s in {log.wall_time:.2f} s wall "
-        f"({log.realtime_rate:.1f}x real time)",
+        f"({log.realtime_rate:.1f}x real time)" + ("  [interrupted]" if log.interrupted else ""),
         f"final distance  {distance[-1] * 1e3:.4f} mm to the surface",
-        f"reached 1 mm    at t = {log.time_to_reach(1e-3):.3f} s (and stayed)",
+        f"reached 1 mm    {_When(log.time_to_reach(1e-3))} (and stayed)",
         f"facet switches  {len(log.switch_times)}; final facet {log.facet[-1]}",
         f"peak torque     {np.max(np.abs(log.torque)):.3f} N m",
     ]
     return "\n".join(lines)
 
 
+def _Duration(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and positive, got {text}")
+    return value
+
+
+def CheckWritable(path: str, option: str) -> Path:
+    """`path` as a Path once a file is known to be writable there (its folder is created if
+    missing; a probe file is written and removed)."""
+    import tempfile
+
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{option} {path} is a folder; give a file name")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=target.parent, prefix=".polystab-probe-"):
+            pass
+        if target.exists():
+            with open(target, "a"):
+                pass
+    except OSError as error:
+        raise UsageError(f"{option} {path} is not writable: {error.strerror}") from None
+    return target
+
+
+def CheckPlotFormat(path: Path) -> None:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise UsageError(
+            f"--plot {path}: unknown figure format {suffix or '(none)'!r}; use one of "
+            f"{', '.join(sorted(formats))}"
+        )
+
+
+def _Version() -> str:
+    from polystab_drake import __version__
+
+    return __version__
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="polystab", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
-    run = commands.add_parser("run", help="simulate a scenario file")
-    run.add_argument("scenario", help="a scenario YAML file, e.g. diagrams/plane_point.yaml")
-    run.add_argument("--scenario-name", help="top-level key, for files holding several")
-    run.add_argument("--duration", type=float, help="simulated seconds (default: the file's)")
-    run.add_argument("--html", help="write a self-contained Meshcat recording here")
-    run.add_argument("--plot", help="write the run's figure (PNG) here")
+    parser = _Parser(
+        prog="polystab",
+        description="Hold a robot arm's end-effector on a convex polytope and move it along "
+        "the surface (switched transverse feedback linearization, on Drake).",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_Version()}")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = commands.add_parser(
+        "run",
+        help="simulate a scenario",
+        description="Simulate a scenario with a progress bar and print a summary; Ctrl-C "
+        "stops the run and still writes what was simulated.",
+    )
+    run.add_argument(
+        "scenario",
+        help="a scenario file (diagrams/plane_point.yaml) or a shipped scenario's name "
+        "(plane_point)",
+    )
+    run.add_argument("--scenario-name", help="the scenario to run, in a file holding several")
+    run.add_argument(
+        "--duration", type=_Duration, help="simulated seconds (default: the scenario's)"
+    )
+    run.add_argument("--html", help="write a self-contained Meshcat recording (HTML) here")
+    run.add_argument("--plot", help="write the run's figure here (PNG, PDF, SVG, ...)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
+    return _Run(args)
 
+
+def _Run(args) -> int:
+    from polystab_drake.geometry import PolytopeError
     from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
     from polystab_drake.simulation import SimulationError, simulate
 
+    def fail(error) -> int:
+        message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
+        print(f"polystab: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+
     try:
+        html = CheckWritable(args.html, "--html") if args.html else None
+        plot = CheckWritable(args.plot, "--plot") if args.plot else None
+        if plot is not None:
+            CheckPlotFormat(plot)
         names = ScenarioNamesInFile(args.scenario)
         if args.scenario_name is None and names != [None]:
             raise ScenarioError(
                 f"{args.scenario} holds several scenarios: pick one with --scenario-name "
                 f"({', '.join(names)})"
             )
+        if args.scenario_name is not None and names == [None]:
+            raise ScenarioError(
+                f"{args.scenario} holds one scenario: --scenario-name "
+                f"{args.scenario_name} does not apply"
+            )
         scenario = LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
         log = simulate(
-            scenario, duration=args.duration, html_path=args.html, progress=not args.no_progress
+            scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )
-    except (ScenarioError, SimulationError) as error:
-        print(f"polystab: error: {error}", file=sys.stderr)
-        return 2
+    except (UsageError, ScenarioError, SimulationError, PolytopeError) as error:
+        return fail(error)
+    except KeyboardInterrupt:  # before the simulation started: nothing to write
+        print("polystab: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(_Summary(log))
-    if args.html:
-        print(f"recording       {args.html}")
-    if args.plot:
-        from polystab_drake.plotting import PlotRun
+    try:
+        if html is not None:
+            print(f"recording       {html}")
+        if plot is not None:
+            from polystab_drake.plotting import PlotRun
 
-        PlotRun(log, args.plot)
-        print(f"plot            {args.plot}")
+            PlotRun(log, plot)
+            print(f"plot            {plot}")
+    except OSError as error:
+        return fail(error)
+    if log.interrupted:
+        print(f"polystab: interrupted at t = {log.time[-1]:.3f} s", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0
 
 

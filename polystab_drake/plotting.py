@@ -18,11 +18,9 @@ def PlotRun(log, path: str | Path | None = None):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from polystab_drake.scenarios import PathFollowing, Tracking
-
     t = log.time
-    following = isinstance(log.scenario.tangential, PathFollowing)
-    tracking = isinstance(log.scenario.tangential, Tracking)
+    following = log.path_state is not None
+    tracking = log.tracking_error is not None
     extra = following or tracking
     fig, axes = plt.subplots(5 if extra else 4, 1, figsize=(8, 12 if extra else 10))
     for ax in axes[1:]:
@@ -50,7 +48,7 @@ def PlotRun(log, path: str | Path | None = None):
     axes[2].set_ylabel("tangential")
     axes[2].legend(loc="upper right", ncol=2)
     if following:  # fig. 5.4 / 5.8: eps and the arc-length rate (NaN where routing)
-        states = CalcPathStates(log)
+        states = log.path_state
         axes[3].plot(t, states[:, 0] * 1e3, label=r"$\epsilon_1$ [mm]")
         axes[3].plot(t, states[:, 3] * 1e3, label=r"$\dot\varpi$ [mm/s]")
         axes[3].axhline(log.scenario.tangential.speed * 1e3, color="0.5", ls="--", lw=0.8)
@@ -69,37 +67,16 @@ def PlotRun(log, path: str | Path | None = None):
     return _Finish(fig, path)
 
 
-def CalcPathStates(log) -> np.ndarray:
-    """(K, 4) (eps1, eps2, varpi, varpi_dot) of a `PathFollowing` run; NaN off the path."""
-    from polystab_drake.systems.facet_signal import PackPolytopeFacet
-    from polystab_drake.systems.path_following import MakeSurfacePath, NestedPathFollowing
-
-    config = log.scenario.tangential
-    controller = NestedPathFollowing(MakeSurfacePath(config.path, log.polytope), config.speed)
-    return np.array(
-        [
-            controller.CalcPathState(state, PackPolytopeFacet(log.polytope, int(facet)))
-            for state, facet in zip(log.tangential_state, log.facet, strict=True)
-        ]
-    )
-
-
 def CalcTrackingError(log) -> np.ndarray:
-    """(K,) tracking error (m) of a `Tracking` run: |y - r(t)| in the task frame for a surface
-    reference (`way_points`); for the straight line on one facet, the tangential part
-    |Q (y - r(t))| (the transversal part is the distance to the facet)."""
-    from polystab_drake.systems.tracking import SurfaceReference
-
-    config = log.scenario.tangential
-    if config.way_points is not None:
-        reference = SurfaceReference(
-            config.way_points, config.speed, rest_at_way_points=config.rest_at_way_points
-        )
-        return np.linalg.norm(log.end_effector - reference.Positions(log.time), axis=1)
-    references = np.asarray(config.start) + np.outer(log.time, config.velocity)
-    tangent_bases = np.asarray(log.polytope.tangent_bases)[log.facet]
-    offsets = np.einsum("kij,kj->ki", tangent_bases, log.end_effector - references)
-    return np.linalg.norm(offsets, axis=1)
+    """(K,) tracking error (m) of a `Tracking` run, from the logged signals: |y - r(t)| in the
+    task frame for a surface reference (`way_points`, whose logged reference is (r, rdot));
+    for the straight line on one facet, the tangential part |Q (y - r(t))| (the logged
+    exosystem error; the transversal part is the distance to the facet)."""
+    if log.tracking_error is None:
+        raise ValueError(f"run {log.scenario.name!r} is not a tracking run: no tracking error")
+    if log.tracking_reference.shape[1] == 6:
+        return np.linalg.norm(log.end_effector - log.tracking_reference[:, :3], axis=1)
+    return np.linalg.norm(log.tracking_error[:, :2], axis=1)
 
 
 def PlotPathFollowing(log, path: str | Path | None = None):
@@ -111,7 +88,9 @@ def PlotPathFollowing(log, path: str | Path | None = None):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    states = CalcPathStates(log)
+    states = log.path_state
+    if states is None:
+        raise ValueError(f"run {log.scenario.name!r} is not a path-following run")
     t = log.time
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     axes[0].plot(t, states[:, 0] * 1e3, label=r"$\epsilon_1$ [mm]")

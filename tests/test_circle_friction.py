@@ -7,8 +7,8 @@ from conftest import DIAGRAMS
 
 import polystab_drake.systems.path_following as path_following
 from polystab_drake import paths
+from polystab_drake.factory import MakeTangentialController
 from polystab_drake.geometry import Polytope
-from polystab_drake.plotting import CalcPathStates
 from polystab_drake.scenarios import LoadScenario
 from polystab_drake.simulation import simulate
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
@@ -132,8 +132,8 @@ def test_robust_nested_law_is_exact_without_friction(variant):
     )
     assert scenario.friction is None
     log = simulate(scenario, duration=6.0)
-    state = CalcPathStates(log)
-    controller = path_following.MakeSurfaceMotionController(scenario.tangential, PLANE, 0)
+    state = log.path_state
+    controller = MakeTangentialController(scenario.tangential, PLANE, 0, 0.0)
 
     def dynamics(t, x):
         return [x[1], controller.PathTransversalCommand(x[0], x[1], x[2]), x[0]]
@@ -158,7 +158,7 @@ def test_robust_nested_law_is_exact_without_friction(variant):
 def _Measure(variant):
     scenario = LoadScenario(filename=SCENARIO_FILE, scenario_name=f"circle_friction_{variant}")
     log = simulate(scenario, duration=DURATION)
-    state = CalcPathStates(log)
+    state = log.path_state
     settled = log.time >= 2.0 * DURATION / 3.0  # the last third
     radial = float(np.nanmean(np.abs(state[settled, 0])))
     speed = float(np.nanmean(np.abs(state[settled, 3] - 0.01)) / 0.01)

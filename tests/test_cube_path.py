@@ -15,7 +15,7 @@ from polystab_drake import metrics
 from polystab_drake.arm import SolveArmPositions
 from polystab_drake.systems.controllers import LqrGains
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
-from polystab_drake.systems.path_following import MakeSurfacePath, NestedPathFollowing
+from polystab_drake.systems.path_following import NestedPathFollowing
 
 CUBE = ps.Polytope.box([0.1, 0.1, 0.1], [0.2, 0.2, 0.2])
 MERIDIAN = [[0.1, 0.2, 0.15], [0.2, 0.2, 0.15], [0.2, 0.1, 0.15], [0.1, 0.1, 0.15]]
@@ -66,7 +66,7 @@ def test_routing_from_the_top_reaches_the_meridian(diagrams_dir):
     )
     scenario = Load(diagrams_dir, "cube_path", data=f"{{initial_positions: {q0.tolist()}}}")
     log = ps.simulate(scenario, duration=8.0)
-    path = MakeSurfacePath(scenario.tangential.path, log.polytope)
+    path = log.path
     assert log.facet[0] == TOP
     first_from_top = log.switches[0]
     assert first_from_top[1] == TOP and first_from_top[2] == min(SIDES)
@@ -91,7 +91,7 @@ def runs(diagrams_dir):
 
 def test_cube_path_acceptance(runs):
     log = runs["cube_path"]
-    path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+    path = log.path
     visited = log.facet[np.r_[0, metrics.SwitchIndices(log)]]
     # From the +x facet, at least a full loop in the path's order.
     order = path.facets
@@ -120,7 +120,7 @@ def SwitchNumbers(runs):
             np.max(metrics.SwitchOvershoots(log)[late]),
             np.max(metrics.SwitchPlaneOvershoots(log)[late]),
             np.max(metrics.SwitchSettlingTimes(log)[late]),
-            OnPathStart(log, MakeSurfacePath(log.scenario.tangential.path, log.polytope)),
+            OnPathStart(log, log.path),
             np.max(np.abs(log.torque)),
         )
         print(
@@ -171,7 +171,7 @@ def test_lqr_corner_excursion_and_plane_overshoot(runs, diagrams_dir):
     plane overshoot within 0.1 mm + 5 %.
     """
     pd_log, lqr_log = runs["cube_path"], runs["cube_path_lqr"]
-    path = MakeSurfacePath(pd_log.scenario.tangential.path, pd_log.polytope)
+    path = pd_log.path
     excursions, overshoots = {}, {}
     for name, log, gains in (
         ("pd", pd_log, (9.0, 6.0)),
@@ -217,7 +217,7 @@ def test_ridge_slowdown_reduces_the_jump_at_switches(runs, diagrams_dir):
         jumps[name] = np.max(np.abs(log.transversal_state[metrics.SwitchIndices(log)[late], 1]))
         through[name] = np.max(metrics.SwitchPlaneOvershoots(log)[late])
         peaks[name] = np.max(metrics.SwitchOvershoots(log)[late])
-        path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+        path = log.path
         excursion = np.max(metrics.SwitchPathDeviations(log, path)[late])
         print(f"ridge slowdown {name}: corner excursion from the path {excursion * 1e3:.2f} mm")
         print(
@@ -240,7 +240,7 @@ def test_slow_corners_halve_the_corner_excursion(runs, diagrams_dir):
             ps.simulate(Load(diagrams_dir, "cube_path_slow_corners"), duration=14.0),
         ),
     ):
-        path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+        path = log.path
         times = log.switch_times
         complete = (times > 4.5) & (times + 0.5 <= log.time[-1])
         excursion = metrics.SwitchPathDeviations(log, path)[complete]

@@ -11,7 +11,6 @@ from conftest import DIAGRAMS
 from polystab_drake import metrics
 from polystab_drake.scenarios import LoadScenario
 from polystab_drake.simulation import simulate
-from polystab_drake.systems.path_following import MakeSurfacePath
 
 SCENARIO_FILE = DIAGRAMS / "cube_path_friction.yaml"
 MERIDIAN = "[[0.1, 0.2, 0.15], [0.2, 0.2, 0.15], [0.2, 0.1, 0.15], [0.1, 0.1, 0.15]]"
@@ -33,7 +32,7 @@ def _Run(key, duration, nominal=False):
 def _Numbers(log, start):
     """Distances to the surface and to the path away from switches (outside 0.5 s after each
     switch, from `start`), overshoots at switches, peak torques, saturation."""
-    path = MakeSurfacePath(log.scenario.tangential.path, log.polytope)
+    path = log.path
     away = metrics.AwayFromSwitches(log, 0.5, start=start)
     surface = log.distance_to_surface()[away]
     path_distance = metrics.PathDistances(path, log.end_effector)[away]

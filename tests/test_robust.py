@@ -115,8 +115,7 @@ def test_robust_removes_drift(nominal_friction_log):
     late = _SteadyDistance(log, log.time[-1] - 2.0, log.time[-1])
     # Measured: 0.06 mm against 4.63 mm (about 80x).
     assert late < nominal / 10.0
-    from polystab_drake.diagram import BuildPolytopeStabilization
-    from polystab_drake.robustness import PlantEffortLimits
+    from polystab_drake.factory import BuildPolytopeStabilization, PlantEffortLimits
 
     limits = PlantEffortLimits(BuildPolytopeStabilization(log.scenario).plant)
     assert np.all(np.abs(log.torque).max(axis=0) < limits)

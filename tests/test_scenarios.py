@@ -47,7 +47,7 @@ def test_bad_values_are_named():
         ps.LoadScenario(data="initial_velocities: [0, 0]")
     with pytest.raises(ps.ScenarioError, match="does not exist"):
         ps.LoadScenario(filename="no_such_scenario.yaml")
-    with pytest.raises(ps.ScenarioError, match="rest_at_way_points needs tangential.way_points"):
+    with pytest.raises(ps.ScenarioError, match="rest_at_way_points: needs tangential.way_points"):
         ps.LoadScenario(data="tangential: !Tracking {rest_at_way_points: true}")
 
 

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 import polystab_drake as ps
-from polystab_drake.diagram import BuildPolytopeStabilization, EndEffectorForce
+from polystab_drake.factory import BuildPolytopeStabilization
 from polystab_drake.scenarios import PointTarget
 from polystab_drake.systems import selector as selector_module
+from polystab_drake.systems.disturbance import EndEffectorForce
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 from polystab_drake.systems.selector import ChooseOnRidge, FacetSelector
 
@@ -43,7 +44,8 @@ def Load(diagrams_dir, name, **changes):
 
 # -- structure --------------------------------------------------------------------------------
 def test_structure(cube_selector):
-    assert cube_selector.num_input_ports() == 1 and cube_selector.num_output_ports() == 1
+    assert cube_selector.num_input_ports() == 1 and cube_selector.num_output_ports() == 2
+    assert cube_selector.get_switch_count_output_port().size() == 1
     assert cube_selector.get_end_effector_state_input_port().size() == 6
     assert cube_selector.get_facet_output_port().size() == FACET_SIGNAL_SIZE
     context = cube_selector.CreateDefaultContext()

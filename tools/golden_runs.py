@@ -53,7 +53,9 @@ def main() -> int:
         for field, value in fields.items():
             reference = golden[f"{key}/{field}"]
             diffs[field] = (
-                np.inf if reference.shape != value.shape else float(np.max(np.abs(reference - value)))
+                np.inf
+                if reference.shape != value.shape
+                else float(np.max(np.abs(reference - value)))
             )
         largest = max(diffs.values())
         worst = max(worst, largest)

@@ -206,12 +206,15 @@ def BuildPolytopeStabilization(
         tangential.GetOutputPort("tangential_command"),
         linearization.get_tangential_command_input_port(),
     )
-    _ConnectTransversal(builder, scenario, linearization, transversal, tangential)
+    transversal_error = _ConnectTransversal(
+        builder, scenario, linearization, transversal, tangential
+    )
+    if transversal_error is not None:
+        signals["transversal_error"] = transversal_error
     for signal, port in (
         ("path_state", "path_state"),
         ("tracking_reference", "reference"),
         ("tracking_error", "tracking_error"),
-        ("transversal_error", "transversal_error"),
     ):
         if tangential.HasOutputPort(port):
             signals[signal] = tangential.GetOutputPort(port)
@@ -284,7 +287,8 @@ def BuildPolytopeStabilization(
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):
     """transversal_state -> transversal controller -> transversal_command; for surface tracking
     with `transversal_reference`, through the reference's normal part (the controller sees
-    the error to the reference, and a rddot is added to its command)."""
+    the error to the reference, and a rddot is added to its command). Returns that error's
+    port, or None."""
     from pydrake.systems.primitives import Adder
 
     state = linearization.get_transversal_state_output_port()
@@ -305,6 +309,7 @@ def _ConnectTransversal(builder, scenario, linearization, transversal, tangentia
         command = feedforward.get_output_port()
     builder.Connect(state, transversal.GetInputPort("transversal_state"))
     builder.Connect(command, linearization.get_transversal_command_input_port())
+    return state if state is not linearization.get_transversal_state_output_port() else None
 
 
 def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagram:
