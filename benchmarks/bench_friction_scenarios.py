@@ -15,9 +15,9 @@ import dataclasses as dc
 import time
 
 import numpy as np
-from pydrake.systems.analysis import SimulatorConfig
 
 import polystab_drake as ps
+from polystab_drake.scenarios import SimulatorSettings as SimulatorConfig
 
 SCENARIOS = ["diagrams/plane_friction.yaml", "diagrams/plane_friction_robust.yaml"]
 

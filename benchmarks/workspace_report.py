@@ -27,7 +27,7 @@ from polystab_drake.arm import (
     SolveArmPositions,
 )
 
-# Task-frame geometry of the experiments (SPEC.md, "Experiments to reproduce").
+# Task-frame geometry of the experiments (docs/design.md, "Experiments").
 PLANE_Y = -0.1  # plane y = -0.1: a = [0, 1, 0], b = 0.1
 PLANE_TARGET = np.array([0.075, -0.1, -0.15])
 CIRCLE_CENTRE = np.array([0.075, -0.1, -0.15])

@@ -1,5 +1,5 @@
 # Damped motion on a cube (thesis section 5.2.2 "Damped Motion", figure 5.14).
-# The cube [0.1, 0.2]^3 (task frame, side 0.1 m; SPEC.md fixes the thesis's cube). The
+# The cube [0.1, 0.2]^3 (task frame, side 0.1 m; docs/thesis_corrections.md fixes the thesis's cube). The
 # end-effector starts 3 cm above the top facet moving at 0.5 m/s along the surface; the
 # transversal PD (9 / 6) pulls it onto the surface while the tangential controller only
 # damps (v = -0.1 eta2 on every facet), so it slides over several facets, switching at the

@@ -1,5 +1,5 @@
 # Path following around the cube's meridian (thesis section 5.2.2, figures 5.6-5.9).
-# The cube [0.1, 0.2]^3 (task frame; SPEC.md fixes the thesis's cube) and its meridian, the
+# The cube [0.1, 0.2]^3 (task frame; docs/thesis_corrections.md fixes the thesis's cube) and its meridian, the
 # square loop at z = 0.15 through the four side facets (+y, +x, -y, -x), way-points at the
 # ridge crossings (perimeter 0.4 m). The end-effector starts 4 cm outside x = 0.2 at the
 # meridian's height (RECOMMENDED_PLACEMENTS["cube"] "off_cube"); the transversal PD (9 / 6)

@@ -9,7 +9,7 @@
 # - cube_path_friction_off: 4 cm off the +x facet (arm.RECOMMENDED_PLACEMENTS "off_cube");
 # - cube_path_friction_on: at rest on the meridian on the +x facet ("on_cube");
 # - cube_path_friction_on_1khz: cube_path_friction_on with the controller sampled at 1 kHz
-#   (SPEC: "simulate the controller ... at 100 Hz ... and at 1 kHz"; issue 7's speed target).
+#   (docs/design.md: the controller runs at 100 Hz, as on the hardware, and at 1 kHz).
 #
 # Friction: LuGre on every joint, unknown to the controller, at circle_friction's magnitudes
 # (plane_friction's Coulomb / stiction / 100: shoulder 0.01 / 0.014 N m, elbow 0.005 / 0.007),

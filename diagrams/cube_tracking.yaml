@@ -1,6 +1,6 @@
 # Exosystem tracking across the facets of a cube (thesis section 4.3.1 extended from one plane,
 # thm. 4.3.1 / ex. 4.3.2, to a polytope; systems/tracking.py SurfaceExosystemTracking).
-# The cube [0.1, 0.2]^3 (task frame; SPEC.md's cube, RECOMMENDED_PLACEMENTS["cube"]). The
+# The cube [0.1, 0.2]^3 (task frame; docs/thesis_corrections.md's cube, RECOMMENDED_PLACEMENTS["cube"]). The
 # reference r(t) is a polyline on the surface: along the top facet in +x, over the ridge
 # x = z = 0.2, diagonally down the +x facet, over the vertical ridge x = y = 0.2 and on
 # diagonally down the +y facet (no corner inside a facet: every turn is at a ridge).

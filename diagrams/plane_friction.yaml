@@ -1,5 +1,5 @@
 # Friction drift on a plane (thesis section 3.4, figure 3.3; section 5.3.1, figure 5.16).
-# plane_point's experiment with LuGre friction on every joint (eqs. 3.19-3.22, SPEC.md's
+# plane_point's experiment with LuGre friction on every joint (eqs. 3.19-3.22, docs/thesis_corrections.md's
 # corrected eq. 3.21), unknown to the controller. The nominal transversal PD (9 / 6) brings
 # the end-effector most of the way, then the joints stick: a steady distance to the plane of
 # about 4.7 mm that does not decay (the tangential point error sticks too, like fig. 5.17).

@@ -1,7 +1,7 @@
 # Friction removed on a plane (thesis section 3.4.2, figure 3.4; section 5.3.1, tables 5.4-5.5).
 # plane_friction (same arm, same LuGre friction, unknown to the controller) with the robust
 # transversal law: PID (table 5.4: kp 9 + K0 20, ki 12, kd 6) plus the Lyapunov redesign of
-# Khalil ch. 14 (SPEC.md's corrected eq. 3.23). The steady distance to the plane drops from
+# Khalil ch. 14 (docs/thesis_corrections.md's corrected eq. 3.23). The steady distance to the plane drops from
 # about 4.6 mm (plane_friction) to about 0.1 mm, with smooth torques inside the effort limits.
 #
 # Redesign gains, mapped from table 5.5 (mu 0.2, K0 20, K1 70, K2 70, hardware units):

@@ -7,7 +7,7 @@ dimensional, so the arm is redundant by one joint: the thesis holds the wrist an
 PD loop and feedback-linearizes the rest through the decoupling matrix D = [J; e4^T]
 (section 5.1), J the 3xN translational Jacobian of the end-effector point.
 
-``RECOMMENDED_PLACEMENTS`` records, for each experiment of SPEC.md, where to put the task
+``RECOMMENDED_PLACEMENTS`` records, for each experiment of docs/design.md, where to put the task
 frame T (the frame the polytope is given in) relative to the world, the wrist angle to hold,
 and initial joint positions; ``benchmarks/workspace_report.py`` recomputes them.
 """
@@ -245,10 +245,10 @@ MIN_SINGULAR_VALUE_BOUND = 0.15
 """Lower bound (m) on the smallest singular value of D over every recommended experiment."""
 
 # Task-frame placements, wrist angles and initial joint positions for the experiments of
-# SPEC.md, from benchmarks/workspace_report.py (grid search, then the table in
+# docs/design.md, from benchmarks/workspace_report.py (grid search, then the table in
 # models/README.md). Per experiment:
 #   task_frame_translation: p_WT (m); the task frame T has the world's orientation
-#       (R_WT = I), so the SPEC's coordinates keep their meaning ("the plane y = -0.1" is
+#       (R_WT = I), so the experiments' coordinates keep their meaning ("the plane y = -0.1" is
 #       T's y, "vertical" is T's z).
 #   wrist_angle: q4 (rad), held constant by the wrist PD along the whole experiment.
 #   nominal_end_effector_position / nominal_positions: a central target (task frame) and

@@ -889,6 +889,12 @@ def _ValidateFriction(check: _Checker, friction: JointFriction | None, num_joint
 def _ValidateSimulator(check: _Checker, settings: SimulatorSettings) -> None:
     from pydrake.systems.analysis import GetIntegrationSchemes
 
+    if not isinstance(settings, SimulatorSettings):
+        check.fail(
+            "simulator",
+            f"must be a SimulatorSettings, got {type(settings).__name__} (Drake's "
+            "SimulatorConfig does not pickle: give its fields to SimulatorSettings)",
+        )
     check.choice(
         "simulator.integration_scheme", settings.integration_scheme, GetIntegrationSchemes()
     )

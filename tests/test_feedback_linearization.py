@@ -9,9 +9,9 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import SimulatorConfig
 
 import polystab_drake as ps
+from polystab_drake.scenarios import SimulatorSettings
 from polystab_drake.systems.controllers import LqrGains
 from polystab_drake.systems.facet_signal import UnpackFacet
 
@@ -104,7 +104,7 @@ def test_closed_loop_on_plane_is_exactly_linear(plane_point):
         control_period=0.0,
         log_period=0.01,
         redundant=dc.replace(plane_point.redundant, setpoints=[wrist_setpoint]),
-        simulator=SimulatorConfig(
+        simulator=SimulatorSettings(
             integration_scheme="runge_kutta5", accuracy=1e-12, max_step_size=0.01
         ),
     )

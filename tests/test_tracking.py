@@ -8,11 +8,11 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import SimulatorConfig
 from scipy.optimize import curve_fit
 
 import polystab_drake as ps
 from polystab_drake.geometry import Polytope
+from polystab_drake.scenarios import SimulatorSettings
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.tracking import (
     ExosystemTracking,
@@ -138,7 +138,7 @@ def test_tracking_error_is_linear_through_switches(diagrams_dir):
         scenario,
         control_period=0.0,
         log_period=0.01,
-        simulator=SimulatorConfig(
+        simulator=SimulatorSettings(
             integration_scheme="runge_kutta5", accuracy=1e-10, max_step_size=0.01
         ),
     )
