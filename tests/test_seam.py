@@ -286,3 +286,24 @@ def _RunCli(argv) -> int:
         return cli.main(argv)
     except SystemExit as exit_:  # argparse's own errors
         return exit_.code
+
+
+def test_ctrl_c_keeps_what_was_simulated(monkeypatch, tmp_path, capsys):
+    """A KeyboardInterrupt inside the run returns the log so far and still writes the
+    recording and the plot; the CLI exits 130."""
+
+    class InterruptedSimulator(simulation.Simulator):
+        def AdvanceTo(self, t):
+            if t > 0.3:
+                raise KeyboardInterrupt
+            return super().AdvanceTo(t)
+
+    monkeypatch.setattr(simulation, "Simulator", InterruptedSimulator)
+    html, plot = tmp_path / "run.html", tmp_path / "run.png"
+    status = cli.main(
+        ["run", "plane_point", "--html", str(html), "--plot", str(plot), "--no-progress"]
+    )
+    out, err = capsys.readouterr()
+    assert status == 130
+    assert "[interrupted]" in out and "interrupted at t = 0.200 s" in err  # the last step reached
+    assert html.stat().st_size > 100_000 and plot.stat().st_size > 10_000
