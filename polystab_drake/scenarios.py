@@ -239,14 +239,37 @@ TangentialConfig = Union[PointTarget, DampedMotion, PathFollowing, Tracking]  # 
 
 
 @dc.dataclass
-class RedundantJoints:
-    """The joints the task leaves free (the wrist), held by a PD (table 5.1: 16 / 8)."""
+class SelectedJoints:
+    """The thesis's redundancy: the joints the task leaves free (the wrist), each held by a
+    PD (table 5.1: 16 / 8); D = [J; S] must be square, so N - 3 joints are listed."""
 
     joints: list[int] = dc.field(default_factory=lambda: [3])
+    """Velocity indices of the held joints (N - 3 of them; [] for a 3-joint arm)."""
     setpoints: list[float] | None = None
     """Joint set-points (rad); None holds the initial positions."""
     kp: float = 16.0
     kd: float = 8.0
+
+
+RedundantJoints = SelectedJoints
+"""The former name of `SelectedJoints`."""
+
+
+@dc.dataclass
+class NullSpace:
+    """Redundancy for any N >= 3: a joint-space posture PD acting only in the null space of
+    the task Jacobian, dynamically consistent (it puts no acceleration on y), so the
+    feedback linearization of (xi, eta) stays exact (docs/arms.md)."""
+
+    posture: list[float] | None = None
+    """The posture (rad, one per joint); None: the initial joint positions."""
+    kp: float = 16.0
+    """Posture stiffness (1/s^2)."""
+    kd: float = 8.0
+    """Posture damping (1/s)."""
+
+
+RedundancyConfig = Union[SelectedJoints, NullSpace]  # noqa: UP007
 
 
 @dc.dataclass
@@ -282,7 +305,63 @@ class TaskFrame:
     """The task frame T (the polytope's frame) in the arm's world frame."""
 
     translation: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """p_WT (m)."""
     rpy_degrees: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """R_WT as roll, pitch, yaw (degrees)."""
+
+
+@dc.dataclass
+class Auto:
+    """Place the task frame where the arm works best on the part: the translation that
+    maximizes the smallest singular value of the task Jacobian over sampled surface points
+    (and the path, when there is one), within joint limits (docs/arms.md)."""
+
+    rpy_degrees: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """R_WT, kept fixed (degrees)."""
+    samples: int = 24
+    """Surface points sampled for the margin."""
+    min_margin: float = 0.02
+    """The smallest acceptable margin (m/rad, a singular value of J); below it, an error."""
+
+
+TaskFrameConfig = Union[TaskFrame, Auto]  # noqa: UP007
+
+
+@dc.dataclass
+class Pose:
+    """A pose: translation (m) and roll, pitch, yaw (degrees)."""
+
+    translation: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy_degrees: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dc.dataclass
+class Urdf:
+    """A fully actuated arm from a URDF file (docs/arms.md); the default is ours, the
+    4-joint arm of `models/`."""
+
+    filename: str = "package://polystab_drake/models/polystab_arm.urdf"
+    """A path relative to the scenario file, an absolute path, or a package:// URI
+    (``package://polystab_drake/...`` for ours, ``package://example-robot-data/...`` with the
+    [arms] extra)."""
+    end_effector_frame: str = "end_effector"
+    """The frame whose origin, plus `end_effector_offset`, is the controlled point y."""
+    end_effector_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """The controlled point in `end_effector_frame` (m)."""
+    base_frame: str = "base_link"
+    """The frame welded to the world."""
+    base_pose: Pose = dc.field(default_factory=Pose)
+    """The base frame's pose in the world."""
+    weld_joints: list[str] = dc.field(default_factory=list)
+    """Joints to weld at zero (grippers' fingers, mimic joints): not part of the arm."""
+
+
+@dc.dataclass
+class Sdf(Urdf):
+    """A fully actuated arm from an SDFormat file (fields as `Urdf`)."""
+
+
+ArmConfig = Union[Urdf, Sdf]  # noqa: UP007
 
 
 @dc.dataclass
@@ -360,10 +439,15 @@ class Scenario:
     """One line on what the experiment shows."""
     polytope: PolytopeConfig = dc.field(default_factory=Box)
     """The part (task-frame coordinates)."""
-    task_frame: TaskFrame = dc.field(default_factory=TaskFrame)
-    """Where the part's frame sits in the arm's world frame."""
-    initial_positions: list[float] = dc.field(default_factory=lambda: [0.0, 0.6, -1.2, -0.9])
-    """Joint positions at t = 0 (rad)."""
+    arm: ArmConfig = dc.field(default_factory=Urdf)
+    """The arm (default: ours, `models/polystab_arm.urdf`)."""
+    task_frame: TaskFrameConfig = dc.field(default_factory=TaskFrame)
+    """Where the part's frame sits in the arm's world frame (``!Auto {}``: computed)."""
+    initial_positions: list[float] | None = None
+    """Joint positions at t = 0 (rad); or give `initial_end_effector_position`."""
+    initial_end_effector_position: list[float] | None = None
+    """The end-effector position at t = 0 (task frame, m); the start is solved with Drake's
+    InverseKinematics nearest the posture. Replaces `initial_positions`."""
     initial_velocities: list[float] | None = None
     """Joint velocities at t = 0 (rad/s); None: at rest."""
     initial_end_effector_velocity: list[float] | None = None
@@ -379,8 +463,9 @@ class Scenario:
     """The transversal law on (xi1, xi2)."""
     tangential: TangentialConfig = dc.field(default_factory=DampedMotion)
     """The tangential task on the selected facet."""
-    redundant: RedundantJoints = dc.field(default_factory=RedundantJoints)
-    """The joints the task leaves free and their PD."""
+    redundant: RedundancyConfig | None = None
+    """How the joints the task leaves free are held: ``!SelectedJoints`` (the thesis's) or
+    ``!NullSpace``; None: the wrist PD on our 4-joint arm, the null-space posture on others."""
     selection: FacetSelection = dc.field(default_factory=FacetSelection)
     """Which facet is stabilized."""
     external_force: ExternalForce | None = None
@@ -643,15 +728,32 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"{where}: expected a Scenario, got {type(scenario).__name__}")
     check = _Checker(where)
-    num_joints = len(check.vector("initial_positions", scenario.initial_positions))
-    if num_joints < 3:
-        check.fail("initial_positions", f"needs one angle per joint (>= 3), got {num_joints}")
+    _ValidateArm(check, scenario.arm)
+    if scenario.initial_positions is not None:
+        check.vector("initial_positions", scenario.initial_positions)
+        if scenario.initial_end_effector_position is not None:
+            check.fail(
+                "initial_end_effector_position",
+                "give initial_positions or initial_end_effector_position, not both",
+            )
+    if scenario.initial_end_effector_position is not None:
+        check.vector("initial_end_effector_position", scenario.initial_end_effector_position, 3)
     if scenario.initial_velocities is not None:
-        check.vector("initial_velocities", scenario.initial_velocities, num_joints)
+        check.vector("initial_velocities", scenario.initial_velocities)
     if scenario.initial_end_effector_velocity is not None:
         check.vector("initial_end_effector_velocity", scenario.initial_end_effector_velocity, 3)
-    check.vector("task_frame.translation", scenario.task_frame.translation, 3)
-    check.vector("task_frame.rpy_degrees", scenario.task_frame.rpy_degrees, 3)
+    frame = scenario.task_frame
+    check.vector("task_frame.rpy_degrees", frame.rpy_degrees, 3)
+    if isinstance(frame, Auto):
+        if isinstance(frame.samples, bool) or not isinstance(frame.samples, int):
+            check.fail("task_frame.samples", f"must be an integer, got {frame.samples!r}")
+        if frame.samples < 4:
+            check.fail("task_frame.samples", f"must be >= 4, got {frame.samples}")
+        check.positive("task_frame.min_margin", frame.min_margin)
+    elif isinstance(frame, TaskFrame):
+        check.vector("task_frame.translation", frame.translation, 3)
+    else:
+        check.fail("task_frame", f"unknown kind {type(frame).__name__}")
     check.positive("duration", scenario.duration)
     check.nonnegative("control_period", scenario.control_period)
     check.positive("log_period", scenario.log_period)
@@ -662,10 +764,12 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidatePolytope(check, scenario)
     _ValidateTransversal(check, scenario.transversal)
     _ValidateTangential(check, scenario.tangential)
-    _ValidateRedundant(check, scenario.redundant, num_joints)
     _ValidateSelection(check, scenario)
-    _ValidateFriction(check, scenario.friction, num_joints)
+    _ValidateFriction(check, scenario.friction)
     _ValidateSimulator(check, scenario.simulator)
+    _ValidateRedundant(check, scenario.redundant)
+    if scenario.initial_positions is not None:
+        ValidateForArm(scenario, len(scenario.initial_positions), where=where)
     force = scenario.external_force
     if force is not None:
         check.vector("external_force.force", force.force, 3)
@@ -800,28 +904,79 @@ def _ValidateTangential(check: _Checker, config) -> None:
         check.fail("tangential", f"unknown tangential controller {type(config).__name__}")
 
 
-def _ValidateRedundant(check: _Checker, config: RedundantJoints, num_joints: int) -> None:
-    joints = config.joints
-    if not all(isinstance(j, int) and not isinstance(j, bool) for j in joints):
-        check.fail("redundant.joints", f"must be joint indices (integers), got {joints}")
-    for j in joints:
-        if not 0 <= j < num_joints:
+def _ValidateArm(check: _Checker, config) -> None:
+    if not isinstance(config, Urdf):
+        check.fail("arm", f"unknown arm kind {type(config).__name__}")
+    if not isinstance(config.filename, str) or not config.filename:
+        check.fail("arm.filename", f"must name a model file, got {config.filename!r}")
+    for key in ("end_effector_frame", "base_frame"):
+        if not isinstance(getattr(config, key), str) or not getattr(config, key):
+            check.fail(f"arm.{key}", f"must name a frame, got {getattr(config, key)!r}")
+    check.vector("arm.end_effector_offset", config.end_effector_offset, 3)
+    check.vector("arm.base_pose.translation", config.base_pose.translation, 3)
+    check.vector("arm.base_pose.rpy_degrees", config.base_pose.rpy_degrees, 3)
+    if not all(isinstance(name, str) for name in config.weld_joints):
+        check.fail("arm.weld_joints", f"must be joint names, got {config.weld_joints}")
+
+
+def _ValidateRedundant(check: _Checker, config) -> None:
+    if config is None:
+        return
+    if isinstance(config, SelectedJoints):
+        joints = config.joints
+        if not all(isinstance(j, int) and not isinstance(j, bool) for j in joints):
+            check.fail("redundant.joints", f"must be joint indices (integers), got {joints}")
+        if len(set(joints)) != len(joints):
+            check.fail("redundant.joints", f"lists a joint twice: {joints}")
+        if config.setpoints is not None:
+            check.vector("redundant.setpoints", config.setpoints, len(joints))
+    elif isinstance(config, NullSpace):
+        if config.posture is not None:
+            check.vector("redundant.posture", config.posture)
+    else:
+        check.fail("redundant", f"unknown redundancy {type(config).__name__}")
+    check.gains("redundant", config, ("kp", "kd"))
+
+
+def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenario") -> None:
+    """The checks that need the arm's joint count N: list lengths and joint indices.
+
+    `ValidateScenario` runs them when `initial_positions` gives N; the factory runs them
+    once the arm is loaded.
+
+    Raises:
+        ScenarioError: naming the key path and `where`.
+    """
+    check = _Checker(where)
+    if num_joints < 3:
+        check.fail("arm", f"needs at least 3 actuated joints for the 3D task, got {num_joints}")
+    if scenario.initial_positions is not None:
+        check.vector("initial_positions", scenario.initial_positions, num_joints)
+    if scenario.initial_velocities is not None:
+        check.vector("initial_velocities", scenario.initial_velocities, num_joints)
+    config = scenario.redundant
+    if isinstance(config, SelectedJoints):
+        for j in config.joints:
+            if not 0 <= j < num_joints:
+                check.fail(
+                    "redundant.joints",
+                    f"joint {j} does not exist: the arm has joints 0 to {num_joints - 1}",
+                )
+        if len(config.joints) != num_joints - 3:
             check.fail(
                 "redundant.joints",
-                f"joint {j} does not exist: the arm has joints 0 to {num_joints - 1} "
-                f"(initial_positions has {num_joints} entries)",
+                f"a {num_joints}-joint arm leaves {num_joints - 3} joint(s) to the redundant "
+                f"PD (the task takes 3), got {len(config.joints)}: {config.joints}",
             )
-    if len(set(joints)) != len(joints):
-        check.fail("redundant.joints", f"lists a joint twice: {joints}")
-    if len(joints) != num_joints - 3:
+    if isinstance(config, NullSpace) and config.posture is not None:
+        check.vector("redundant.posture", config.posture, num_joints)
+    friction = scenario.friction
+    if friction is not None and len(friction.joints) not in (1, num_joints):
         check.fail(
-            "redundant.joints",
-            f"a {num_joints}-joint arm leaves {num_joints - 3} joint(s) to the redundant PD "
-            f"(the task takes 3), got {len(joints)}: {joints}",
+            "friction.joints",
+            f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
+            "entry for every joint",
         )
-    if config.setpoints is not None:
-        check.vector("redundant.setpoints", config.setpoints, len(joints))
-    check.gains("redundant", config, ("kp", "kd"))
 
 
 def SelectorPeriod(scenario: Scenario) -> float:
@@ -863,16 +1018,10 @@ def _ValidateSelection(check: _Checker, scenario: Scenario) -> None:
     check.choice("selection.ridge_score", selection.ridge_score, RIDGE_SCORES)
 
 
-def _ValidateFriction(check: _Checker, friction: JointFriction | None, num_joints: int) -> None:
+def _ValidateFriction(check: _Checker, friction: JointFriction | None) -> None:
     if friction is None:
         return
     check.choice("friction.implementation", friction.implementation, FRICTION_IMPLEMENTATIONS)
-    if len(friction.joints) not in (1, num_joints):
-        check.fail(
-            "friction.joints",
-            f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
-            "entry for every joint",
-        )
     for k, joint in enumerate(friction.joints):
         key = f"friction.joints[{k}]"
         check.positive(f"{key}.stiffness", joint.stiffness)

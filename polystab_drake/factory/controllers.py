@@ -139,8 +139,13 @@ def MakeSurfaceReference(config: schema.Tracking, polytope: Polytope) -> Surface
 
 
 def MakeRedundantController(scenario: Scenario) -> RedundantJointPD:
-    """The PD holding the redundant joints (set-points default to their initial angles)."""
+    """The PD on the redundant joints of a resolved scenario (set-points default to their
+    initial angles): the selected joints, or (``!NullSpace``) every joint's posture, whose
+    acceleration the feedback linearization projects into the null space of J."""
     config = scenario.redundant
+    if isinstance(config, schema.NullSpace):
+        posture = config.posture if config.posture is not None else scenario.initial_positions
+        return RedundantJointPD(posture, config.kp, config.kd)
     setpoints = config.setpoints
     if setpoints is None:
         setpoints = [scenario.initial_positions[j] for j in config.joints]

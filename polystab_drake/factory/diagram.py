@@ -25,7 +25,7 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPo
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, ZeroOrderHold
 
 from polystab_drake import scenarios as schema
-from polystab_drake.arm import END_EFFECTOR_FRAME
+from polystab_drake.arm_model import ArmModel
 from polystab_drake.geometry import Polytope
 from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
@@ -54,6 +54,7 @@ from .plant import (
     AddTorqueLimits,
     CheckScenarioFeasible,
     InitialVelocities,
+    ResolveStart,
 )
 
 SIGNALS = {
@@ -84,7 +85,8 @@ class StabilizationDiagram:
         plant: the arm's MultibodyPlant.
         polytope: the part, task frame.
         X_WT: the task frame in the world.
-        scenario: the (validated) scenario it was built from.
+        scenario: the resolved scenario: as given, with the task frame placed (``!Auto``),
+            the initial positions solved, the redundancy chosen.
         log_period: the loggers' period (s).
         initial_velocities: the joint velocities at t = 0 (resolved from
             `initial_end_effector_velocity` if set).
@@ -92,6 +94,9 @@ class StabilizationDiagram:
         signals: the logged signals' names (keys of `SIGNALS`) in this diagram.
         path: the surface path of path following (None otherwise).
         reference: the surface reference of cross-facet tracking (None otherwise).
+        given_scenario: the scenario as given.
+        arm: the loaded arm (frames, joints, what was actuated or cannot be drawn).
+        placement_margin: with ``task_frame: !Auto``, the margin found (m/rad).
     """
 
     diagram: Diagram
@@ -105,6 +110,9 @@ class StabilizationDiagram:
     signals: tuple[str, ...] = ()
     path: SurfacePath | None = None
     reference: SurfaceReference | None = None
+    given_scenario: Scenario | None = None
+    arm: ArmModel | None = None
+    placement_margin: float | None = None
 
     def subsystem(self, name: str):
         return self.diagram.GetSubsystemByName(name)
@@ -144,11 +152,20 @@ def BuildPolytopeStabilization(
         ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
     """
     ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
+    given = scenario
     builder = DiagramBuilder()
-    plant, scene_graph = AddArmPlant(builder, scenario)
+    plant, scene_graph, arm = AddArmPlant(builder, scenario)
     polytope = polytope if polytope is not None else MakePolytope(scenario)
+    config = scenario.tangential
+    path = reference = None
+    if isinstance(config, schema.PathFollowing):
+        path = MakeSurfacePath(config.path, polytope)
+    if isinstance(config, schema.Tracking) and config.way_points is not None:
+        reference = MakeSurfaceReference(config, polytope)
+    scenario, placement_margin = ResolveStart(scenario, plant, arm, polytope, path)
     X_WT = TaskFrameTransform(scenario)
-    CheckScenarioFeasible(scenario, plant, polytope, X_WT)
+    CheckScenarioFeasible(scenario, plant, arm, polytope, X_WT)
+    null_space = isinstance(scenario.redundant, schema.NullSpace)
     control_period = scenario.control_period
     log_period = control_period if control_period > 0 else scenario.log_period
     signals: dict[str, OutputPort] = {}
@@ -157,10 +174,12 @@ def BuildPolytopeStabilization(
         "feedback_linearization",
         TransverseFeedbackLinearization(
             plant,
-            plant.GetFrameByName(END_EFFECTOR_FRAME),
+            arm.end_effector_frame,
             X_WT,
-            redundant_joints=scenario.redundant.joints,
+            redundant_joints=[] if null_space else scenario.redundant.joints,
+            p_FE=arm.end_effector_offset,
             min_singular_value=scenario.min_singular_value,
+            null_space=null_space,
         ),
     )
     builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
@@ -184,12 +203,6 @@ def BuildPolytopeStabilization(
     if transversal.HasInputPort("facet"):
         builder.Connect(facet_output, transversal.GetInputPort("facet"))
 
-    config = scenario.tangential
-    path = reference = None
-    if isinstance(config, schema.PathFollowing):
-        path = MakeSurfacePath(config.path, polytope)
-    if isinstance(config, schema.Tracking) and config.way_points is not None:
-        reference = MakeSurfaceReference(config, polytope)
     tangential = builder.AddNamedSystem(
         "tangential_controller",
         MakeTangentialController(
@@ -230,7 +243,7 @@ def BuildPolytopeStabilization(
     )
 
     if scenario.external_force is not None:
-        AddExternalForce(builder, plant, scenario.external_force, X_WT)
+        AddExternalForce(builder, plant, arm, scenario.external_force, X_WT)
 
     torque_output = linearization.get_torque_output_port()
     if control_period > 0:
@@ -276,11 +289,14 @@ def BuildPolytopeStabilization(
         X_WT=X_WT,
         scenario=scenario,
         log_period=log_period,
-        initial_velocities=InitialVelocities(scenario, plant, X_WT),
+        initial_velocities=InitialVelocities(scenario, plant, arm, X_WT),
         simulator_config=MakeSimulatorConfig(scenario.simulator),
         signals=tuple(name for name in SIGNALS if name in signals),
         path=path,
         reference=reference,
+        given_scenario=given,
+        arm=arm,
+        placement_margin=placement_margin,
     )
 
 

@@ -10,15 +10,19 @@ The controller does not know the friction: it feedback-linearizes the nominal pl
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation
 
-from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm, SolveArmPositions
+from polystab_drake import scenarios as schema
+from polystab_drake.arm_model import AddArmFromFile, ArmModel, ArmModelError, CheckMassMatrix
 from polystab_drake.geometry import Polytope
-from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError
+from polystab_drake.placement import ArmTask, PlacementError, PlacePart, SolveInitialPositions
+from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateForArm
 from polystab_drake.systems.disturbance import EndEffectorForce
 from polystab_drake.systems.feedback_linearization import CalcTaskKinematics, DecouplingMatrix
 from polystab_drake.systems.friction import (
@@ -27,97 +31,244 @@ from polystab_drake.systems.friction import (
     MakeVelocitySelector,
 )
 
-from .parts import LuGreJointParameters
+from .parts import LuGreJointParameters, TaskFrameTransform
 
 
 def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
-    """Adds the arm's MultibodyPlant and SceneGraph, finalized, with the scenario's initial
-    joint positions as the plant's default positions. Returns (plant, scene_graph)."""
+    """Adds the scenario's arm (a MultibodyPlant and its SceneGraph), finalized. Returns
+    (plant, scene_graph, arm model); `ResolveStart` then sets the start as the defaults.
+
+    Raises:
+        ScenarioError: the arm cannot be loaded (the message names the key: ``arm.filename``,
+            ``arm.end_effector_frame``, ...).
+    """
+    config = scenario.arm
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    AddArm(plant)
-    plant.Finalize()
-    if len(scenario.initial_positions) != plant.num_positions():
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: initial_positions has "
-            f"{len(scenario.initial_positions)} entries; the arm has {plant.num_positions()} "
-            "joints"
+    pose = config.base_pose
+    X_WB = RigidTransform(RollPitchYaw(np.radians(pose.rpy_degrees)), pose.translation)
+    try:
+        arm = AddArmFromFile(
+            plant,
+            config.filename,
+            file_format="sdf" if isinstance(config, schema.Sdf) else "urdf",
+            end_effector_frame=config.end_effector_frame,
+            end_effector_offset=config.end_effector_offset,
+            base_frame=config.base_frame,
+            X_WB=X_WB,
+            weld_joints=config.weld_joints,
+            source_directory=scenario.source_directory,
         )
-    plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
-    return plant, scene_graph
+    except ArmModelError as error:
+        raise ScenarioError(f"scenario {scenario.name!r}: arm: {error}") from error
+    plant.Finalize()
+    if plant.num_actuators() != plant.num_velocities():
+        raise ScenarioError(
+            f"scenario {scenario.name!r}: arm: {plant.num_velocities()} joints but "
+            f"{plant.num_actuators()} actuators: the arm must be fully actuated"
+        )
+    ValidateForArm(scenario, plant.num_positions(), where=f"scenario {scenario.name!r}")
+    return plant, scene_graph, arm
+
+
+def IsOurArm(config) -> bool:
+    """The default arm of `models/` (its wrist PD is the thesis's redundancy)."""
+    return dc.asdict(config) == dc.asdict(schema.Urdf()) and type(config) is schema.Urdf
+
+
+def ResolveRedundancy(scenario: Scenario, num_joints: int):
+    """The scenario's redundancy, or the default: our arm's wrist PD, no redundancy for
+    N = 3, the null-space posture for any other arm."""
+    if scenario.redundant is not None:
+        return scenario.redundant
+    if num_joints == 3:
+        return schema.SelectedJoints(joints=[])
+    if IsOurArm(scenario.arm):
+        return schema.SelectedJoints()
+    return schema.NullSpace()
+
+
+def _ArmTask(plant, arm: ArmModel, redundancy, positions=None) -> ArmTask:
+    held = list(redundancy.joints) if isinstance(redundancy, schema.SelectedJoints) else []
+    if isinstance(redundancy, schema.SelectedJoints) and redundancy.setpoints is not None:
+        held_positions = np.asarray(redundancy.setpoints, dtype=float)
+    elif positions is not None:
+        held_positions = np.asarray(positions, dtype=float)[held]
+    else:
+        held_positions = np.zeros(len(held))
+    return ArmTask(plant, arm.end_effector_frame, arm.end_effector_offset, held, held_positions)
+
+
+def PartSamplePoints(polytope: Polytope, count: int, path=None) -> np.ndarray:
+    """Points of the part for the placement margin: facet centroids and vertices spread over
+    the part (farthest-point order), plus the path's samples when there is one."""
+    candidates = np.vstack([polytope.facet_centroids, polytope.vertices])
+    if len(candidates) > 4000:
+        candidates = candidates[np.random.default_rng(0).choice(len(candidates), 4000, False)]
+    chosen = [int(np.argmax(np.linalg.norm(candidates - candidates.mean(axis=0), axis=1)))]
+    distance = np.linalg.norm(candidates - candidates[chosen[0]], axis=1)
+    while len(chosen) < min(count, len(candidates)):
+        chosen.append(int(np.argmax(distance)))
+        distance = np.minimum(
+            distance, np.linalg.norm(candidates - candidates[chosen[-1]], axis=1)
+        )
+    points = candidates[chosen]
+    if path is not None:
+        samples = path.Sample()
+        points = np.vstack([points, samples[:: max(1, len(samples) // count)]])
+    return points
+
+
+def ResolveStart(
+    scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, polytope: Polytope, path=None
+):
+    """(resolved scenario, placement margin or None): the task frame placed (``!Auto``), the
+    initial positions solved (``initial_end_effector_position``), the redundancy resolved;
+    the plant's default positions set to the start.
+
+    Raises:
+        ScenarioError: no placement reaches the part, IK cannot reach the start, or the
+            scenario gives no start; with the distance or margin.
+    """
+    name = f"scenario {scenario.name!r}"
+    num_joints = plant.num_positions()
+    redundancy = ResolveRedundancy(scenario, num_joints)
+    context = plant.CreateDefaultContext()
+    task = _ArmTask(plant, arm, redundancy, scenario.initial_positions)
+    posture = task.DefaultPosture()
+    if isinstance(redundancy, schema.NullSpace) and redundancy.posture is not None:
+        posture = np.asarray(redundancy.posture, dtype=float)
+    elif scenario.initial_positions is not None:
+        posture = np.asarray(scenario.initial_positions, dtype=float)
+    frame = scenario.task_frame
+    margin = None
+    if isinstance(frame, schema.Auto):
+        R_WT = RotationMatrix(RollPitchYaw(np.radians(frame.rpy_degrees)))
+        points = PartSamplePoints(polytope, frame.samples, path)
+        try:
+            X_WT, margin = PlacePart(task, context, points, R_WT, posture, frame.min_margin)
+        except PlacementError as error:
+            raise ScenarioError(f"{name}: task_frame: !Auto: {error}") from error
+        frame = schema.TaskFrame(
+            translation=[float(x) for x in X_WT.translation()],
+            rpy_degrees=list(frame.rpy_degrees),
+        )
+    X_WT = TaskFrameTransform(dc.replace(scenario, task_frame=frame))
+    if scenario.initial_positions is not None:
+        q0 = np.asarray(scenario.initial_positions, dtype=float)
+    elif scenario.initial_end_effector_position is not None:
+        target_W = X_WT.multiply(np.asarray(scenario.initial_end_effector_position, float))
+        try:
+            q0 = SolveInitialPositions(task, context, target_W, posture)
+        except PlacementError as error:
+            raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
+    else:
+        raise ScenarioError(
+            f"{name}: initial_positions: give the start, as initial_positions (one angle per "
+            f"joint, {num_joints}) or initial_end_effector_position (task frame)"
+        )
+    plant.SetDefaultPositions(q0)
+    try:
+        CheckMassMatrix(plant, plant.CreateDefaultContext(), arm.model_instance)
+    except ArmModelError as error:
+        raise ScenarioError(f"{name}: arm: {error}") from error
+    resolved = dc.replace(
+        scenario,
+        task_frame=frame,
+        initial_positions=[float(x) for x in q0],
+        initial_end_effector_position=None,
+        redundant=redundancy,
+    )
+    return resolved, margin
 
 
 def InitialVelocities(
-    scenario: Scenario, plant: MultibodyPlant, X_WT: RigidTransform
+    scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, X_WT: RigidTransform
 ) -> np.ndarray:
     """The joint velocities at t = 0: `initial_velocities`, or the ones that give the
-    end-effector `initial_end_effector_velocity` (task frame) with the redundant joints at
-    rest (D v = (ydot, 0), D = [J; S] at the initial pose)."""
+    end-effector `initial_end_effector_velocity` (task frame): with selected joints at rest
+    (D v = (ydot, 0), D = [J; S]), or the least-norm ones (null space)."""
     if scenario.initial_end_effector_velocity is None:
         if scenario.initial_velocities is None:
             return np.zeros(plant.num_velocities())
         return np.asarray(scenario.initial_velocities, dtype=float)
     context = plant.CreateDefaultContext()
-    decoupling = _Decoupling(scenario, plant, context, X_WT)
-    rhs = np.concatenate(
-        [scenario.initial_end_effector_velocity, np.zeros(len(scenario.redundant.joints))]
-    )
+    ydot = np.asarray(scenario.initial_end_effector_velocity, dtype=float)
+    if isinstance(scenario.redundant, schema.NullSpace):
+        jacobian = _Kinematics(plant, arm, context, X_WT).jacobian
+        return np.linalg.lstsq(jacobian, ydot, rcond=None)[0]
+    decoupling = _Decoupling(scenario, plant, arm, context, X_WT)
+    rhs = np.concatenate([ydot, np.zeros(len(scenario.redundant.joints))])
     return np.linalg.solve(decoupling, rhs)
 
 
-def _Decoupling(scenario, plant, plant_context, X_WT) -> np.ndarray:
-    kinematics = CalcTaskKinematics(
+def _Kinematics(plant, arm: ArmModel, plant_context, X_WT):
+    return CalcTaskKinematics(
         plant,
         plant_context,
-        plant.GetFrameByName(END_EFFECTOR_FRAME),
-        np.zeros((3, 1)),
+        arm.end_effector_frame,
+        arm.end_effector_offset.reshape(3, 1),
         X_WT.inverse(),
     )
-    return DecouplingMatrix(kinematics.jacobian, scenario.redundant.joints)
 
 
-def CheckDecouplingRank(scenario, plant, plant_context, X_WT, what: str) -> float:
-    """The decoupling matrix's smallest singular value at `plant_context`.
+def _Decoupling(scenario, plant, arm, plant_context, X_WT) -> np.ndarray:
+    jacobian = _Kinematics(plant, arm, plant_context, X_WT).jacobian
+    if isinstance(scenario.redundant, schema.NullSpace):
+        return jacobian
+    return DecouplingMatrix(jacobian, scenario.redundant.joints)
+
+
+def CheckDecouplingRank(scenario, plant, arm, plant_context, X_WT, what: str) -> float:
+    """The decoupling matrix's smallest singular value at `plant_context` ([J; S], or J for
+    the null-space redundancy).
 
     Raises:
         ScenarioError: it is below `scenario.min_singular_value` (the Jacobian loses rank).
     """
-    decoupling = _Decoupling(scenario, plant, plant_context, X_WT)
+    decoupling = _Decoupling(scenario, plant, arm, plant_context, X_WT)
     smallest = float(np.linalg.svd(decoupling, compute_uv=False)[-1])
     if smallest < scenario.min_singular_value:
         raise ScenarioError(
             f"scenario {scenario.name!r}: at {what} the Jacobian loses rank: the decoupling "
-            f"matrix [J; S] has smallest singular value {smallest:.2e} (< "
-            f"min_singular_value {scenario.min_singular_value:.1e})"
+            f"matrix has smallest singular value {smallest:.2e} (< min_singular_value "
+            f"{scenario.min_singular_value:.1e})"
         )
     return smallest
 
 
-def _ArmReach(plant, plant_context, end_effector_frame):
-    """(shoulder position in world, reach): the chain length from joint 2 to the end-effector."""
+def _ArmReach(plant, plant_context, arm: ArmModel):
+    """(shoulder position in world, reach): the chain length from the second joint (the
+    first one's axis passes through it on a yaw base) to the end-effector point."""
     world = plant.world_frame()
-    joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices(arm.model_instance)]
     joints = [joint for joint in joints if joint.num_velocities() == 1]
     points = [
         joint.frame_on_child().CalcPoseInWorld(plant_context).translation() for joint in joints[1:]
     ]
     points.append(
-        plant.CalcPointsPositions(plant_context, end_effector_frame, np.zeros(3), world)[:, 0]
+        plant.CalcPointsPositions(
+            plant_context, arm.end_effector_frame, arm.end_effector_offset.reshape(3, 1), world
+        )[:, 0]
     )
     reach = sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True))
     return points[0], reach
 
 
 def CheckScenarioFeasible(
-    scenario: Scenario, plant: MultibodyPlant, polytope: Polytope, X_WT: RigidTransform
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    arm: ArmModel,
+    polytope: Polytope,
+    X_WT: RigidTransform,
 ) -> None:
-    """Named errors before simulating: polytope out of reach, singular initial pose or target.
+    """Named errors before simulating (on the resolved scenario): polytope out of reach,
+    singular initial pose or target.
 
     Raises:
         ScenarioError: with the distance or singular value that fails.
     """
     context = plant.CreateDefaultContext()
-    frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
-    shoulder_W, reach = _ArmReach(plant, context, frame)
+    shoulder_W, reach = _ArmReach(plant, context, arm)
     shoulder_T = X_WT.inverse().multiply(shoulder_W)
     gap = 0.0 if polytope.contains(shoulder_T) else float(polytope.distance_to_surface(shoulder_T))
     if gap > reach:
@@ -125,7 +276,7 @@ def CheckScenarioFeasible(
             f"scenario {scenario.name!r}: the polytope lies outside the arm's reach: its "
             f"nearest point is {gap:.3f} m from the shoulder, the arm reaches {reach:.3f} m"
         )
-    CheckDecouplingRank(scenario, plant, context, X_WT, "the initial pose")
+    CheckDecouplingRank(scenario, plant, arm, context, X_WT, "the initial pose")
     if isinstance(scenario.tangential, PointTarget):
         target_W = X_WT.multiply(np.asarray(scenario.tangential.target, dtype=float))
         if np.linalg.norm(target_W - shoulder_W) > reach:
@@ -134,20 +285,17 @@ def CheckScenarioFeasible(
                 f"is {np.linalg.norm(target_W - shoulder_W):.3f} m from the shoulder; the arm "
                 f"reaches {reach:.3f} m"
             )
-        wrist = [scenario.initial_positions[j] for j in scenario.redundant.joints]
-        if scenario.redundant.setpoints is not None:
-            wrist = scenario.redundant.setpoints
+        q0 = np.asarray(scenario.initial_positions, dtype=float)
+        task = _ArmTask(plant, arm, scenario.redundant, q0)
         try:
-            q_target = SolveArmPositions(
-                plant, context, target_W, wrist[0], np.asarray(scenario.initial_positions)
-            )
-        except ValueError as error:
+            q_target = SolveInitialPositions(task, context, target_W, q0)
+        except PlacementError as error:
             raise ScenarioError(
                 f"scenario {scenario.name!r}: tangential.target: {error}"
             ) from error
         plant.SetPositions(context, q_target)
         CheckDecouplingRank(
-            scenario, plant, context, X_WT, f"the target {scenario.tangential.target}"
+            scenario, plant, arm, context, X_WT, f"the target {scenario.tangential.target}"
         )
 
 
@@ -210,13 +358,18 @@ def AddJointFriction(
 
 
 def AddExternalForce(
-    builder: DiagramBuilder, plant: MultibodyPlant, force, X_WT: RigidTransform
+    builder: DiagramBuilder, plant: MultibodyPlant, arm: ArmModel, force, X_WT: RigidTransform
 ) -> EndEffectorForce:
     """Adds the scenario's `external_force` push as ``external_force``."""
     push = builder.AddNamedSystem(
         "external_force",
         EndEffectorForce(
-            plant.GetFrameByName(END_EFFECTOR_FRAME), force.force, force.start, force.end, X_WT
+            arm.end_effector_frame,
+            force.force,
+            force.start,
+            force.end,
+            X_WT,
+            end_effector_offset=arm.end_effector_offset,
         ),
     )
     builder.Connect(

@@ -29,13 +29,24 @@ class EndEffectorForce(LeafSystem):
         force: the force (N), task frame.
         start, end: the interval (s).
         X_WT: the task frame in the world.
+        end_effector_offset: the end-effector point in the frame (m).
     """
 
-    def __init__(self, end_effector_frame, force, start: float, end: float, X_WT: RigidTransform):
+    def __init__(
+        self,
+        end_effector_frame,
+        force,
+        start: float,
+        end: float,
+        X_WT: RigidTransform,
+        end_effector_offset=(0.0, 0.0, 0.0),
+    ):
         super().__init__()
         applied = ExternallyAppliedSpatialForce()
         applied.body_index = end_effector_frame.body().index()
-        applied.p_BoBq_B = end_effector_frame.GetFixedPoseInBodyFrame().translation()
+        applied.p_BoBq_B = end_effector_frame.GetFixedPoseInBodyFrame().multiply(
+            np.asarray(end_effector_offset, dtype=float)
+        )
         force_W = X_WT.rotation().multiply(np.asarray(force, dtype=float))
         applied.F_Bq_W = SpatialForce(np.zeros(3), force_W)
         self._applied = applied

@@ -102,6 +102,25 @@ def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
     return np.vstack([jacobian, selector])
 
 
+def NullSpaceAccelerations(
+    jacobian: np.ndarray, mass_matrix: np.ndarray, task_acceleration: np.ndarray, posture
+) -> np.ndarray:
+    """qdd = J# (yddot - Jdot v) + (I - J# J) qdd_0, with J# = M^-1 J' (J M^-1 J')^-1 the
+    dynamically consistent generalized inverse (Khatib): J qdd = `task_acceleration` exactly
+    (J (I - J# J) = 0), and the posture acceleration qdd_0 acts only in the null space of J.
+
+    Args:
+        jacobian: J (3, N).
+        mass_matrix: M (N, N).
+        task_acceleration: yddot - Jdot v (3,).
+        posture: qdd_0 (N,).
+    """
+    inverse_mass_jacobian_t = np.linalg.solve(mass_matrix, jacobian.T)  # M^-1 J'
+    pseudo_inverse = inverse_mass_jacobian_t @ np.linalg.inv(jacobian @ inverse_mass_jacobian_t)
+    posture = np.asarray(posture, dtype=float)
+    return pseudo_inverse @ task_acceleration + posture - pseudo_inverse @ (jacobian @ posture)
+
+
 class TransverseFeedbackLinearization(LeafSystem):
     """Coordinates (xi, eta, zeta) of the selected facet, and the torques of eq. (3.15).
 
@@ -131,10 +150,15 @@ class TransverseFeedbackLinearization(LeafSystem):
         end_effector_frame: the frame F of the end-effector point.
         X_WT: the task frame T (the frame the polytope is given in) in world.
         redundant_joints: velocity indices of the joints held by the redundant command;
-            len = N - 3 (the thesis's wrist: [3] for N = 4).
+            len = N - 3 (the thesis's wrist: [3] for N = 4). Unused with `null_space`.
         p_FE: the end-effector point in F.
         min_singular_value: below this smallest singular value of D the torque calculation
             stops the simulation with a SingularConfigurationError.
+        null_space: instead of holding selected joints, resolve the redundancy in the null
+            space of J (any N >= 3): ``redundant_state`` is then (q, v) of every joint and
+            ``redundant_command`` a joint acceleration qdd_0 (N), applied through the
+            dynamically consistent null-space projector, so it puts no acceleration on y
+            (`NullSpaceAccelerations`); D is J and its rank is checked.
     """
 
     def __init__(
@@ -145,6 +169,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         redundant_joints=(3,),
         p_FE=(0.0, 0.0, 0.0),
         min_singular_value: float = 1e-3,
+        null_space: bool = False,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -153,8 +178,11 @@ class TransverseFeedbackLinearization(LeafSystem):
                 f"the arm must have one position per velocity (revolute or prismatic joints); "
                 f"it has {num_q} positions and {num_v} velocities"
             )
-        self._redundant_joints = [int(j) for j in redundant_joints]
-        if num_v - 3 != len(self._redundant_joints):
+        if num_v < 3:
+            raise ValueError(f"the 3D point task needs at least 3 joints; the arm has {num_v}")
+        self._null_space = bool(null_space)
+        self._redundant_joints = [] if null_space else [int(j) for j in redundant_joints]
+        if not null_space and num_v - 3 != len(self._redundant_joints):
             raise ValueError(
                 f"the arm has {num_v} joints, so the task (3 coordinates) leaves {num_v - 3} "
                 f"redundant joints, but redundant_joints lists {len(self._redundant_joints)}"
@@ -170,7 +198,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._min_singular_value = float(min_singular_value)
         self._num_q, self._num_v = num_q, num_v
-        num_r = len(self._redundant_joints)
+        num_r = num_v if null_space else len(self._redundant_joints)
         self._selector = DecouplingMatrix(np.zeros((3, num_v)), self._redundant_joints)[3:]
 
         self._arm_state_port = self.DeclareVectorInputPort("arm_state", num_q + num_v)
@@ -209,11 +237,17 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._CalcEndEffectorState,
             {self._kinematics_cache.ticket()},
         )
-        self._torque_port = self.DeclareVectorOutputPort("torque", num_v, self._CalcTorque)
+        self._torque_port = self.DeclareVectorOutputPort(
+            "torque",
+            num_v,
+            self._CalcNullSpaceTorque if null_space else self._CalcTorque,
+        )
         # Compile (or load from numba's cache) the torque kernel now, not in the first step,
         # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
         # specializes on layout, and a load inside the run costs ~20 ms of its wall time).
         kinematics = self._kinematics.Calc(plant_context.Clone(), np.zeros(num_q + num_v))
+        if null_space:
+            return
         FeedbackTorque(
             kinematics.jacobian,
             self._selector,
@@ -257,6 +291,9 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def _CalcRedundantState(self, context, output):
         x = self._arm_state_port.Eval(context)
+        if self._null_space:
+            output.SetFromVector(x)
+            return
         q, v = x[: self._num_q], x[self._num_q :]
         output.SetFromVector(
             np.concatenate([q[self._redundant_joints], v[self._redundant_joints]])
@@ -285,6 +322,31 @@ class TransverseFeedbackLinearization(LeafSystem):
         )
         self._CheckRank(decoupling, context, kin, determinant, frobenius)
         output.SetFromVector(torque)
+
+    def _CalcNullSpaceTorque(self, context, output):
+        kin = self.EvalTaskKinematics(context)
+        signal = self._facet_port.Eval(context)
+        rotation = np.vstack([signal[1:4], signal[5:11].reshape(2, 3)])  # [a; Q]
+        commands = np.concatenate(
+            [
+                self._transversal_command_port.Eval(context),
+                self._tangential_command_port.Eval(context),
+            ]
+        )
+        smallest = np.linalg.svd(kin.jacobian, compute_uv=False)[-1]
+        if smallest < self._min_singular_value:
+            raise SingularConfigurationError(
+                f"at t = {context.get_time():.4f} s the Jacobian J is singular: smallest "
+                f"singular value {smallest:.3e} < {self._min_singular_value:.1e} at "
+                f"q = {np.round(kin.positions, 4).tolist()}"
+            )
+        accelerations = NullSpaceAccelerations(
+            kin.jacobian,
+            kin.mass_matrix,
+            rotation.T @ commands - kin.jacobian_dot_times_v,
+            self._redundant_command_port.Eval(context),
+        )
+        output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
         # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound

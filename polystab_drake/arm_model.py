@@ -1,0 +1,275 @@
+"""Any fully actuated arm from a URDF or SDFormat file: resolve, parse, actuate, weld.
+
+Robot descriptions in the wild differ from ours; each difference is supported or named
+(docs/arms.md):
+
+- no ``<transmission>`` (Drake then adds no actuator): every 1-DOF joint without an
+  actuator gets one, its effort limit from the joint's ``<limit effort=...>`` (none: no limit);
+- continuous joints: revolute joints without position limits, supported;
+- fixed joints and extra links (flanges, tool frames): supported;
+- gripper fingers and mimic joints: a mimic joint cannot be simulated by Drake's continuous
+  plant, so it is a named error unless listed in ``weld_joints`` (welded at zero);
+- ball or floating joints: a named error (the arm must be a chain of 1-DOF joints);
+- visual meshes Drake's Meshcat cannot draw (``.stl``): listed, so the user knows why a link
+  is invisible;
+- missing inertias: checked after the plant is finalized (`CheckMassMatrix`).
+
+Package URIs: ``package://polystab_drake/models/...`` is our models folder;
+``package://polystab_arm/...`` our arm's own package; ``package://example-robot-data/...``
+the PyPI package of that name (the ``[arms]`` extra), when installed.
+"""
+
+from __future__ import annotations
+
+import site
+import sys
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+
+from polystab_drake.arm import ConfigureParser
+
+OUR_PACKAGE = "package://polystab_drake/"
+MESHCAT_MESH_SUFFIXES = (".obj", ".gltf", ".glb", ".dae")
+
+
+class ArmModelError(ValueError):
+    """A robot description cannot be used as a fully actuated arm; the message says why."""
+
+
+@dataclass
+class ArmModel:
+    """What the factory needs of a loaded arm."""
+
+    model_instance: object
+    end_effector_frame: object
+    end_effector_offset: np.ndarray  # p_FE (3,)
+    joint_names: list[str]  # the actuated joints, in velocity order
+    added_actuators: list[str] = field(default_factory=list)  # joints we actuated
+    undrawable_visuals: list[str] = field(default_factory=list)  # links with .stl visuals
+
+
+def ExampleRobotDataRoot() -> Path | None:
+    """The ``example-robot-data`` package root (its package.xml's folder), or None."""
+    candidates = [*site.getsitepackages(), site.getusersitepackages(), *sys.path]
+    for folder in candidates:
+        root = Path(folder) / "cmeel.prefix" / "share" / "example-robot-data"
+        if (root / "package.xml").is_file():
+            return root
+    return None
+
+
+def ConfigurePackages(parser: Parser) -> None:
+    """Registers our arm's package and, when installed, ``example-robot-data``."""
+    ConfigureParser(parser)
+    package_map = parser.package_map()
+    root = ExampleRobotDataRoot()
+    if root is not None and not package_map.Contains("example-robot-data"):
+        package_map.Add("example-robot-data", str(root))
+
+
+def ResolveModelFile(filename: str, source_directory: str | Path, parser: Parser) -> Path:
+    """The model file's path: ``package://`` URIs through the parser's package map
+    (``package://polystab_drake/`` is our package), other paths relative to the scenario's
+    folder.
+
+    Raises:
+        ArmModelError: the file does not exist or the package is unknown.
+    """
+    if filename.startswith(OUR_PACKAGE):
+        relative = filename[len(OUR_PACKAGE) :]
+        folder, _, rest = relative.partition("/")
+        if folder not in ("models", "diagrams"):
+            raise ArmModelError(f"{filename}: our package holds models/ and diagrams/ only")
+        path = Path(str(files(f"polystab_drake.{folder}"))) / rest
+    elif filename.startswith("package://"):
+        package = filename[len("package://") :].split("/", 1)[0]
+        if not parser.package_map().Contains(package):
+            hint = (
+                " (pip install 'polystab_drake[arms]' installs it)"
+                if package == "example-robot-data"
+                else ""
+            )
+            raise ArmModelError(f"{filename}: package {package!r} is not installed{hint}")
+        path = Path(parser.package_map().ResolveUrl(filename))
+    else:
+        path = Path(filename)
+        if not path.is_absolute():
+            path = Path(source_directory or ".") / path
+    if not path.is_file():
+        raise ArmModelError(f"model file {filename} does not exist (looked for {path})")
+    return path
+
+
+def _PreprocessUrdf(path: Path, weld_joints: list[str]) -> tuple[str, dict, list[str]]:
+    """(URDF text with `weld_joints` fixed and relative mesh paths made absolute, effort
+    limits by joint, links whose visuals Meshcat cannot draw)."""
+    try:
+        root = ElementTree.fromstring(path.read_text())
+    except (ElementTree.ParseError, UnicodeDecodeError) as error:
+        raise ArmModelError(f"{path} is not a URDF file: {error}") from error
+    if root.tag != "robot":
+        raise ArmModelError(f"{path} is not a URDF file: its root element is <{root.tag}>")
+    joints = {joint.get("name"): joint for joint in root.iter("joint") if joint.get("type")}
+    unknown = [name for name in weld_joints if name not in joints]
+    if unknown:
+        raise ArmModelError(
+            f"arm.weld_joints: {', '.join(unknown)} not in {path.name}; its joints: "
+            f"{', '.join(joints)}"
+        )
+    for name in weld_joints:
+        joint = joints[name]
+        joint.set("type", "fixed")
+        for child in list(joint):
+            if child.tag in ("mimic", "limit", "axis", "dynamics", "safety_controller"):
+                joint.remove(child)
+    for transmission in list(root.iter("transmission")):
+        names = [j.get("name") for j in transmission.iter("joint")]
+        if any(name in weld_joints for name in names):
+            root.remove(transmission)
+    for name, joint in joints.items():
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            raise ArmModelError(
+                f"{path.name}: joint {name} mimics joint {mimic.get('joint')}; Drake's "
+                f"continuous plant cannot couple joints: weld both (arm.weld_joints: "
+                f"[{mimic.get('joint')}, {name}])"
+            )
+    efforts = {}
+    for name, joint in joints.items():
+        limit = joint.find("limit")
+        if limit is not None and limit.get("effort") not in (None, "", "0", "0.0"):
+            efforts[name] = float(limit.get("effort"))
+    undrawable = []
+    for link in root.iter("link"):
+        for visual in link.iter("visual"):
+            for mesh in visual.iter("mesh"):
+                name = mesh.get("filename", "")
+                if not name.lower().endswith(MESHCAT_MESH_SUFFIXES):
+                    undrawable.append(f"{link.get('name')} ({Path(name).name})")
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name and "://" not in name and not Path(name).is_absolute():
+            mesh.set("filename", str((path.parent / name).resolve()))
+    return ElementTree.tostring(root, encoding="unicode"), efforts, undrawable
+
+
+def AddArmFromFile(
+    plant: MultibodyPlant,
+    filename: str,
+    *,
+    file_format: str = "urdf",
+    end_effector_frame: str,
+    end_effector_offset=(0.0, 0.0, 0.0),
+    base_frame: str,
+    X_WB: RigidTransform | None = None,
+    weld_joints=(),
+    source_directory: str | Path = ".",
+) -> ArmModel:
+    """Parses an arm into `plant` (not yet finalized), welds its base to the world and
+    actuates every 1-DOF joint. Returns the `ArmModel`.
+
+    Raises:
+        ArmModelError: naming the problem (the file, a frame with the list of frames, a
+            mimic or ball joint, a parse error's first line).
+    """
+    parser = Parser(plant)
+    ConfigurePackages(parser)
+    path = ResolveModelFile(filename, source_directory, parser)
+    weld_joints = list(weld_joints)
+    efforts: dict = {}
+    undrawable: list[str] = []
+    try:
+        if file_format == "urdf":
+            text, efforts, undrawable = _PreprocessUrdf(path, weld_joints)
+            (instance,) = parser.AddModelsFromString(text, "urdf")
+        else:
+            if weld_joints:
+                raise ArmModelError("arm.weld_joints is supported for URDF arms only")
+            (instance,) = parser.AddModels(str(path))
+    except RuntimeError as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else "parse error"
+        raise ArmModelError(f"{path.name} cannot be parsed: {first}") from error
+    except ValueError as error:  # one model instance expected
+        raise ArmModelError(f"{path.name}: expected one robot model ({error})") from error
+
+    frames = [plant.get_frame(index) for index in plant.GetFrameIndices(instance)]
+    frame_names = [frame.name() for frame in frames]
+
+    def frame_named(name: str, key: str):
+        if not plant.HasFrameNamed(name, instance):
+            raise ArmModelError(
+                f"{key}: no frame {name!r} in {path.name}; its frames: {', '.join(frame_names)}"
+            )
+        return plant.GetFrameByName(name, instance)
+
+    base = frame_named(base_frame, "arm.base_frame")
+    end_effector = frame_named(end_effector_frame, "arm.end_effector_frame")
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices(instance)]
+    welded_to_world = [
+        joint
+        for joint in joints
+        if joint.parent_body().index() == plant.world_body().index()
+        and joint.child_body().index() == base.body().index()
+    ]
+    if welded_to_world:
+        if X_WB is not None and not X_WB.IsExactlyIdentity():
+            raise ArmModelError(
+                f"arm.base_pose: {path.name} welds {base_frame} to the world already (joint "
+                f"{welded_to_world[0].name()}): move the part with task_frame instead"
+            )
+    else:
+        plant.WeldFrames(plant.world_frame(), base, X_WB if X_WB is not None else RigidTransform())
+    # GetJointActuatorIndices(model_instance) is empty before Finalize: filter all of them.
+    actuated = {
+        plant.get_joint_actuator(index).joint().index()
+        for index in plant.GetJointActuatorIndices()
+        if plant.get_joint_actuator(index).model_instance() == instance
+    }
+    added = []
+    names = []
+    for joint in joints:
+        if joint.num_velocities() == 0:
+            continue
+        if joint.num_velocities() > 1:
+            raise ArmModelError(
+                f"{path.name}: joint {joint.name()} is a {joint.type_name()} joint; the arm "
+                "must be a chain of 1-DOF (revolute, continuous or prismatic) joints"
+            )
+        names.append(joint.name())
+        if joint.index() not in actuated:
+            effort = efforts.get(joint.name(), np.inf)
+            plant.AddJointActuator(f"{joint.name()}_actuator", joint, effort)
+            added.append(joint.name())
+    return ArmModel(
+        model_instance=instance,
+        end_effector_frame=end_effector,
+        end_effector_offset=np.asarray(end_effector_offset, dtype=float),
+        joint_names=names,
+        added_actuators=added,
+        undrawable_visuals=undrawable,
+    )
+
+
+def CheckMassMatrix(plant: MultibodyPlant, plant_context, model_instance) -> None:
+    """Raises `ArmModelError` naming the massless links if M(q) is not positive definite
+    (a URDF link without ``<inertial>`` gets no mass)."""
+    M = plant.CalcMassMatrix(plant_context)
+    eigenvalues = np.linalg.eigvalsh(0.5 * (M + M.T))
+    if eigenvalues[0] > 1e-12 * max(1.0, eigenvalues[-1]):
+        return
+    massless = [
+        plant.get_body(index).name()
+        for index in plant.GetBodyIndices(model_instance)
+        if plant.get_body(index).default_mass() == 0.0
+    ]
+    raise ArmModelError(
+        f"the arm's mass matrix is singular (smallest eigenvalue {eigenvalues[0]:.2e}): links "
+        f"without mass or inertia: {', '.join(massless) or 'none found'} (give them <inertial>)"
+    )

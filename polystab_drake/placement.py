@@ -1,0 +1,238 @@
+"""Where to put the part, and how the arm starts: computed, not found by hand.
+
+- `SolveInitialPositions`: the joint positions that put the end-effector at a point, with
+  Drake's `InverseKinematics` (joint limits, held joints fixed), nearest a posture.
+- `PlacePart`: the task-frame translation that maximizes the arm's worst conditioning over
+  sampled points of the part (the margin: the smallest singular value of the decoupling
+  matrix, m/rad), within joint limits. Coarse candidates around the arm, then a local
+  refinement (docs/arms.md).
+
+Both take a plant, frames and points; neither reads a scenario.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.solvers import Solve
+
+
+class PlacementError(ValueError):
+    """No start or placement satisfies the request; the message has the distance or margin."""
+
+
+@dataclass
+class ArmTask:
+    """An arm's point task: the plant, the end-effector frame and point, the held joints."""
+
+    plant: object
+    frame: object
+    end_effector_offset: np.ndarray  # the point in `frame`
+    held_joints: list[int]  # joints held by the thesis's PD (SelectedJoints), else []
+    held_positions: np.ndarray  # their positions
+
+    def Limits(self):
+        lower = np.array(self.plant.GetPositionLowerLimits(), dtype=float)
+        upper = np.array(self.plant.GetPositionUpperLimits(), dtype=float)
+        return lower, upper
+
+    def DefaultPosture(self) -> np.ndarray:
+        """The middle of the finite joint ranges (0 where unlimited), held joints at theirs."""
+        lower, upper = self.Limits()
+        posture = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+        posture[self.held_joints] = self.held_positions
+        return posture
+
+
+def SolveInitialPositions(
+    task: ArmTask, context, target_W: np.ndarray, posture: np.ndarray, tolerance: float = 1e-6
+) -> np.ndarray:
+    """q with the end-effector at `target_W` (world), within joint limits, held joints at
+    their positions, nearest `posture`.
+
+    Raises:
+        PlacementError: IK fails; the message gives the distance it got within.
+    """
+    plant = task.plant
+    ik = InverseKinematics(plant, context, with_joint_limits=True)
+    target_W = np.asarray(target_W, dtype=float)
+    ik.AddPositionConstraint(
+        task.frame,
+        task.end_effector_offset,
+        plant.world_frame(),
+        target_W - tolerance,
+        target_W + tolerance,
+    )
+    q = ik.q()
+    program = ik.prog()
+    program.AddQuadraticErrorCost(np.eye(len(posture)), posture, q)
+    for j, value in zip(task.held_joints, task.held_positions, strict=True):
+        program.AddBoundingBoxConstraint(value, value, q[j])
+    best_gap = np.inf
+    lower, upper = task.Limits()
+    rng = np.random.default_rng(0)
+    guesses = [posture] + [
+        np.clip(posture + rng.normal(0.0, 0.5, len(posture)), lower, upper) for _ in range(5)
+    ]
+    for guess in guesses:
+        program.SetInitialGuess(q, guess)
+        result = Solve(program)
+        solution = result.GetSolution(q)
+        gap = float(np.linalg.norm(_EndEffector(task, context, solution) - target_W))
+        if result.is_success() and gap <= 10 * tolerance:
+            return solution
+        best_gap = min(best_gap, gap)
+    raise PlacementError(
+        f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world): the best "
+        f"start found is {best_gap:.4f} m from it within the joint limits"
+    )
+
+
+def _EndEffector(task: ArmTask, context, q) -> np.ndarray:
+    task.plant.SetPositions(context, q)
+    return task.plant.CalcPointsPositions(
+        context, task.frame, task.end_effector_offset.reshape(3, 1), task.plant.world_frame()
+    )[:, 0]
+
+
+def _Jacobian(task: ArmTask, context) -> np.ndarray:
+    plant = task.plant
+    return plant.CalcJacobianTranslationalVelocity(
+        context,
+        JacobianWrtVariable.kV,
+        task.frame,
+        task.end_effector_offset.reshape(3, 1),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+
+
+def Margin(task: ArmTask, J: np.ndarray) -> float:
+    """The smallest singular value of the decoupling matrix: [J; S] with held joints S."""
+    if task.held_joints:
+        selector = np.zeros((len(task.held_joints), J.shape[1]))
+        selector[np.arange(len(task.held_joints)), task.held_joints] = 1.0
+        J = np.vstack([J, selector])
+    return float(np.linalg.svd(J, compute_uv=False)[-1])
+
+
+def _ReachWithin(
+    task: ArmTask, context, target_W, q_start, iterations: int = 60
+) -> tuple[np.ndarray, float]:
+    """(q, distance) of a damped least-squares walk to `target_W` within joint limits."""
+    lower, upper = task.Limits()
+    free = np.ones(len(q_start), dtype=bool)
+    free[task.held_joints] = False
+    q = np.array(q_start, dtype=float)
+    error = np.inf
+    for _ in range(iterations):
+        y = _EndEffector(task, context, q)
+        residual = target_W - y
+        error = float(np.linalg.norm(residual))
+        if error < 1e-5:
+            break
+        J = _Jacobian(task, context)[:, free]
+        step = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(3), residual)
+        q[free] = np.clip(q[free] + np.clip(step, -0.3, 0.3), lower[free], upper[free])
+    return q, error
+
+
+def _PlacementMargin(task, context, R_WT, p_WT, points_T, q_seed, limit_margin=0.05):
+    """The worst margin over the points at task-frame translation p_WT (0 if one is not
+    reached within 1 mm or lies within `limit_margin` rad of a joint limit)."""
+    lower, upper = task.Limits()
+    worst = np.inf
+    q = q_seed
+    for point in points_T:
+        target = R_WT @ point + p_WT
+        q, error = _ReachWithin(task, context, target, q)
+        if error > 1e-3:
+            return 0.0, q_seed
+        near_limit = np.minimum(q - lower, upper - q)
+        if np.any(near_limit < limit_margin):
+            return 0.0, q_seed
+        worst = min(worst, Margin(task, _Jacobian(task, context)))
+    return worst, q
+
+
+def PlacePart(
+    task: ArmTask,
+    context,
+    points_T: np.ndarray,
+    R_WT: RotationMatrix,
+    posture: np.ndarray,
+    min_margin: float,
+) -> tuple[RigidTransform, float]:
+    """X_WT maximizing the worst margin over `points_T` (task frame); returns it and the
+    margin.
+
+    Raises:
+        PlacementError: no candidate reaches the part with `min_margin`; the message gives
+            the best margin and the part's size against the arm's reach.
+    """
+    from scipy.optimize import minimize
+
+    plant = task.plant
+    R = np.array(R_WT.matrix())
+    points_T = np.asarray(points_T, dtype=float)
+    center_T = points_T.mean(axis=0)
+    plant.SetPositions(context, posture)
+    joints = [
+        plant.get_joint(i)
+        for i in plant.GetJointIndices()
+        if plant.get_joint(i).num_velocities() == 1
+    ]
+    origins = [joint.frame_on_child().CalcPoseInWorld(context).translation() for joint in joints]
+    origins.append(_EndEffector(task, context, posture))
+    shoulder = origins[1] if len(origins) > 2 else origins[0]
+    reach = sum(np.linalg.norm(b - a) for a, b in zip(origins[1:-1], origins[2:], strict=True))
+    reach = max(reach, 1e-3)
+    size = float(np.max(np.linalg.norm(points_T - center_T, axis=1)))
+    candidates = []
+    for radius in np.linspace(0.35, 0.8, 4) * reach:
+        for azimuth in np.radians([0.0, 45.0, -45.0, 90.0, -90.0, 180.0]):
+            for height in np.array([-0.3, 0.0, 0.3]) * reach:
+                center_W = shoulder + np.array(
+                    [radius * np.cos(azimuth), radius * np.sin(azimuth), height]
+                )
+                candidates.append(center_W - R @ center_T)
+    # Coarse: a few points each (the centre and the farthest), the full set on the best.
+    coarse_points = points_T[np.argsort(-np.linalg.norm(points_T - center_T, axis=1))[:4]]
+    coarse_points = np.vstack([center_T, coarse_points])
+    scored = []
+    for p_WT in candidates:
+        margin, q = _PlacementMargin(task, context, R, p_WT, coarse_points, posture)
+        scored.append((margin, tuple(p_WT), q))
+    scored.sort(key=lambda item: -item[0])
+    best_margin, best_p, best_q = 0.0, None, posture
+    for margin, p_WT, q in scored[:3]:
+        if margin <= 0:
+            continue
+        full, q_full = _PlacementMargin(task, context, R, np.array(p_WT), points_T, q)
+        if full > best_margin:
+            best_margin, best_p, best_q = full, np.array(p_WT), q_full
+    if best_p is not None:
+        seed_q = best_q
+
+        def negative_margin(p):
+            return -_PlacementMargin(task, context, R, p, points_T, seed_q)[0]
+
+        refined = minimize(
+            negative_margin,
+            best_p,
+            method="Nelder-Mead",
+            options={"xatol": 2e-3, "fatol": 1e-4, "maxfev": 60, "initial_simplex": None},
+        )
+        if -refined.fun > best_margin:
+            best_margin, best_p = -refined.fun, refined.x
+    if best_p is None or best_margin < min_margin:
+        raise PlacementError(
+            f"no placement of the part keeps the arm's margin >= {min_margin:g} (best "
+            f"{best_margin:.4f}): the part spans {2 * size:.3f} m, the arm reaches about "
+            f"{reach:.3f} m from its shoulder"
+        )
+    return RigidTransform(R_WT, best_p), best_margin
