@@ -12,7 +12,9 @@ Robot descriptions in the wild differ from ours; each difference is supported or
 - ball or floating joints: a named error (the arm must be a chain of 1-DOF joints);
 - visual meshes Drake's Meshcat cannot draw (``.stl``): listed, so the user knows why a link
   is invisible;
-- missing inertias: checked after the plant is finalized (`CheckMassMatrix`).
+- missing inertias: checked after the plant is finalized (`CheckMassMatrix`);
+- collision geometry: dropped (the plant is contact-free; Drake cannot take .stl collision
+  meshes anyway).
 
 Package URIs: ``package://polystab_drake/models/...`` is our models folder;
 ``package://polystab_arm/...`` our arm's own package; ``package://example-robot-data/...``
@@ -129,6 +131,9 @@ def _PreprocessUrdf(path: Path, weld_joints: list[str]) -> tuple[str, dict, list
         for child in list(joint):
             if child.tag in ("mimic", "limit", "axis", "dynamics", "safety_controller"):
                 joint.remove(child)
+    for joint in joints.values():  # Drake ignores them, with a warning per joint
+        for child in joint.findall("safety_controller"):
+            joint.remove(child)
     for transmission in list(root.iter("transmission")):
         names = [j.get("name") for j in transmission.iter("joint")]
         if any(name in weld_joints for name in names):
@@ -146,6 +151,11 @@ def _PreprocessUrdf(path: Path, weld_joints: list[str]) -> tuple[str, dict, list
         limit = joint.find("limit")
         if limit is not None and limit.get("effort") not in (None, "", "0", "0.0"):
             efforts[name] = float(limit.get("effort"))
+    # Collision geometry plays no part here (the plant is contact-free: the surface is the
+    # controller's), and Drake rejects .stl collision meshes (no convex hull of them).
+    for link in root.iter("link"):
+        for collision in link.findall("collision"):
+            link.remove(collision)
     undrawable = []
     for link in root.iter("link"):
         for visual in link.iter("visual"):
@@ -185,13 +195,14 @@ def AddArmFromFile(
     weld_joints = list(weld_joints)
     efforts: dict = {}
     undrawable: list[str] = []
+    if file_format == "urdf":
+        text, efforts, undrawable = _PreprocessUrdf(path, weld_joints)
+    elif weld_joints:
+        raise ArmModelError("arm.weld_joints is supported for URDF arms only")
     try:
         if file_format == "urdf":
-            text, efforts, undrawable = _PreprocessUrdf(path, weld_joints)
             (instance,) = parser.AddModelsFromString(text, "urdf")
         else:
-            if weld_joints:
-                raise ArmModelError("arm.weld_joints is supported for URDF arms only")
             (instance,) = parser.AddModels(str(path))
     except RuntimeError as error:
         first = str(error).strip().splitlines()[0] if str(error).strip() else "parse error"

@@ -43,7 +43,9 @@ class ArmTask:
     def DefaultPosture(self) -> np.ndarray:
         """The middle of the finite joint ranges (0 where unlimited), held joints at theirs."""
         lower, upper = self.Limits()
-        posture = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+        bounded = np.isfinite(lower) & np.isfinite(upper)
+        posture = np.zeros(len(lower))
+        posture[bounded] = 0.5 * (lower[bounded] + upper[bounded])
         posture[self.held_joints] = self.held_positions
         return posture
 
@@ -141,20 +143,38 @@ def _ReachWithin(
     return q, error
 
 
-def _PlacementMargin(task, context, R_WT, p_WT, points_T, q_seed, limit_margin=0.05):
+def _Seeds(task: ArmTask, q_previous, posture, count: int = 4) -> list[np.ndarray]:
+    """Starts for the walk: the previous solution, the posture, and fixed random joint
+    vectors within the limits (the same ones every call, so placement is deterministic)."""
+    lower, upper = task.Limits()
+    low = np.where(np.isfinite(lower), lower, -np.pi)
+    high = np.where(np.isfinite(upper), upper, np.pi)
+    rng = np.random.default_rng(1)
+    seeds = [np.asarray(q_previous, float), np.asarray(posture, float)]
+    for _ in range(count):
+        seed = low + rng.uniform(0.1, 0.9, len(low)) * (high - low)
+        seed[task.held_joints] = task.held_positions
+        seeds.append(seed)
+    return seeds
+
+
+def _PlacementMargin(task, context, R_WT, p_WT, points_T, q_seed, posture=None, limit_margin=0.05):
     """The worst margin over the points at task-frame translation p_WT (0 if one is not
-    reached within 1 mm or lies within `limit_margin` rad of a joint limit)."""
+    reached within 1 mm away from the joint limits by `limit_margin` rad), and the last q."""
     lower, upper = task.Limits()
     worst = np.inf
     q = q_seed
+    posture = q_seed if posture is None else posture
     for point in points_T:
         target = R_WT @ point + p_WT
-        q, error = _ReachWithin(task, context, target, q)
-        if error > 1e-3:
+        for seed in _Seeds(task, q, posture):
+            candidate, error = _ReachWithin(task, context, target, seed)
+            near_limit = np.minimum(candidate - lower, upper - candidate)
+            if error <= 1e-3 and np.all(near_limit >= limit_margin):
+                break
+        else:
             return 0.0, q_seed
-        near_limit = np.minimum(q - lower, upper - q)
-        if np.any(near_limit < limit_margin):
-            return 0.0, q_seed
+        q = candidate
         worst = min(worst, Margin(task, _Jacobian(task, context)))
     return worst, q
 
@@ -205,21 +225,21 @@ def PlacePart(
     coarse_points = np.vstack([center_T, coarse_points])
     scored = []
     for p_WT in candidates:
-        margin, q = _PlacementMargin(task, context, R, p_WT, coarse_points, posture)
+        margin, q = _PlacementMargin(task, context, R, p_WT, coarse_points, posture, posture)
         scored.append((margin, tuple(p_WT), q))
     scored.sort(key=lambda item: -item[0])
     best_margin, best_p, best_q = 0.0, None, posture
     for margin, p_WT, q in scored[:3]:
         if margin <= 0:
             continue
-        full, q_full = _PlacementMargin(task, context, R, np.array(p_WT), points_T, q)
+        full, q_full = _PlacementMargin(task, context, R, np.array(p_WT), points_T, q, posture)
         if full > best_margin:
             best_margin, best_p, best_q = full, np.array(p_WT), q_full
     if best_p is not None:
         seed_q = best_q
 
         def negative_margin(p):
-            return -_PlacementMargin(task, context, R, p, points_T, seed_q)[0]
+            return -_PlacementMargin(task, context, R, p, points_T, seed_q, posture)[0]
 
         refined = minimize(
             negative_margin,

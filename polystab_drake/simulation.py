@@ -53,6 +53,8 @@ class SimulationLog:
     path: SurfacePath | None = None  # the surface path of path following
     reference: SurfaceReference | None = None  # the surface reference of cross-facet tracking
     interrupted: bool = False  # the run was stopped (Ctrl-C) before its end
+    resolved_scenario: Scenario | None = None  # with the placement, start and redundancy
+    placement_margin: float | None = None  # task_frame: !Auto's margin (m/rad)
 
     @property
     def realtime_rate(self) -> float:
@@ -86,8 +88,13 @@ class SimulationLog:
         return float(self.time[outside[-1] + 1])
 
 
+LIMIT_TOLERANCE = 1e-3
+"""How far (rad or m) past a joint's position limit the monitor allows before it stops."""
+
+
 def _MakeMonitor(built, diagram):
-    """Stops the run, with a reason, on a non-finite state, runaway joint speeds, or an
+    """Stops the run, with a reason, on a non-finite state, a joint beyond its position
+    limits (Drake's continuous plant does not enforce them), runaway joint speeds, or an
     end-effector far off the polytope.
 
     The state checks run every integrator step; the end-effector check (it needs kinematics)
@@ -103,10 +110,19 @@ def _MakeMonitor(built, diagram):
     end_effector_port = diagram.GetOutputPort("end_effector_state")
     period = built.log_period
     num_q = plant.num_positions()
-    # One vectorized test per step: |x| <= bound fails for NaN, for infinite positions
-    # (bounded by the largest float) and for runaway speeds; the messages are worked out
-    # only when it fails.
-    bound = np.concatenate([np.full(num_q, np.finfo(float).max), speed_limit])
+    # One vectorized test per step: low <= x <= high fails for NaN, for positions beyond the
+    # joint limits (or infinite: bounded by the largest float) and for runaway speeds; the
+    # messages are worked out only when it fails.
+    largest = np.finfo(float).max
+    lower = np.nan_to_num(plant.GetPositionLowerLimits() - LIMIT_TOLERANCE, neginf=-largest)
+    upper = np.nan_to_num(plant.GetPositionUpperLimits() + LIMIT_TOLERANCE, posinf=largest)
+    low = np.concatenate([lower, -speed_limit])
+    high = np.concatenate([upper, speed_limit])
+    names = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_positions() == 1:
+            names[joint.position_start()] = joint.name()
     # The time of the next end-effector check: bookkeeping of the monitor, not system state.
     next_check = [0.0]
     succeeded = EventStatus.Succeeded()
@@ -114,10 +130,20 @@ def _MakeMonitor(built, diagram):
     def monitor(context):
         x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(context))
         t = context.get_time()
-        if not (np.abs(x) <= bound).all():
+        if not ((x >= low).all() and (x <= high).all()):
             if not np.all(np.isfinite(x)):
                 return EventStatus.Failed(
                     diagram, f"the arm state became non-finite at t = {t:.4f} s"
+                )
+            q = x[:num_q]
+            beyond = np.flatnonzero((q < lower) | (q > upper))
+            if len(beyond):
+                k = int(beyond[0])
+                return EventStatus.Failed(
+                    diagram,
+                    f"joint {names.get(k, k)} reached {q[k]:.4f} rad at t = {t:.4f} s, beyond "
+                    f"its limits [{lower[k] + LIMIT_TOLERANCE:.4f}, "
+                    f"{upper[k] - LIMIT_TOLERANCE:.4f}]",
                 )
             v = x[num_q:]
             joint = int(np.argmax(np.abs(v) / speed_limit))
@@ -282,6 +308,8 @@ def simulate(
         path=built.path,
         reference=built.reference,
         interrupted=interrupted,
+        resolved_scenario=built.scenario,
+        placement_margin=built.placement_margin,
     )
     if meshcat is not None:
         from polystab_drake.visualization import DrawTrail, SaveRecording

@@ -49,6 +49,9 @@ def main() -> int:
     golden = np.load(args.file)
     worst = 0.0
     for key, fields in Runs(args.duration):
+        if f"{key}/time" not in golden:
+            print(f"{key:40s} new (not in {args.file})", flush=True)
+            continue
         diffs = {}
         for field, value in fields.items():
             reference = golden[f"{key}/{field}"]

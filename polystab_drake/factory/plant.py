@@ -31,7 +31,7 @@ from polystab_drake.systems.friction import (
     MakeVelocitySelector,
 )
 
-from .parts import LuGreJointParameters, TaskFrameTransform
+from .parts import FixedFacetIndex, LuGreJointParameters, TaskFrameTransform
 
 
 def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
@@ -98,10 +98,20 @@ def _ArmTask(plant, arm: ArmModel, redundancy, positions=None) -> ArmTask:
     return ArmTask(plant, arm.end_effector_frame, arm.end_effector_offset, held, held_positions)
 
 
-def PartSamplePoints(polytope: Polytope, count: int, path=None) -> np.ndarray:
-    """Points of the part for the placement margin: facet centroids and vertices spread over
-    the part (farthest-point order), plus the path's samples when there is one."""
-    candidates = np.vstack([polytope.facet_centroids, polytope.vertices])
+def PartSamplePoints(
+    polytope: Polytope, count: int, path=None, facet: int | None = None
+) -> np.ndarray:
+    """Points of the part for the placement margin, spread over it (farthest-point order):
+    the facet centroids and vertices, or only `facet`'s polygon (a fixed facet: the rest of
+    the part is never touched), plus the path's samples when there is one."""
+    if facet is not None:
+        loop = polytope.vertices[polytope.facet_vertices(facet)]
+        center = loop.mean(axis=0)
+        candidates = np.vstack(
+            [center, loop, 0.5 * (loop + center), 0.5 * (loop + np.roll(loop, 1, 0))]
+        )
+    else:
+        candidates = np.vstack([polytope.facet_centroids, polytope.vertices])
     if len(candidates) > 4000:
         candidates = candidates[np.random.default_rng(0).choice(len(candidates), 4000, False)]
     chosen = [int(np.argmax(np.linalg.norm(candidates - candidates.mean(axis=0), axis=1)))]
@@ -143,7 +153,9 @@ def ResolveStart(
     margin = None
     if isinstance(frame, schema.Auto):
         R_WT = RotationMatrix(RollPitchYaw(np.radians(frame.rpy_degrees)))
-        points = PartSamplePoints(polytope, frame.samples, path)
+        points = PartSamplePoints(
+            polytope, frame.samples, path, FixedFacetIndex(scenario, polytope)
+        )
         try:
             X_WT, margin = PlacePart(task, context, points, R_WT, posture, frame.min_margin)
         except PlacementError as error:

@@ -43,7 +43,7 @@ class TaskKinematics:
     jacobian: np.ndarray  # J (3, N)
     jacobian_dot_times_v: np.ndarray  # Jdot v (3,)
     mass_matrix: np.ndarray  # M(q) (N, N)
-    bias: np.ndarray  # C(q, v) v (N,)
+    bias: np.ndarray  # C(q, v) v, plus D v for joints with damping (N,)
     gravity: np.ndarray  # tau_g(q) (N,)
 
 
@@ -69,6 +69,15 @@ class _TaskKinematicsCalculator:
         self.R_TW = np.array(X_TW.rotation().matrix())
         self.p_TW = np.array(X_TW.translation())
         self.num_q = plant.num_positions()
+        # Joint damping of the model file (<dynamics damping>, D v opposing the motion) is
+        # part of the plant's dynamics, so the linearization cancels it with C v.
+        damping = np.zeros(plant.num_velocities())
+        for index in plant.GetJointIndices():
+            joint = plant.get_joint(index)
+            if joint.num_velocities() > 0:
+                start = joint.velocity_start()
+                damping[start : start + joint.num_velocities()] = joint.default_damping_vector()
+        self.damping = damping if np.any(damping) else None
 
     def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
         plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
@@ -82,6 +91,9 @@ class _TaskKinematicsCalculator:
             plant_context, kV, frame, p_FE, world, world
         )[:, 0]
         v = state[self.num_q :]
+        bias = plant.CalcBiasTerm(plant_context)
+        if self.damping is not None:
+            bias = bias + self.damping * v
         return TaskKinematics(
             positions=state[: self.num_q],
             velocities=v,
@@ -90,7 +102,7 @@ class _TaskKinematicsCalculator:
             jacobian=J,
             jacobian_dot_times_v=R_TW @ Jdv_W,
             mass_matrix=plant.CalcMassMatrix(plant_context),
-            bias=plant.CalcBiasTerm(plant_context),
+            bias=bias,
             gravity=plant.CalcGravityGeneralizedForces(plant_context),
         )
 
