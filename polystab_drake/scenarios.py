@@ -356,6 +356,17 @@ class Urdf:
     """Joints to weld at zero (grippers' fingers, mimic joints): not part of the arm."""
 
 
+OUR_ARM_JOINTS = 4
+"""The joint count of the default arm (`models/polystab_arm.urdf`), known without loading it."""
+OUR_ARM_START = [0.0, 0.6, -1.2, -0.9]
+"""The default arm's start when a scenario gives none (rad)."""
+
+
+def IsOurArm(config) -> bool:
+    """True for the default arm of `models/` (whose wrist PD is the thesis's redundancy)."""
+    return type(config) is Urdf and dc.asdict(config) == dc.asdict(Urdf())
+
+
 @dc.dataclass
 class Sdf(Urdf):
     """A fully actuated arm from an SDFormat file (fields as `Urdf`)."""
@@ -768,7 +779,9 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateFriction(check, scenario.friction)
     _ValidateSimulator(check, scenario.simulator)
     _ValidateRedundant(check, scenario.redundant)
-    if scenario.initial_positions is not None:
+    if IsOurArm(scenario.arm):
+        ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
+    elif scenario.initial_positions is not None:
         ValidateForArm(scenario, len(scenario.initial_positions), where=where)
     force = scenario.external_force
     if force is not None:

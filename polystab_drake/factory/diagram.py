@@ -16,6 +16,7 @@ instead of recomputing them.
 from __future__ import annotations
 
 import dataclasses as dc
+import logging
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -276,6 +277,12 @@ def BuildPolytopeStabilization(
     if meshcat is not None:
         from polystab_drake.visualization import AddVisualization
 
+        if arm.undrawable_visuals:
+            logging.getLogger("polystab_drake").warning(
+                "Meshcat cannot draw these links' .stl visual meshes (it draws .obj, .gltf, "
+                "and .dae): %s",
+                ", ".join(arm.undrawable_visuals),
+            )
         AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output, log_period)
 
     for name in ("torque", "end_effector_state", "facet", "arm_state"):

@@ -70,11 +70,6 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
     return plant, scene_graph, arm
 
 
-def IsOurArm(config) -> bool:
-    """The default arm of `models/` (its wrist PD is the thesis's redundancy)."""
-    return dc.asdict(config) == dc.asdict(schema.Urdf()) and type(config) is schema.Urdf
-
-
 def ResolveRedundancy(scenario: Scenario, num_joints: int):
     """The scenario's redundancy, or the default: our arm's wrist PD, no redundancy for
     N = 3, the null-space posture for any other arm."""
@@ -82,7 +77,7 @@ def ResolveRedundancy(scenario: Scenario, num_joints: int):
         return scenario.redundant
     if num_joints == 3:
         return schema.SelectedJoints(joints=[])
-    if IsOurArm(scenario.arm):
+    if schema.IsOurArm(scenario.arm):
         return schema.SelectedJoints()
     return schema.NullSpace()
 
@@ -173,6 +168,8 @@ def ResolveStart(
             q0 = SolveInitialPositions(task, context, target_W, posture)
         except PlacementError as error:
             raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
+    elif schema.IsOurArm(scenario.arm):
+        q0 = np.asarray(schema.OUR_ARM_START, dtype=float)
     else:
         raise ScenarioError(
             f"{name}: initial_positions: give the start, as initial_positions (one angle per "
