@@ -199,9 +199,26 @@ def BuildPolytopeStabilization(
             X_WT,
             redundant_joints=scenario.redundant.joints,
             min_singular_value=scenario.min_singular_value,
+            # sampled-data control (issue 14): mid-period model terms
+            sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
         ),
     )
-    builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    # --- sampled-data control (issue 14): the state the controller computes for ---
+    predictor = None
+    if scenario.computation_delay and scenario.delay_compensation:
+        from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
+
+        predictor = builder.AddNamedSystem(
+            "state_predictor", OnePeriodStatePredictor(plant, control_period)
+        )
+        builder.Connect(plant.get_state_output_port(), predictor.get_arm_state_input_port())
+        builder.Connect(
+            predictor.get_predicted_arm_state_output_port(),
+            linearization.get_arm_state_input_port(),
+        )
+    else:
+        builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    # --- end sampled-data control ---
 
     fixed_facet = _FixedFacetIndex(scenario, polytope)
     if fixed_facet is not None:
@@ -283,6 +300,19 @@ def BuildPolytopeStabilization(
         )
         builder.Connect(torque_output, hold.get_input_port())
         torque_output = hold.get_output_port()
+        # --- sampled-data control (issue 14): a one-sample computation delay ---
+        if scenario.computation_delay:
+            # A second hold samples the first's output before it updates: one period later.
+            delay = builder.AddNamedSystem(
+                "computation_delay_hold", ZeroOrderHold(control_period, plant.num_actuators())
+            )
+            builder.Connect(torque_output, delay.get_input_port())
+            if predictor is not None:
+                # The torque acting over the coming period: the first hold's, not yet taken
+                # over by the delay's hold.
+                builder.Connect(torque_output, predictor.get_held_torque_input_port())
+            torque_output = delay.get_output_port()
+        # --- end sampled-data control ---
     torque_output = AddTorqueLimits(builder, plant, scenario, torque_output, log_period)
     actuation = AddJointFriction(builder, plant, scenario, torque_output, log_period)
     builder.Connect(actuation, plant.get_actuation_input_port())

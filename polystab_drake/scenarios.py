@@ -280,6 +280,15 @@ class Scenario:
     """Zero-order-hold period of the controller (s); 0 runs it in continuous time."""
     log_period: float = 0.01
     """Sampling period of the log when the controller is continuous (s)."""
+    # --- sampled-data control (issue 14) ---
+    sampled_data_linearization: bool = True
+    """With control_period > 0: compute the held torque from the model terms at the predicted
+    mid-period state, so the sampled loop is the designed one (docs/sampled_data.md)."""
+    computation_delay: int = 0
+    """Samples (0 or 1) between sampling the state and applying the torque computed from it."""
+    delay_compensation: bool = True
+    """With computation_delay 1: compute the torque for the state predicted one period ahead."""
+    # --- end sampled-data control ---
     transversal: TransversalConfig = dc.field(default_factory=PD)
     tangential: TangentialConfig = dc.field(default_factory=DampedMotion)
     redundant: RedundantJoints = dc.field(default_factory=RedundantJoints)
@@ -427,6 +436,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     if scenario.redundant.setpoints is not None:
         finite(scenario.redundant.setpoints, "redundant.setpoints", len(scenario.redundant.joints))
     _ValidateSelection(scenario, where)
+    _ValidateSampledData(scenario, where)
     force = scenario.external_force
     if force is not None:
         finite(force.force, "external_force.force", 3)
@@ -435,6 +445,20 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
             where,
             f"external_force needs 0 <= start <= end, got start {force.start}, end {force.end}",
         )
+
+
+def _ValidateSampledData(scenario: Scenario, where: str) -> None:
+    # Sampled-data control (issue 14).
+    for name in ("sampled_data_linearization", "delay_compensation"):
+        value = getattr(scenario, name)
+        _Check(isinstance(value, bool), where, f"{name} must be true or false, got {value!r}")
+    delay = scenario.computation_delay
+    _Check(delay in (0, 1), where, f"computation_delay must be 0 or 1 (samples), got {delay}")
+    _Check(
+        delay == 0 or scenario.control_period > 0,
+        where,
+        "computation_delay needs a sampled controller (control_period > 0)",
+    )
 
 
 def SelectorPeriod(scenario: Scenario) -> float:

@@ -178,11 +178,19 @@ def test_dwell_time_is_respected(cube_damped):
 
 
 # -- parked on a ridge --------------------------------------------------------------------------
-def ParkedOnRidge(diagrams_dir, target=None, on_ridge=False, **selection):
+def ParkedOnRidge(
+    diagrams_dir,
+    target=None,
+    on_ridge=False,
+    sampled_data_linearization=True,
+    duration=5.0,
+    **selection,
+):
     """5 s at rest on, or held by a PointTarget at, the cube's +x top ridge."""
     scenario = Load(
         diagrams_dir,
         "cube_damped",
+        sampled_data_linearization=sampled_data_linearization,
         # At rest on the ridge (0.2, 0.15, 0.2), or on the top facet 3 cm from it.
         initial_positions=[0.0, 0.4773, 1.7837, 0.0] if on_ridge else [0.0, 0.3985, 1.9013, 0.0],
         initial_end_effector_velocity=[0.0, 0.0, 0.0],
@@ -190,7 +198,7 @@ def ParkedOnRidge(diagrams_dir, target=None, on_ridge=False, **selection):
     if target is not None:
         scenario = dc.replace(scenario, tangential=PointTarget(target=target, kp=1.0, kd=2.0))
     scenario = dc.replace(scenario, selection=dc.replace(scenario.selection, **selection))
-    return ps.simulate(scenario, duration=5.0)
+    return ps.simulate(scenario, duration=duration)
 
 
 def test_parked_on_a_ridge_switches_a_bounded_number_of_times(diagrams_dir):
@@ -207,8 +215,15 @@ def test_parked_on_a_ridge_switches_a_bounded_number_of_times(diagrams_dir):
     held = ParkedOnRidge(diagrams_dir, beyond)
     assert held.switch_count <= 2 and held.switch_times.max() < 3.5
     assert held.distance_to_surface().max() < EPSILON
-    chattering = ParkedOnRidge(diagrams_dir, beyond, **thesis)
+    # The thesis's rule chatters: measured with the torque held from the model terms at the
+    # sample (the law before the sampled-data linearization), where the rest state's tiny
+    # velocities have random sign from the first second on ...
+    chattering = ParkedOnRidge(diagrams_dir, beyond, sampled_data_linearization=False, **thesis)
     assert chattering.switch_count >= 5 and chattering.switch_times.max() > 4.5
+    # ... and with the default (mid-period) law, whose rest is quieter, from 5 s on (62
+    # switches in 15 s against 73).
+    chattering = ParkedOnRidge(diagrams_dir, beyond, duration=15.0, **thesis)
+    assert chattering.switch_count >= 5 and chattering.switch_times.max() > 14.5
 
 
 # -- sphere (example 4.3.1) ---------------------------------------------------------------------

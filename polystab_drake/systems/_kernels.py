@@ -59,7 +59,8 @@ def FeedbackTorque(
     gravity,
 ):
     """Eq. (3.15): tau = M D^-1 ([a; Q]^T v_task - Jdot v; v_redundant) + C v - tau_g, with
-    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, D, det D, ||D||_F).
+    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, qdd, D, det D,
+    ||D||_F), qdd = D^-1 (...) the joint accelerations the torque commands.
     [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse is its
     transpose."""
     num_v = jacobian.shape[1]
@@ -80,7 +81,7 @@ def FeedbackTorque(
         rhs[3 + r] = redundant_command[r]
     accelerations, det = SolveWithDeterminant(decoupling, rhs)
     torque = mass_matrix @ accelerations + bias - gravity
-    return torque, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
+    return torque, accelerations, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
 
 
 @numba.njit(cache=True)

@@ -12,6 +12,15 @@ The feedback (3.15) makes, exactly, xi1'' = v_transversal, eta1'' = v_tangential
 q_r'' = v_redundant. Because [a; Q] is a rotation, the decoupling matrix [[a; Q] J; S] is
 invertible exactly where D = [J; S] is, so the facet only rotates the commanded task
 acceleration and the model terms are computed once per step, whatever the facet.
+
+Sampled data. Behind a zero-order hold of period T the torque computed at a sample is applied
+for the whole period while the state moves on; computed from the model terms at the sample,
+its gravity and Coriolis compensation lags the state by T/2 on average, which acts like a
+velocity feedback of gain (T/2) M^-1 d(tau_g - C v)/dq (a negative damping where gravity
+destabilizes). With ``sampling_period`` T > 0 the torque uses the model terms at the state
+predicted for the middle of the period, (q + v T/2 + qdd T^2/8, v + qdd T/2) with qdd the
+accelerations commanded at the sample, so the task acceleration averaged over the period is
+the commanded one to O(T^2) (docs/sampled_data.md derives it and measures the lag).
 """
 
 from __future__ import annotations
@@ -135,6 +144,10 @@ class TransverseFeedbackLinearization(LeafSystem):
         p_FE: the end-effector point in F.
         min_singular_value: below this smallest singular value of D the torque calculation
             stops the simulation with a SingularConfigurationError.
+        sampling_period: the period T (s) of the zero-order hold the torque goes through;
+            > 0 computes the held torque from the model terms at the predicted mid-period
+            state (see the module docstring); 0 (continuous control, or the plain sampled
+            law) at the sample's state.
     """
 
     def __init__(
@@ -145,6 +158,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         redundant_joints=(3,),
         p_FE=(0.0, 0.0, 0.0),
         min_singular_value: float = 1e-3,
+        sampling_period: float = 0.0,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -169,6 +183,9 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
         self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._min_singular_value = float(min_singular_value)
+        if not (np.isfinite(sampling_period) and sampling_period >= 0):
+            raise ValueError(f"sampling_period must be >= 0, got {sampling_period}")
+        self._sampling_period = float(sampling_period)
         self._num_q, self._num_v = num_q, num_v
         num_r = len(self._redundant_joints)
         self._selector = DecouplingMatrix(np.zeros((3, num_v)), self._redundant_joints)[3:]
@@ -183,8 +200,9 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._kinematics_cache = self.DeclareCacheEntry(
             description="task kinematics",
             value_producer=ValueProducer(
+                # [plant context, TaskKinematics, plant context for the mid-period state]
                 allocate=lambda: AbstractValue.Make(
-                    [plant_context.Clone(), None]  # [plant context, TaskKinematics]
+                    [plant_context.Clone(), None, plant_context.Clone()]
                 ),
                 calc=self._CalcKinematics,
             ),
@@ -238,6 +256,11 @@ class TransverseFeedbackLinearization(LeafSystem):
         """The cached model terms at this context's arm state."""
         return self._kinematics_cache.Eval(context)[1]
 
+    @property
+    def sampling_period(self) -> float:
+        """T of the sampled-data torque (0: model terms at the sample's state)."""
+        return self._sampling_period
+
     # -- coordinates, eq. (3.6) --------------------------------------------------------------
     def _CalcTransversalState(self, context, output):
         kin = self.EvalTaskKinematics(context)
@@ -268,22 +291,53 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     # -- feedback, eq. (3.15) ----------------------------------------------------------------
     def _CalcTorque(self, context, output):
-        kin = self.EvalTaskKinematics(context)
+        holder = self._kinematics_cache.Eval(context)
+        kin = holder[1]
+        facet = self._facet_port.Eval(context)
+        transversal = self._transversal_command_port.Eval(context)
+        tangential = self._tangential_command_port.Eval(context)
+        redundant = self._redundant_command_port.Eval(context)
         # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
         # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank check).
-        torque, decoupling, determinant, frobenius = FeedbackTorque(
+        torque, accelerations, decoupling, determinant, frobenius = FeedbackTorque(
             kin.jacobian,
             self._selector,
-            self._facet_port.Eval(context),
-            self._transversal_command_port.Eval(context),
-            self._tangential_command_port.Eval(context),
+            facet,
+            transversal,
+            tangential,
             kin.jacobian_dot_times_v,
-            self._redundant_command_port.Eval(context),
+            redundant,
             kin.mass_matrix,
             kin.bias,
             kin.gravity,
         )
         self._CheckRank(decoupling, context, kin, determinant, frobenius)
+        period = self._sampling_period
+        if period > 0:
+            # The same law at the state predicted for mid-period under the commanded
+            # accelerations (docs/sampled_data.md, eq. (S4)); holder[2] is this context's
+            # scratch plant context.
+            middle = np.concatenate(
+                [
+                    kin.positions
+                    + (0.5 * period) * kin.velocities
+                    + (0.125 * period * period) * accelerations,
+                    kin.velocities + (0.5 * period) * accelerations,
+                ]
+            )
+            mid = self._kinematics.Calc(holder[2], middle)
+            torque = FeedbackTorque(
+                mid.jacobian,
+                self._selector,
+                facet,
+                transversal,
+                tangential,
+                mid.jacobian_dot_times_v,
+                redundant,
+                mid.mass_matrix,
+                mid.bias,
+                mid.gravity,
+            )[0]
         output.SetFromVector(torque)
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
