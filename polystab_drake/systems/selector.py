@@ -43,6 +43,16 @@ better by a margin:
 - far: keep c while its distance is within h of the closest facet's (ties on a ridge seen
   from outside keep the current facet).
 
+Settling on the surface. The hysteresis also holds a point that comes to rest just past a
+ridge on the extension of its facet's plane, off the surface by up to h (measured: 0.26 mm on
+the 1200-facet sphere). So when the motion is slow (|ydot| < v_h), once the dwell has passed
+and the rule above keeps the facet, the selector checks the closest point c of P
+(`Polytope.nearest_facet`): if y is outside P by more than ``settle_tolerance`` and the current
+facet does not hold c (a_c c + b_c < -settle_tolerance), it switches to the facet that does,
+whose plane the point then settles on. Where the current facet holds c (a point held just
+past a ridge whose planes meet at 90 degrees or less, as the cube's: c is on the ridge, held
+by both facets) it keeps the facet, so a point parked on an edge still does not chatter.
+
 With h > 0 a point parked on a ridge, whose scores converge together, stops switching after
 its transient: the count is bounded, not proportional to the parking time (measured on the
 cube, held by a target 0.5 mm beyond a ridge: 2 switches in 15 s, against 73 with
@@ -94,6 +104,9 @@ TIE_TOLERANCE = 1e-12
 # Up to this many facets the compiled near-surface test scans every facet (a few us); above,
 # it takes its candidates from a grid of the facet centroids (`CentroidGrid`).
 SCAN_ALL_FACETS = 4096
+# Settling on the surface (module docstring): off P by more than this, the selector moves to
+# the facet holding the closest point when the current one does not hold it (m).
+SETTLE_TOLERANCE = 1e-5
 # The most cells a centroid grid may have (its cells grow beyond the query radius if needed).
 MAX_GRID_CELLS = 1 << 21
 
@@ -321,10 +334,22 @@ class FacetSelector(LeafSystem):
             return _DID_NOTHING
         y, ydot = self._ReadEndEffector(context)
         chosen = self.SelectFacet(y, ydot, facet)
+        if chosen == facet and ydot @ ydot < self.hysteresis_speed**2:
+            chosen = self._SettleOnSurface(y, facet)
         if chosen == facet:
             return _DID_NOTHING
         state.get_mutable_discrete_state(self._state_index).SetFromVector([chosen, t, count + 1])
         return _SUCCEEDED
+
+    def _SettleOnSurface(self, y, current: int) -> int:
+        """The facet holding the closest point of P if y is off P and `current` does not
+        hold it, else `current` (see "Settling on the surface" in the module docstring)."""
+        nearest, signed, closest = self._polytope.nearest_facet(y, current)
+        if nearest == current or signed <= SETTLE_TOLERANCE:
+            return current
+        if self._normals[current] @ closest + self._offsets[current] >= -SETTLE_TOLERANCE:
+            return current
+        return int(nearest)
 
     def _ReadEndEffector(self, context):
         x = self._end_effector_state_port.Eval(context)
