@@ -144,3 +144,48 @@ def test_centroid_grid_candidates_hold_every_centroid_within_the_radius():
         within = np.flatnonzero(np.linalg.norm(centroids - y, axis=1) <= 0.012)
         assert set(within) <= set(candidates.tolist())
     assert len(grid.Candidates(np.array([1.0, 0.0, 0.0]))) == 0  # far outside: none
+
+
+@pytest.mark.parametrize("redesign_bound", [0.0, 0.5])
+def test_compiled_path_command_matches_the_readable_law(redesign_bound):
+    """NestedPathFollowing's compiled command (`NestedPathCommand`) against its readable
+    parts: PathTransversalCommand, SpeedCommand and a solve of [drho; dvarpi] x = w - curv."""
+    from polystab_drake import paths
+    from polystab_drake.systems.facet_signal import PackPolytopeFacet
+    from polystab_drake.systems.path_following import NestedPathFollowing
+
+    plane = Polytope.box([-1.0, -1.0, -1.0], [1.0, -0.1, 1.0])
+    circle = paths.CirclePath(plane, [0.075, -0.1, -0.15], 0.05)
+    controller = NestedPathFollowing(
+        circle, 0.01, ki=12.0, ki_speed=9.0, integral_limit=1e-3, redesign_bound=redesign_bound
+    )
+    facet = PackPolytopeFacet(plane, circle.facets[0])
+    Q = plane.tangent_bases[circle.facets[0]]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        state = np.concatenate(
+            [Q @ np.array([0.075, -0.1, -0.15]) + rng.uniform(-0.06, 0.06, 2), rng.normal(size=2)]
+        )
+        integral, speed_integral = rng.uniform(-2e-3, 2e-3), rng.uniform(-0.1, 0.1)
+        c = circle.pieces[0].Evaluate(state[:2], Q)
+        eta2 = state[2:]
+        w = np.array(
+            [
+                controller.PathTransversalCommand(
+                    c.transversal_error, c.transversal_error_gradient @ eta2, integral
+                ),
+                controller.SpeedCommand(
+                    c.arc_length_gradient @ eta2 - controller.speed, speed_integral
+                ),
+            ]
+        )
+        curvature = [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
+        expected = np.linalg.solve(
+            np.vstack([c.transversal_error_gradient, c.arc_length_gradient]), w - curvature
+        )
+        np.testing.assert_allclose(
+            controller.CalcCommand(state, facet, integral, speed_integral),
+            expected,
+            rtol=1e-12,
+            atol=1e-12,
+        )

@@ -85,6 +85,108 @@ def FeedbackTorque(
 
 
 @numba.njit(cache=True)
+def MidPeriodTorque(
+    rotation,
+    world_jacobian,
+    world_jacobian_dot_times_v,
+    selector,
+    facet_signal,
+    transversal_command,
+    tangential_command,
+    redundant_command,
+    mass_matrix,
+    bias,
+    gravity,
+):
+    """tau of `FeedbackTorque` from the model terms at the mid-period state
+    (`MidPeriodState`), as the plant gives them: the Jacobian and Jdot v in world, rotated
+    here into the task frame by `rotation` = R_TW."""
+    jacobian = rotation @ world_jacobian
+    jacobian_dot_times_v = rotation @ world_jacobian_dot_times_v
+    return FeedbackTorque(
+        jacobian,
+        selector,
+        facet_signal,
+        transversal_command,
+        tangential_command,
+        jacobian_dot_times_v,
+        redundant_command,
+        mass_matrix,
+        bias,
+        gravity,
+    )[0]
+
+
+@numba.njit(cache=True)
+def MidPeriodState(state, accelerations, period):
+    """(q + v T/2 + qdd T^2/8, v + qdd T/2) for state (q, v): docs/sampled_data.md (S3)."""
+    n = accelerations.shape[0]
+    middle = np.empty(2 * n)
+    for i in range(n):
+        v = state[n + i]
+        a = accelerations[i]
+        middle[i] = state[i] + 0.5 * period * v + 0.125 * period * period * a
+        middle[n + i] = v + 0.5 * period * a
+    return middle
+
+
+@numba.njit(cache=True)
+def NestedPathCommand(
+    eta2,
+    transversal_error,
+    transversal_error_gradient,
+    transversal_error_hessian,
+    arc_length_gradient,
+    arc_length_hessian,
+    gains,
+    integral,
+    speed_error_offset,
+    speed_integral,
+):
+    """`NestedPathFollowing`'s command on a path piece (eq. 4.5), in one compiled call:
+    w = (w_eps, w_speed) with
+
+        w_eps   = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B'P (eps1, eps2))],
+        w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J),
+
+    eps1 = rho, eps2 = grad rho . eta2, varpi_dot = grad varpi . eta2, and the tangential
+    command x solving [grad rho; grad varpi] x = w - (eta2' H_rho eta2, eta2' H_varpi eta2)
+    (Cramer). `gains` = (kp, kd, ki, integral_limit, kd_speed, ki_speed,
+    speed_integral_limit, redesign_bound, redesign_boundary_layer, 2 B'P (2)); the speed
+    error is varpi_dot - `speed_error_offset` (the set-point). Returns (x, determinant)."""
+    kp, kd, ki, integral_limit = gains[0], gains[1], gains[2], gains[3]
+    kd_speed, ki_speed, speed_limit = gains[4], gains[5], gains[6]
+    bound, boundary_layer = gains[7], gains[8]
+    g0, g1 = transversal_error_gradient[0], transversal_error_gradient[1]
+    a0, a1 = arc_length_gradient[0], arc_length_gradient[1]
+    e0, e1 = eta2[0], eta2[1]
+    eps2 = g0 * e0 + g1 * e1
+    arc_rate = a0 * e0 + a1 * e1
+    limited = min(max(integral, -integral_limit), integral_limit)
+    w0 = -kp * transversal_error - kd * eps2 - ki * limited
+    if bound > 0:
+        w = gains[9] * transversal_error + gains[10] * eps2
+        if bound * abs(w) >= boundary_layer:
+            w0 += -bound * np.sign(w)
+        else:
+            w0 += -(bound * bound) * w / boundary_layer
+    limited_speed = min(max(speed_integral, -speed_limit), speed_limit)
+    w1 = -kd_speed * (arc_rate - speed_error_offset) - ki_speed * limited_speed
+    h = transversal_error_hessian
+    k = arc_length_hessian
+    r0 = w0 - (e0 * (h[0, 0] * e0 + h[0, 1] * e1) + e1 * (h[1, 0] * e0 + h[1, 1] * e1))
+    r1 = w1 - (e0 * (k[0, 0] * e0 + k[0, 1] * e1) + e1 * (k[1, 0] * e0 + k[1, 1] * e1))
+    determinant = g0 * a1 - g1 * a0
+    command = np.empty(2)
+    if determinant == 0.0:
+        command[:] = np.nan
+        return command, determinant
+    command[0] = (r0 * a1 - g1 * r1) / determinant
+    command[1] = (g0 * r1 - a0 * r0) / determinant
+    return command, determinant
+
+
+@numba.njit(cache=True)
 def PolygonDistances(
     y, facets, normals, offsets, inward, inward_offset, start, edge, inverse_length2
 ):

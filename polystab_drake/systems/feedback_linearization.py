@@ -33,7 +33,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from polystab_drake.systems._kernels import FeedbackTorque
+from polystab_drake.systems._kernels import FeedbackTorque, MidPeriodState, MidPeriodTorque
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 
@@ -78,6 +78,21 @@ class _TaskKinematicsCalculator:
         self.R_TW = np.array(X_TW.rotation().matrix())
         self.p_TW = np.array(X_TW.translation())
         self.num_q = plant.num_positions()
+
+    def CalcWorldDynamicsTerms(self, plant_context, state: np.ndarray) -> tuple:
+        """(J, Jdot v, M, C v, tau_g) at `state` as the plant gives them (J and Jdot v in
+        world, Jdot v as (3, 1)): the terms of the torque, without the task-frame rotation
+        and the TaskKinematics record (the mid-period torque's, once a step)."""
+        plant, frame, world, p_FE = self.plant, self.frame, self.world, self.p_FE
+        kV = JacobianWrtVariable.kV
+        plant.SetPositionsAndVelocities(plant_context, state)
+        return (
+            plant.CalcJacobianTranslationalVelocity(plant_context, kV, frame, p_FE, world, world),
+            plant.CalcBiasTranslationalAcceleration(plant_context, kV, frame, p_FE, world, world),
+            plant.CalcMassMatrix(plant_context),
+            plant.CalcBiasTerm(plant_context),
+            plant.CalcGravityGeneralizedForces(plant_context),
+        )
 
     def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
         plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
@@ -182,6 +197,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
         self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
+        self._R_TW = np.ascontiguousarray(self._kinematics.R_TW)
         self._min_singular_value = float(min_singular_value)
         if not (np.isfinite(sampling_period) and sampling_period >= 0):
             raise ValueError(f"sampling_period must be >= 0, got {sampling_period}")
@@ -200,9 +216,10 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._kinematics_cache = self.DeclareCacheEntry(
             description="task kinematics",
             value_producer=ValueProducer(
-                # [plant context, TaskKinematics, plant context for the mid-period state]
+                # [plant context, TaskKinematics, plant context for the mid-period state,
+                # the arm state (a copy)]
                 allocate=lambda: AbstractValue.Make(
-                    [plant_context.Clone(), None, plant_context.Clone()]
+                    [plant_context.Clone(), None, plant_context.Clone(), None]
                 ),
                 calc=self._CalcKinematics,
             ),
@@ -244,6 +261,20 @@ class TransverseFeedbackLinearization(LeafSystem):
             kinematics.bias,
             kinematics.gravity,
         )
+        terms = self._kinematics.CalcWorldDynamicsTerms(
+            plant_context.Clone(), MidPeriodState(np.zeros(num_q + num_v), np.zeros(num_v), 0.0)
+        )
+        MidPeriodTorque(
+            self._R_TW,
+            terms[0],
+            terms[1][:, 0],
+            self._selector,
+            np.zeros(FACET_SIGNAL_SIZE),
+            np.zeros(1),
+            np.zeros(2),
+            np.zeros(num_r),
+            *terms[2:],
+        )
 
     # -- model terms -------------------------------------------------------------------------
     def _CalcKinematics(self, context, abstract_value):
@@ -251,6 +282,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         # A copy: the cached TaskKinematics must not alias the input port's buffer.
         state = np.array(self._arm_state_port.Eval(context))
         holder[1] = self._kinematics.Calc(holder[0], state)
+        holder[3] = state
 
     def EvalTaskKinematics(self, context) -> TaskKinematics:
         """The cached model terms at this context's arm state."""
@@ -315,29 +347,25 @@ class TransverseFeedbackLinearization(LeafSystem):
         period = self._sampling_period
         if period > 0:
             # The same law at the state predicted for mid-period under the commanded
-            # accelerations (docs/sampled_data.md, eq. (S4)); holder[2] is this context's
-            # scratch plant context.
-            middle = np.concatenate(
-                [
-                    kin.positions
-                    + (0.5 * period) * kin.velocities
-                    + (0.125 * period * period) * accelerations,
-                    kin.velocities + (0.5 * period) * accelerations,
-                ]
+            # accelerations (docs/sampled_data.md, eqs. (S3), (S4)); holder[2] is this
+            # context's scratch plant context.
+            middle = MidPeriodState(holder[3], accelerations, period)
+            jacobian, jacobian_dot_times_v, mass, bias, gravity = (
+                self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
             )
-            mid = self._kinematics.Calc(holder[2], middle)
-            torque = FeedbackTorque(
-                mid.jacobian,
+            torque = MidPeriodTorque(
+                self._R_TW,
+                jacobian,
+                jacobian_dot_times_v[:, 0],
                 self._selector,
                 facet,
                 transversal,
                 tangential,
-                mid.jacobian_dot_times_v,
                 redundant,
-                mid.mass_matrix,
-                mid.bias,
-                mid.gravity,
-            )[0]
+                mass,
+                bias,
+                gravity,
+            )
         output.SetFromVector(torque)
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):

@@ -39,6 +39,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
 from polystab_drake.paths import SurfacePath
+from polystab_drake.systems._kernels import NestedPathCommand
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 from polystab_drake.systems.robust import LyapunovRedesignCommand, NominalLyapunovMatrix
 
@@ -141,6 +142,20 @@ class NestedPathFollowing(LeafSystem):
         # w = 2 B' P e = gain . (eps1, eps2), P of the nominal PD closed loop (Khalil ch. 14).
         self.lyapunov_matrix = NominalLyapunovMatrix(self.kp, self.kd)
         self._redesign_gain = 2.0 * _B @ self.lyapunov_matrix
+        # The gains of the compiled command (`NestedPathCommand`), in its order.
+        self._command_gains = np.concatenate(
+            [
+                [self.kp, self.kd, self.ki, self.integral_limit, self.kd_speed],
+                [self.ki_speed, self.speed_integral_limit, self.redesign_bound],
+                [self.redesign_boundary_layer],
+                np.ravel(self._redesign_gain),
+            ]
+        ).astype(float)
+        # Load the compiled command now (diagram construction), not in the run's first step.
+        two, two_by_two = np.zeros(2), np.eye(2)
+        NestedPathCommand(
+            two, 0.0, two, two_by_two, two, two_by_two, self._command_gains, 0.0, 0.0, 0.0
+        )
         self.ridge_slowdown = float(ridge_slowdown)
         self.ridge_speed_fraction = float(ridge_speed_fraction)
         self._samples = path.Sample()
@@ -309,27 +324,23 @@ class NestedPathFollowing(LeafSystem):
             Q = facet.tangent_basis
             nearest = self._samples[np.argmin(np.linalg.norm(self._samples @ Q.T - eta1, axis=1))]
             return -self.kp * (eta1 - Q @ nearest) - self.kd * eta2
-        transversal_rate = c.transversal_error_gradient @ eta2
-        arc_rate = c.arc_length_gradient @ eta2
-        w = np.array(
-            [
-                self.PathTransversalCommand(c.transversal_error, transversal_rate, integral),
-                self.SpeedCommand(
-                    arc_rate - self.SpeedSetpoint(piece, c.arc_length),
-                    speed_integral if self.ki_speed > 0 else 0.0,
-                ),
-            ]
+        # eq. (4.5) in one compiled call (the readable form: PathTransversalCommand,
+        # SpeedCommand and the Cramer solve of [drho; dvarpi] x = w - curvature).
+        command, determinant = NestedPathCommand(
+            np.ascontiguousarray(eta2, dtype=float),
+            float(c.transversal_error),
+            np.ascontiguousarray(c.transversal_error_gradient, dtype=float),
+            np.ascontiguousarray(c.transversal_error_hessian, dtype=float),
+            np.ascontiguousarray(c.arc_length_gradient, dtype=float),
+            np.ascontiguousarray(c.arc_length_hessian, dtype=float),
+            self._command_gains,
+            float(integral),
+            self.SpeedSetpoint(piece, c.arc_length),
+            float(speed_integral) if self.ki_speed > 0 else 0.0,
         )
-        curvature = np.array(
-            [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
-        )
-        # [drho; dvarpi] x = w - curvature, by Cramer's rule (np.linalg.solve: ~25 us).
-        (g0, g1), (a0, a1) = c.transversal_error_gradient, c.arc_length_gradient
-        r0, r1 = w - curvature
-        determinant = g0 * a1 - g1 * a0
         if determinant == 0.0:
             raise np.linalg.LinAlgError("Singular matrix")
-        return np.array([(r0 * a1 - g1 * r1) / determinant, (g0 * r1 - a0 * r0) / determinant])
+        return command
 
     def CalcPathState(self, tangential_state, facet_signal) -> np.ndarray:
         """(eps1, eps2, varpi, varpi_dot); NaN on a facet the path does not cross."""
