@@ -95,9 +95,7 @@ def main() -> None:
     for _ in range(args.repeat):
         floors.append(Floor(scenario, args.duration))
         ours.append(Ours(scenario, args.duration))
-        print(
-            f"  floor {floors[-1]:6.2f}x  ours {ours[-1]:6.2f}x  load {os.getloadavg()[0]:.2f}"
-        )
+        print(f"  floor {floors[-1]:6.2f}x  ours {ours[-1]:6.2f}x  load {os.getloadavg()[0]:.2f}")
     floor, our = statistics.median(floors), statistics.median(ours)
     print(
         f"cube_path_friction_on_1khz, {args.duration} s: ours {our:.2f}x real time "

@@ -177,11 +177,11 @@ def AddJointFriction(
     if plant.num_actuators() != num_joints:
         raise ValueError("joint friction needs one actuator per joint")
     parameters = _ExpandFriction(friction, num_joints)
-    velocities = builder.AddNamedSystem(
-        "joint_velocity_selector", MakeVelocitySelector(plant.num_positions(), num_joints)
-    )
-    builder.Connect(plant.get_state_output_port(), velocities.get_input_port())
     if friction.implementation == "python":
+        velocities = builder.AddNamedSystem(
+            "joint_velocity_selector", MakeVelocitySelector(plant.num_positions(), num_joints)
+        )
+        builder.Connect(plant.get_state_output_port(), velocities.get_input_port())
         lugre = builder.AddNamedSystem("joint_friction", LuGreFriction(parameters))
         builder.Connect(velocities.get_output_port(), lugre.get_joint_velocities_input_port())
         builder.Connect(torque_output, lugre.get_commanded_torque_input_port())
@@ -190,12 +190,16 @@ def AddJointFriction(
             lugre.get_friction_torque_output_port(),
         )
     elif friction.implementation == "symbolic":
-        lugre = builder.AddNamedSystem("joint_friction", MakeLuGreFrictionSymbolic(parameters))
-        inputs = builder.AddNamedSystem("friction_inputs", Multiplexer([num_joints, num_joints]))
+        # The symbolic system reads the plant's whole state (q unused): no velocity selector.
+        num_states = plant.num_positions() + num_joints
+        lugre = builder.AddNamedSystem(
+            "joint_friction", MakeLuGreFrictionSymbolic(parameters, plant.num_positions())
+        )
+        inputs = builder.AddNamedSystem("friction_inputs", Multiplexer([num_states, num_joints]))
         outputs = builder.AddNamedSystem(
             "friction_outputs", Demultiplexer([num_joints, num_joints])
         )
-        builder.Connect(velocities.get_output_port(), inputs.get_input_port(0))
+        builder.Connect(plant.get_state_output_port(), inputs.get_input_port(0))
         builder.Connect(torque_output, inputs.get_input_port(1))
         builder.Connect(inputs.get_output_port(), lugre.get_input_port())
         builder.Connect(lugre.get_output_port(), outputs.get_input_port())

@@ -417,3 +417,31 @@ def test_simulates_twice_with_the_same_result(lugre):
         finals.append(simulator.get_context().get_continuous_state_vector().CopyToVector())
     assert np.any(finals[0] != 0.0)
     np.testing.assert_array_equal(finals[0], finals[1])
+
+
+def test_symbolic_friction_reading_the_whole_plant_state_ignores_the_positions():
+    """With num_positions, the input is [q; qdot; tau] (no velocity selector in the diagram);
+    q changes nothing."""
+    stacked = friction.MakeLuGreFrictionSymbolic(JOINTS)
+    whole = friction.MakeLuGreFrictionSymbolic(JOINTS, num_positions=len(JOINTS))
+    n = len(JOINTS)
+    assert whole.get_input_port().size() == 3 * n
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, v, tau, z = (rng.normal(size=n) for _ in range(4))
+        outputs = []
+        for system, u in (
+            (stacked, np.concatenate([v, tau])),
+            (whole, np.concatenate([q, v, tau])),
+        ):
+            context = system.CreateDefaultContext()
+            context.SetContinuousState(z)
+            system.get_input_port().FixValue(context, u)
+            outputs.append(
+                (
+                    system.get_output_port().Eval(context),
+                    system.EvalTimeDerivatives(context).CopyToVector(),
+                )
+            )
+        np.testing.assert_array_equal(outputs[0][0], outputs[1][0])
+        np.testing.assert_array_equal(outputs[0][1], outputs[1][1])

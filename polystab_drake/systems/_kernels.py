@@ -46,7 +46,7 @@ def SolveWithDeterminant(matrix: np.ndarray, rhs: np.ndarray):
 
 
 @numba.njit(cache=True)
-def FeedbackTorque(
+def CommandedAccelerations(
     jacobian,
     selector,
     facet_signal,
@@ -54,15 +54,11 @@ def FeedbackTorque(
     tangential_command,
     jacobian_dot_times_v,
     redundant_command,
-    mass_matrix,
-    bias,
-    gravity,
 ):
-    """Eq. (3.15): tau = M D^-1 ([a; Q]^T v_task - Jdot v; v_redundant) + C v - tau_g, with
-    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, qdd, D, det D,
-    ||D||_F), qdd = D^-1 (...) the joint accelerations the torque commands.
-    [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse is its
-    transpose."""
+    """qdd = D^-1 ([a; Q]^T v_task - Jdot v; v_redundant), D = [J; S] and v_task =
+    (v_transversal, v_tangential): the accelerations of eq. (3.15); returns (qdd, D, det D,
+    ||D||_F). [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse
+    is its transpose."""
     num_v = jacobian.shape[1]
     num_r = selector.shape[0]
     decoupling = np.empty((num_v, num_v))
@@ -80,8 +76,56 @@ def FeedbackTorque(
     for r in range(num_r):
         rhs[3 + r] = redundant_command[r]
     accelerations, det = SolveWithDeterminant(decoupling, rhs)
+    return accelerations, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
+
+
+@numba.njit(cache=True)
+def FeedbackTorque(
+    jacobian,
+    selector,
+    facet_signal,
+    transversal_command,
+    tangential_command,
+    jacobian_dot_times_v,
+    redundant_command,
+    mass_matrix,
+    bias,
+    gravity,
+):
+    """Eq. (3.15): tau = M qdd + C v - tau_g with qdd of `CommandedAccelerations`; returns
+    (tau, qdd, D, det D, ||D||_F)."""
+    accelerations, decoupling, det, frobenius = CommandedAccelerations(
+        jacobian,
+        selector,
+        facet_signal,
+        transversal_command,
+        tangential_command,
+        jacobian_dot_times_v,
+        redundant_command,
+    )
     torque = mass_matrix @ accelerations + bias - gravity
-    return torque, accelerations, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
+    return torque, accelerations, decoupling, det, frobenius
+
+
+@numba.njit(cache=True)
+def FacetCoordinates(end_effector, end_effector_velocity, facet_signal):
+    """Eq. (3.6) on the facet of `facet_signal` (index, a, b, Q):
+    (xi1, xi2, eta1, eta2) = (a y + b, a ydot, Q y, Q ydot), as one (6,) array."""
+    result = np.empty(6)
+    y, ydot = end_effector, end_effector_velocity
+    result[0] = facet_signal[4]
+    result[1] = 0.0
+    for d in range(3):
+        result[0] += facet_signal[1 + d] * y[d]
+        result[1] += facet_signal[1 + d] * ydot[d]
+    for row in range(2):
+        position, velocity = 0.0, 0.0
+        for d in range(3):
+            position += facet_signal[5 + 3 * row + d] * y[d]
+            velocity += facet_signal[5 + 3 * row + d] * ydot[d]
+        result[2 + row] = position
+        result[4 + row] = velocity
+    return result
 
 
 @numba.njit(cache=True)

@@ -33,7 +33,13 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from polystab_drake.systems._kernels import FeedbackTorque, MidPeriodState, MidPeriodTorque
+from polystab_drake.systems._kernels import (
+    CommandedAccelerations,
+    FacetCoordinates,
+    FeedbackTorque,
+    MidPeriodState,
+    MidPeriodTorque,
+)
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 
@@ -94,7 +100,9 @@ class _TaskKinematicsCalculator:
             plant.CalcGravityGeneralizedForces(plant_context),
         )
 
-    def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
+    def Calc(self, plant_context, state: np.ndarray, dynamics: bool = True) -> TaskKinematics:
+        """The record at `state`; with `dynamics` False without M, C v and tau_g (None, for
+        `CompleteDynamics` to fill in when asked)."""
         plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
         kV = JacobianWrtVariable.kV
         plant.SetPositionsAndVelocities(plant_context, state)
@@ -113,10 +121,18 @@ class _TaskKinematicsCalculator:
             end_effector_velocity=J @ v,
             jacobian=J,
             jacobian_dot_times_v=R_TW @ Jdv_W,
-            mass_matrix=plant.CalcMassMatrix(plant_context),
-            bias=plant.CalcBiasTerm(plant_context),
-            gravity=plant.CalcGravityGeneralizedForces(plant_context),
+            mass_matrix=plant.CalcMassMatrix(plant_context) if dynamics else None,
+            bias=plant.CalcBiasTerm(plant_context) if dynamics else None,
+            gravity=plant.CalcGravityGeneralizedForces(plant_context) if dynamics else None,
         )
+
+    def CompleteDynamics(self, plant_context, kinematics: TaskKinematics) -> None:
+        """Fills in M, C v and tau_g of a record made by `Calc(..., dynamics=False)` from
+        `plant_context`, still at the record's state."""
+        if kinematics.mass_matrix is None:
+            kinematics.mass_matrix = self.plant.CalcMassMatrix(plant_context)
+            kinematics.bias = self.plant.CalcBiasTerm(plant_context)
+            kinematics.gravity = self.plant.CalcGravityGeneralizedForces(plant_context)
 
 
 def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
@@ -226,6 +242,19 @@ class TransverseFeedbackLinearization(LeafSystem):
             prerequisites_of_calc={self._arm_state_port.ticket()},
         )
         state_prerequisites = {self._kinematics_cache.ticket(), self._facet_port.ticket()}
+        # (xi1, xi2, eta1, eta2) of the selected facet, once a step for both outputs.
+        self._coordinates_cache = self.DeclareCacheEntry(
+            description="facet coordinates",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(6)),
+                calc=self._CalcCoordinates,
+            ),
+            prerequisites_of_calc=state_prerequisites,
+        )
+        state_prerequisites = {self._coordinates_cache.ticket()}
+        self._redundant_state_indices = np.concatenate(
+            [self._redundant_joints, num_q + np.asarray(self._redundant_joints, dtype=int)]
+        ).astype(np.int64)
         self._transversal_state_port = self.DeclareVectorOutputPort(
             "transversal_state", 2, self._CalcTransversalState, state_prerequisites
         )
@@ -261,6 +290,20 @@ class TransverseFeedbackLinearization(LeafSystem):
             kinematics.bias,
             kinematics.gravity,
         )
+        FacetCoordinates(
+            kinematics.end_effector,
+            kinematics.end_effector_velocity,
+            np.zeros(FACET_SIGNAL_SIZE),
+        )
+        CommandedAccelerations(
+            kinematics.jacobian,
+            self._selector,
+            np.zeros(FACET_SIGNAL_SIZE),
+            np.zeros(1),
+            np.zeros(2),
+            kinematics.jacobian_dot_times_v,
+            np.zeros(num_r),
+        )
         terms = self._kinematics.CalcWorldDynamicsTerms(
             plant_context.Clone(), MidPeriodState(np.zeros(num_q + num_v), np.zeros(num_v), 0.0)
         )
@@ -281,12 +324,16 @@ class TransverseFeedbackLinearization(LeafSystem):
         holder = abstract_value.get_mutable_value()
         # A copy: the cached TaskKinematics must not alias the input port's buffer.
         state = np.array(self._arm_state_port.Eval(context))
-        holder[1] = self._kinematics.Calc(holder[0], state)
+        # Sampled-data torque: the model terms at the sample are not needed (only at
+        # mid-period); EvalTaskKinematics fills them in if asked.
+        holder[1] = self._kinematics.Calc(holder[0], state, dynamics=self._sampling_period == 0)
         holder[3] = state
 
     def EvalTaskKinematics(self, context) -> TaskKinematics:
         """The cached model terms at this context's arm state."""
-        return self._kinematics_cache.Eval(context)[1]
+        holder = self._kinematics_cache.Eval(context)
+        self._kinematics.CompleteDynamics(holder[0], holder[1])
+        return holder[1]
 
     @property
     def sampling_period(self) -> float:
@@ -294,31 +341,26 @@ class TransverseFeedbackLinearization(LeafSystem):
         return self._sampling_period
 
     # -- coordinates, eq. (3.6) --------------------------------------------------------------
-    def _CalcTransversalState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
-        signal = self._facet_port.Eval(context)  # (index, a, b, Q): see facet_signal
-        normal = signal[1:4]
-        output.SetFromVector(
-            [
-                normal @ kin.end_effector + signal[4],  # xi1
-                normal @ kin.end_effector_velocity,  # xi2
-            ]
+    def _CalcCoordinates(self, context, abstract_value):
+        kin = self._kinematics_cache.Eval(context)[1]  # the coordinates need no dynamics
+        abstract_value.set_value(
+            FacetCoordinates(
+                kin.end_effector, kin.end_effector_velocity, self._facet_port.Eval(context)
+            )
         )
+
+    def _CalcTransversalState(self, context, output):
+        output.SetFromVector(self._coordinates_cache.Eval(context)[:2])  # (xi1, xi2)
 
     def _CalcTangentialState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
-        Q = self._facet_port.Eval(context)[5:11].reshape(2, 3)  # see facet_signal
-        output.SetFromVector(np.concatenate([Q @ kin.end_effector, Q @ kin.end_effector_velocity]))
+        output.SetFromVector(self._coordinates_cache.Eval(context)[2:])  # (eta1, eta2)
 
     def _CalcRedundantState(self, context, output):
-        x = self._arm_state_port.Eval(context)
-        q, v = x[: self._num_q], x[self._num_q :]
-        output.SetFromVector(
-            np.concatenate([q[self._redundant_joints], v[self._redundant_joints]])
-        )
+        # (q_r, v_r) by one precomputed index array into x = (q, v)
+        output.SetFromVector(self._arm_state_port.Eval(context)[self._redundant_state_indices])
 
     def _CalcEndEffectorState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
+        kin = self._kinematics_cache.Eval(context)[1]
         output.SetFromVector(np.concatenate([kin.end_effector, kin.end_effector_velocity]))
 
     # -- feedback, eq. (3.15) ----------------------------------------------------------------
@@ -329,9 +371,30 @@ class TransverseFeedbackLinearization(LeafSystem):
         transversal = self._transversal_command_port.Eval(context)
         tangential = self._tangential_command_port.Eval(context)
         redundant = self._redundant_command_port.Eval(context)
-        # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
-        # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank check).
-        torque, accelerations, decoupling, determinant, frobenius = FeedbackTorque(
+        period = self._sampling_period
+        if period == 0:
+            # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
+            # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank
+            # check).
+            torque, _, decoupling, determinant, frobenius = FeedbackTorque(
+                kin.jacobian,
+                self._selector,
+                facet,
+                transversal,
+                tangential,
+                kin.jacobian_dot_times_v,
+                redundant,
+                kin.mass_matrix,
+                kin.bias,
+                kin.gravity,
+            )
+            self._CheckRank(decoupling, context, kin, determinant, frobenius)
+            output.SetFromVector(torque)
+            return
+        # Sampled data: the same law at the state predicted for mid-period under the
+        # accelerations commanded at the sample (docs/sampled_data.md, eqs. (S3), (S4));
+        # holder[2] is this context's scratch plant context, holder[3] the arm state.
+        accelerations, decoupling, determinant, frobenius = CommandedAccelerations(
             kin.jacobian,
             self._selector,
             facet,
@@ -339,21 +402,14 @@ class TransverseFeedbackLinearization(LeafSystem):
             tangential,
             kin.jacobian_dot_times_v,
             redundant,
-            kin.mass_matrix,
-            kin.bias,
-            kin.gravity,
         )
         self._CheckRank(decoupling, context, kin, determinant, frobenius)
-        period = self._sampling_period
-        if period > 0:
-            # The same law at the state predicted for mid-period under the commanded
-            # accelerations (docs/sampled_data.md, eqs. (S3), (S4)); holder[2] is this
-            # context's scratch plant context.
-            middle = MidPeriodState(holder[3], accelerations, period)
-            jacobian, jacobian_dot_times_v, mass, bias, gravity = (
-                self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
-            )
-            torque = MidPeriodTorque(
+        middle = MidPeriodState(holder[3], accelerations, period)
+        jacobian, jacobian_dot_times_v, mass, bias, gravity = (
+            self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
+        )
+        output.SetFromVector(
+            MidPeriodTorque(
                 self._R_TW,
                 jacobian,
                 jacobian_dot_times_v[:, 0],
@@ -366,7 +422,7 @@ class TransverseFeedbackLinearization(LeafSystem):
                 bias,
                 gravity,
             )
-        output.SetFromVector(torque)
+        )
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
         # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound

@@ -251,7 +251,9 @@ class LuGreFriction(LeafSystem):
         output.SetFromVector(commanded - self._friction_torque_port.Eval(context))
 
 
-def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> SymbolicVectorSystem:
+def MakeLuGreFrictionSymbolic(
+    parameters: Sequence[LuGreParameters], num_positions: int = 0
+) -> SymbolicVectorSystem:
     """The equations of ``LuGreFriction`` as a C++-evaluated ``SymbolicVectorSystem``.
 
     Same state z (N, continuous, rad). A ``SymbolicVectorSystem`` has one input and one output
@@ -268,7 +270,11 @@ def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> Symbolic
 
     Args:
         parameters: one ``LuGreParameters`` per joint, in the plant's velocity order.
+        num_positions: with nq > 0 the input is [q; qdot; commanded_torque] (nq + 2N): the
+            plant's whole state, q unused, so no system has to select qdot from it.
     """
+    if num_positions < 0:
+        raise ValueError(f"num_positions must be >= 0, got {num_positions}")
     arrays = _ValidatedArrays(parameters)
     num_joints = len(arrays["stiffness"])
     deflection = sym.MakeVectorVariable(num_joints, "z")
@@ -293,7 +299,9 @@ def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> Symbolic
     applied = [commanded[j] - friction[j] for j in range(num_joints)]
     return SymbolicVectorSystem(
         state=deflection,
-        input=np.concatenate([velocity, commanded]),
+        input=np.concatenate([sym.MakeVectorVariable(num_positions, "q"), velocity, commanded])
+        if num_positions > 0
+        else np.concatenate([velocity, commanded]),
         dynamics=np.array(rates, dtype=sym.Expression),
         output=np.array(applied + friction, dtype=sym.Expression),
     )

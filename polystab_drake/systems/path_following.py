@@ -383,17 +383,17 @@ class NestedPathFollowing(LeafSystem):
         return self._Rates(context, self._IntegralVector(context).CopyToVector())
 
     def _Rates(self, context: Context, integrals: np.ndarray) -> np.ndarray:
-        _, _, piece, c = self._coordinates_cache.Eval(context)
+        tangential_state, _, piece, c = self._coordinates_cache.Eval(context)
         rates = np.zeros(len(integrals))
         if c is None:  # off the path's facets: hold
             return rates
-        if self.has_integral():
+        if self.ki > 0:  # has_integral()
             rates[0] = self._ConditionalRate(
                 float(c.transversal_error), integrals[0], self.integral_limit
             )
-        if self.has_speed_integral():
-            tangential_state = self._coordinates_cache.Eval(context)[0]
-            arc_rate = float(c.arc_length_gradient @ tangential_state[2:])
+        if self.ki_speed > 0:  # has_speed_integral()
+            gradient = c.arc_length_gradient
+            arc_rate = float(gradient[0] * tangential_state[2] + gradient[1] * tangential_state[3])
             rates[self._speed_index] = self._ConditionalRate(
                 arc_rate - self.SpeedSetpoint(piece, c.arc_length),
                 integrals[self._speed_index],
