@@ -349,7 +349,9 @@ def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagra
 
     Subsystems are named: ``plant``, ``scene_graph``, ``feedback_linearization``,
     ``facet_selector``, ``transversal_controller``, ``tangential_controller``,
-    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0) and the
-    loggers; exported outputs: ``torque``, ``end_effector_state``, ``facet``, ``arm_state``.
+    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0),
+    ``computation_delay_hold`` and ``state_predictor`` (with ``computation_delay`` 1 and its
+    compensation) and the loggers; exported outputs: ``torque``, ``end_effector_state``,
+    ``facet``, ``arm_state``.
     """
     return BuildPolytopeStabilization(scenario, meshcat).diagram
