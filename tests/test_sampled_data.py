@@ -273,3 +273,42 @@ def test_one_sample_delay_with_compensation_is_stable_on_the_plane(diagrams_dir)
     assert distance[log.time >= 5.0].max() < 10e-6
     assert distance[-1] < 1e-6
     assert np.linalg.norm(log.end_effector[-1] - scenario.tangential.target) < 1e-2
+
+
+# -- the selector's settling step ---------------------------------------------------------
+def SettledFacet(polytope, y, current):
+    """The facet after one selector update at rest at y with `current` selected."""
+    from polystab_drake.systems.selector import NEVER, FacetSelector
+
+    selector = FacetSelector(polytope, period=PERIOD)
+    context = selector.CreateDefaultContext()
+    context.SetDiscreteState(0, [current, NEVER, 0.0])
+    selector.get_end_effector_state_input_port().FixValue(context, np.concatenate([y, [0, 0, 0]]))
+    updated = context.Clone()
+    selector.CalcForcedUnrestrictedUpdate(context, updated.get_mutable_state())
+    return selector.GetSelectedFacet(updated)
+
+
+def test_at_rest_past_an_obtuse_ridge_the_selector_moves_to_the_closest_facet():
+    """On a hexagonal prism's side (neighbouring sides at 120 degrees) a point at rest on one
+    side's plane 0.3 mm past the ridge is off the surface; the facet holding the closest
+    point is the neighbour, and the selector moves there (the hysteresis alone kept it)."""
+    prism = ps.Polytope.from_vertices(Prism(6, 2))
+    side = int(np.argmax(prism.normals @ [np.cos(np.pi / 6), np.sin(np.pi / 6), 0.0]))
+    neighbour = int(np.argmax(prism.normals @ [0.0, 1.0, 0.0]))
+    assert prism.normals[side] @ prism.normals[neighbour] == pytest.approx(0.5)
+    ridge = prism.vertices[prism.ridge(side, neighbour)]
+    along = np.cross(prism.normals[side], [0.0, 0.0, 1.0])
+    along *= np.sign(along @ (prism.facet_centroids[neighbour] - prism.facet_centroids[side]))
+    y = np.mean(ridge, axis=0) + 3e-4 * along  # on the side's plane, past the ridge
+    assert abs(prism.normals[side] @ y + prism.offsets[side]) < 1e-12
+    assert prism.distance_to_surface(y) > 1e-4
+    assert SettledFacet(prism, y, side) == neighbour
+
+
+def test_at_rest_past_a_right_angle_ridge_the_selector_keeps_its_facet():
+    """On the cube the closest point of a point just past the top's +x ridge is on the ridge,
+    held by the top too: the selector keeps the top (a target there must not chatter)."""
+    cube = ps.Polytope.box([0.1, 0.1, 0.1], [0.2, 0.2, 0.2])
+    top = int(np.argmax(cube.normals @ [0.0, 0.0, 1.0]))
+    assert SettledFacet(cube, np.array([0.2005, 0.15, 0.2]), top) == top
