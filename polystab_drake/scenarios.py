@@ -470,6 +470,13 @@ class Scenario:
     """Zero-order-hold period of the controller (s); 0 runs it in continuous time."""
     log_period: float = 0.01
     """Sampling period of the log when the controller is continuous (s)."""
+    sampled_data_linearization: bool = True
+    """With control_period > 0: compute the held torque from the model terms at the predicted
+    mid-period state, so the sampled loop is the designed one (docs/sampled_data.md)."""
+    computation_delay: int = 0
+    """Samples (0 or 1) between sampling the state and applying the torque computed from it."""
+    delay_compensation: bool = True
+    """With computation_delay 1: compute the torque for the state predicted one period ahead."""
     transversal: TransversalConfig = dc.field(default_factory=PD)
     """The transversal law on (xi1, xi2)."""
     tangential: TangentialConfig = dc.field(default_factory=DampedMotion)
@@ -779,6 +786,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateFriction(check, scenario.friction)
     _ValidateSimulator(check, scenario.simulator)
     _ValidateRedundant(check, scenario.redundant)
+    _ValidateSampledData(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
     elif scenario.initial_positions is not None:
@@ -990,6 +998,18 @@ def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenari
             f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
             "entry for every joint",
         )
+
+
+def _ValidateSampledData(check: _Checker, scenario: Scenario) -> None:
+    for name in ("sampled_data_linearization", "delay_compensation"):
+        value = getattr(scenario, name)
+        if not isinstance(value, bool):
+            check.fail(name, f"must be true or false, got {value!r}")
+    delay = scenario.computation_delay
+    if isinstance(delay, bool) or delay not in (0, 1):
+        check.fail("computation_delay", f"must be 0 or 1 (samples), got {delay!r}")
+    if delay and not scenario.control_period > 0:
+        check.fail("computation_delay", "needs a sampled controller (control_period > 0)")
 
 
 def SelectorPeriod(scenario: Scenario) -> float:

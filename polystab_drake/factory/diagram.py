@@ -32,6 +32,7 @@ from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
 from polystab_drake.systems.tracking import SurfaceReference
 
 from .controllers import (
@@ -181,9 +182,24 @@ def BuildPolytopeStabilization(
             p_FE=arm.end_effector_offset,
             min_singular_value=scenario.min_singular_value,
             null_space=null_space,
+            # sampled-data control: the held torque from mid-period model terms
+            sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
         ),
     )
-    builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    # With a one-sample computation delay and its compensation, the controller computes for
+    # the state predicted one period ahead (docs/sampled_data.md).
+    predictor = None
+    if scenario.computation_delay and scenario.delay_compensation:
+        predictor = builder.AddNamedSystem(
+            "state_predictor", OnePeriodStatePredictor(plant, control_period)
+        )
+        builder.Connect(plant.get_state_output_port(), predictor.get_arm_state_input_port())
+        builder.Connect(
+            predictor.get_predicted_arm_state_output_port(),
+            linearization.get_arm_state_input_port(),
+        )
+    else:
+        builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
     end_effector_state = linearization.get_end_effector_state_output_port()
 
     fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -253,6 +269,17 @@ def BuildPolytopeStabilization(
         )
         builder.Connect(torque_output, hold.get_input_port())
         torque_output = hold.get_output_port()
+        if scenario.computation_delay:
+            # A second hold samples the first's output before it updates: one period later.
+            delay = builder.AddNamedSystem(
+                "computation_delay_hold", ZeroOrderHold(control_period, plant.num_actuators())
+            )
+            builder.Connect(torque_output, delay.get_input_port())
+            if predictor is not None:
+                # The torque acting over the coming period: the first hold's, not yet taken
+                # over by the delay's hold.
+                builder.Connect(torque_output, predictor.get_held_torque_input_port())
+            torque_output = delay.get_output_port()
     if scenario.torque_limits:
         signals["commanded_torque"] = torque_output
         torque_output = AddTorqueLimits(builder, plant, torque_output)
@@ -344,8 +371,9 @@ def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagra
 
     Subsystems are named: ``plant``, ``scene_graph``, ``feedback_linearization``,
     ``facet_selector``, ``transversal_controller``, ``tangential_controller``,
-    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0) and the
-    loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
+    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0),
+    ``computation_delay_hold`` and ``state_predictor`` (with ``computation_delay`` 1 and its
+    compensation) and the loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
     ``end_effector_state``, ``facet``, ``arm_state``.
     """
     return BuildPolytopeStabilization(scenario, meshcat).diagram

@@ -12,6 +12,15 @@ The feedback (3.15) makes, exactly, xi1'' = v_transversal, eta1'' = v_tangential
 q_r'' = v_redundant. Because [a; Q] is a rotation, the decoupling matrix [[a; Q] J; S] is
 invertible exactly where D = [J; S] is, so the facet only rotates the commanded task
 acceleration and the model terms are computed once per step, whatever the facet.
+
+Sampled data. Behind a zero-order hold of period T the torque computed at a sample is applied
+for the whole period while the state moves on; computed from the model terms at the sample,
+its gravity and Coriolis compensation lags the state by T/2 on average, which acts like a
+velocity feedback of gain (T/2) M^-1 d(tau_g - C v)/dq (a negative damping where gravity
+destabilizes). With ``sampling_period`` T > 0 the torque uses the model terms at the state
+predicted for the middle of the period, (q + v T/2 + qdd T^2/8, v + qdd T/2) with qdd the
+accelerations commanded at the sample, so the task acceleration averaged over the period is
+the commanded one to O(T^2) (docs/sampled_data.md derives it and measures the lag).
 """
 
 from __future__ import annotations
@@ -24,7 +33,13 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from polystab_drake.systems._kernels import FeedbackTorque
+from polystab_drake.systems._kernels import (
+    CommandedAccelerations,
+    FacetCoordinates,
+    FeedbackTorque,
+    MidPeriodState,
+    MidPeriodTorque,
+)
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 
@@ -79,7 +94,29 @@ class _TaskKinematicsCalculator:
                 damping[start : start + joint.num_velocities()] = joint.default_damping_vector()
         self.damping = damping if np.any(damping) else None
 
-    def Calc(self, plant_context, state: np.ndarray) -> TaskKinematics:
+    def _Bias(self, plant_context, v: np.ndarray) -> np.ndarray:
+        """C(q, v) v, plus D v for joints with damping."""
+        bias = self.plant.CalcBiasTerm(plant_context)
+        return bias if self.damping is None else bias + self.damping * v
+
+    def CalcWorldDynamicsTerms(self, plant_context, state: np.ndarray) -> tuple:
+        """(J, Jdot v, M, C v, tau_g) at `state` as the plant gives them (J and Jdot v in
+        world, Jdot v as (3, 1)): the terms of the torque, without the task-frame rotation
+        and the TaskKinematics record (the mid-period torque's, once a step)."""
+        plant, frame, world, p_FE = self.plant, self.frame, self.world, self.p_FE
+        kV = JacobianWrtVariable.kV
+        plant.SetPositionsAndVelocities(plant_context, state)
+        return (
+            plant.CalcJacobianTranslationalVelocity(plant_context, kV, frame, p_FE, world, world),
+            plant.CalcBiasTranslationalAcceleration(plant_context, kV, frame, p_FE, world, world),
+            plant.CalcMassMatrix(plant_context),
+            self._Bias(plant_context, state[self.num_q :]),
+            plant.CalcGravityGeneralizedForces(plant_context),
+        )
+
+    def Calc(self, plant_context, state: np.ndarray, dynamics: bool = True) -> TaskKinematics:
+        """The record at `state`; with `dynamics` False without M, C v and tau_g (None, for
+        `CompleteDynamics` to fill in when asked)."""
         plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
         kV = JacobianWrtVariable.kV
         plant.SetPositionsAndVelocities(plant_context, state)
@@ -91,9 +128,6 @@ class _TaskKinematicsCalculator:
             plant_context, kV, frame, p_FE, world, world
         )[:, 0]
         v = state[self.num_q :]
-        bias = plant.CalcBiasTerm(plant_context)
-        if self.damping is not None:
-            bias = bias + self.damping * v
         return TaskKinematics(
             positions=state[: self.num_q],
             velocities=v,
@@ -101,10 +135,18 @@ class _TaskKinematicsCalculator:
             end_effector_velocity=J @ v,
             jacobian=J,
             jacobian_dot_times_v=R_TW @ Jdv_W,
-            mass_matrix=plant.CalcMassMatrix(plant_context),
-            bias=bias,
-            gravity=plant.CalcGravityGeneralizedForces(plant_context),
+            mass_matrix=plant.CalcMassMatrix(plant_context) if dynamics else None,
+            bias=self._Bias(plant_context, v) if dynamics else None,
+            gravity=plant.CalcGravityGeneralizedForces(plant_context) if dynamics else None,
         )
+
+    def CompleteDynamics(self, plant_context, kinematics: TaskKinematics) -> None:
+        """Fills in M, C v and tau_g of a record made by `Calc(..., dynamics=False)` from
+        `plant_context`, still at the record's state."""
+        if kinematics.mass_matrix is None:
+            kinematics.mass_matrix = self.plant.CalcMassMatrix(plant_context)
+            kinematics.bias = self._Bias(plant_context, kinematics.velocities)
+            kinematics.gravity = self.plant.CalcGravityGeneralizedForces(plant_context)
 
 
 def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
@@ -171,6 +213,10 @@ class TransverseFeedbackLinearization(LeafSystem):
             ``redundant_command`` a joint acceleration qdd_0 (N), applied through the
             dynamically consistent null-space projector, so it puts no acceleration on y
             (`NullSpaceAccelerations`); D is J and its rank is checked.
+        sampling_period: the period T (s) of the zero-order hold the torque goes through;
+            > 0 computes the held torque from the model terms at the predicted mid-period
+            state (see the module docstring); 0 (continuous control, or the plain sampled
+            law) at the sample's state.
     """
 
     def __init__(
@@ -182,6 +228,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         p_FE=(0.0, 0.0, 0.0),
         min_singular_value: float = 1e-3,
         null_space: bool = False,
+        sampling_period: float = 0.0,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -208,7 +255,11 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
         self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
+        self._R_TW = np.ascontiguousarray(self._kinematics.R_TW)
         self._min_singular_value = float(min_singular_value)
+        if not (np.isfinite(sampling_period) and sampling_period >= 0):
+            raise ValueError(f"sampling_period must be >= 0, got {sampling_period}")
+        self._sampling_period = float(sampling_period)
         self._num_q, self._num_v = num_q, num_v
         num_r = num_v if null_space else len(self._redundant_joints)
         self._selector = DecouplingMatrix(np.zeros((3, num_v)), self._redundant_joints)[3:]
@@ -223,14 +274,28 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._kinematics_cache = self.DeclareCacheEntry(
             description="task kinematics",
             value_producer=ValueProducer(
+                # [plant context, TaskKinematics, plant context for the mid-period state,
+                # the arm state (a copy)]
                 allocate=lambda: AbstractValue.Make(
-                    [plant_context.Clone(), None]  # [plant context, TaskKinematics]
+                    [plant_context.Clone(), None, plant_context.Clone(), None]
                 ),
                 calc=self._CalcKinematics,
             ),
             prerequisites_of_calc={self._arm_state_port.ticket()},
         )
         state_prerequisites = {self._kinematics_cache.ticket(), self._facet_port.ticket()}
+        # (xi1, xi2, eta1, eta2) of the selected facet, once a step for both outputs.
+        self._coordinates_cache = self.DeclareCacheEntry(
+            description="facet coordinates",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(6)),
+                calc=self._CalcCoordinates,
+            ),
+            prerequisites_of_calc=state_prerequisites,
+        )
+        state_prerequisites = {self._coordinates_cache.ticket()}
+        held = np.arange(num_v) if null_space else np.asarray(self._redundant_joints, dtype=int)
+        self._redundant_state_indices = np.concatenate([held, num_q + held]).astype(np.int64)
         self._transversal_state_port = self.DeclareVectorOutputPort(
             "transversal_state", 2, self._CalcTransversalState, state_prerequisites
         )
@@ -258,8 +323,16 @@ class TransverseFeedbackLinearization(LeafSystem):
         # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
         # specializes on layout, and a load inside the run costs ~20 ms of its wall time).
         kinematics = self._kinematics.Calc(plant_context.Clone(), np.zeros(num_q + num_v))
-        if null_space:
-            return
+        FacetCoordinates(
+            kinematics.end_effector,
+            kinematics.end_effector_velocity,
+            np.zeros(FACET_SIGNAL_SIZE),
+        )
+        if not null_space:
+            self._LoadTorqueKernels(kinematics, plant_context, num_r)
+
+    def _LoadTorqueKernels(self, kinematics, plant_context, num_r):
+        num_q, num_v = self._num_q, self._num_v
         FeedbackTorque(
             kinematics.jacobian,
             self._selector,
@@ -272,68 +345,134 @@ class TransverseFeedbackLinearization(LeafSystem):
             kinematics.bias,
             kinematics.gravity,
         )
+        CommandedAccelerations(
+            kinematics.jacobian,
+            self._selector,
+            np.zeros(FACET_SIGNAL_SIZE),
+            np.zeros(1),
+            np.zeros(2),
+            kinematics.jacobian_dot_times_v,
+            np.zeros(num_r),
+        )
+        terms = self._kinematics.CalcWorldDynamicsTerms(
+            plant_context.Clone(), MidPeriodState(np.zeros(num_q + num_v), np.zeros(num_v), 0.0)
+        )
+        MidPeriodTorque(
+            self._R_TW,
+            terms[0],
+            terms[1][:, 0],
+            self._selector,
+            np.zeros(FACET_SIGNAL_SIZE),
+            np.zeros(1),
+            np.zeros(2),
+            np.zeros(num_r),
+            *terms[2:],
+        )
 
     # -- model terms -------------------------------------------------------------------------
     def _CalcKinematics(self, context, abstract_value):
         holder = abstract_value.get_mutable_value()
         # A copy: the cached TaskKinematics must not alias the input port's buffer.
         state = np.array(self._arm_state_port.Eval(context))
-        holder[1] = self._kinematics.Calc(holder[0], state)
+        # Sampled-data torque: the model terms at the sample are not needed (only at
+        # mid-period); EvalTaskKinematics fills them in if asked.
+        holder[1] = self._kinematics.Calc(holder[0], state, dynamics=self._sampling_period == 0)
+        holder[3] = state
 
     def EvalTaskKinematics(self, context) -> TaskKinematics:
         """The cached model terms at this context's arm state."""
-        return self._kinematics_cache.Eval(context)[1]
+        holder = self._kinematics_cache.Eval(context)
+        self._kinematics.CompleteDynamics(holder[0], holder[1])
+        return holder[1]
+
+    @property
+    def sampling_period(self) -> float:
+        """T of the sampled-data torque (0: model terms at the sample's state)."""
+        return self._sampling_period
 
     # -- coordinates, eq. (3.6) --------------------------------------------------------------
-    def _CalcTransversalState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
-        signal = self._facet_port.Eval(context)  # (index, a, b, Q): see facet_signal
-        normal = signal[1:4]
-        output.SetFromVector(
-            [
-                normal @ kin.end_effector + signal[4],  # xi1
-                normal @ kin.end_effector_velocity,  # xi2
-            ]
+    def _CalcCoordinates(self, context, abstract_value):
+        kin = self._kinematics_cache.Eval(context)[1]  # the coordinates need no dynamics
+        abstract_value.set_value(
+            FacetCoordinates(
+                kin.end_effector, kin.end_effector_velocity, self._facet_port.Eval(context)
+            )
         )
+
+    def _CalcTransversalState(self, context, output):
+        output.SetFromVector(self._coordinates_cache.Eval(context)[:2])  # (xi1, xi2)
 
     def _CalcTangentialState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
-        Q = self._facet_port.Eval(context)[5:11].reshape(2, 3)  # see facet_signal
-        output.SetFromVector(np.concatenate([Q @ kin.end_effector, Q @ kin.end_effector_velocity]))
+        output.SetFromVector(self._coordinates_cache.Eval(context)[2:])  # (eta1, eta2)
 
     def _CalcRedundantState(self, context, output):
-        x = self._arm_state_port.Eval(context)
-        if self._null_space:
-            output.SetFromVector(x)
-            return
-        q, v = x[: self._num_q], x[self._num_q :]
-        output.SetFromVector(
-            np.concatenate([q[self._redundant_joints], v[self._redundant_joints]])
-        )
+        # (q_r, v_r) by one precomputed index array into x = (q, v); all of x for null_space
+        output.SetFromVector(self._arm_state_port.Eval(context)[self._redundant_state_indices])
 
     def _CalcEndEffectorState(self, context, output):
-        kin = self.EvalTaskKinematics(context)
+        kin = self._kinematics_cache.Eval(context)[1]
         output.SetFromVector(np.concatenate([kin.end_effector, kin.end_effector_velocity]))
 
     # -- feedback, eq. (3.15) ----------------------------------------------------------------
     def _CalcTorque(self, context, output):
-        kin = self.EvalTaskKinematics(context)
-        # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
-        # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank check).
-        torque, decoupling, determinant, frobenius = FeedbackTorque(
+        holder = self._kinematics_cache.Eval(context)
+        kin = holder[1]
+        facet = self._facet_port.Eval(context)
+        transversal = self._transversal_command_port.Eval(context)
+        tangential = self._tangential_command_port.Eval(context)
+        redundant = self._redundant_command_port.Eval(context)
+        period = self._sampling_period
+        if period == 0:
+            # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
+            # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank
+            # check).
+            torque, _, decoupling, determinant, frobenius = FeedbackTorque(
+                kin.jacobian,
+                self._selector,
+                facet,
+                transversal,
+                tangential,
+                kin.jacobian_dot_times_v,
+                redundant,
+                kin.mass_matrix,
+                kin.bias,
+                kin.gravity,
+            )
+            self._CheckRank(decoupling, context, kin, determinant, frobenius)
+            output.SetFromVector(torque)
+            return
+        # Sampled data: the same law at the state predicted for mid-period under the
+        # accelerations commanded at the sample (docs/sampled_data.md, eqs. (S3), (S4));
+        # holder[2] is this context's scratch plant context, holder[3] the arm state.
+        accelerations, decoupling, determinant, frobenius = CommandedAccelerations(
             kin.jacobian,
             self._selector,
-            self._facet_port.Eval(context),
-            self._transversal_command_port.Eval(context),
-            self._tangential_command_port.Eval(context),
+            facet,
+            transversal,
+            tangential,
             kin.jacobian_dot_times_v,
-            self._redundant_command_port.Eval(context),
-            kin.mass_matrix,
-            kin.bias,
-            kin.gravity,
+            redundant,
         )
         self._CheckRank(decoupling, context, kin, determinant, frobenius)
-        output.SetFromVector(torque)
+        middle = MidPeriodState(holder[3], accelerations, period)
+        jacobian, jacobian_dot_times_v, mass, bias, gravity = (
+            self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
+        )
+        output.SetFromVector(
+            MidPeriodTorque(
+                self._R_TW,
+                jacobian,
+                jacobian_dot_times_v[:, 0],
+                self._selector,
+                facet,
+                transversal,
+                tangential,
+                redundant,
+                mass,
+                bias,
+                gravity,
+            )
+        )
 
     def _CalcNullSpaceTorque(self, context, output):
         kin = self.EvalTaskKinematics(context)
@@ -352,13 +491,28 @@ class TransverseFeedbackLinearization(LeafSystem):
                 f"singular value {smallest:.3e} < {self._min_singular_value:.1e} at "
                 f"q = {np.round(kin.positions, 4).tolist()}"
             )
+        task_acceleration = rotation.T @ commands  # yddot* in the task frame
+        posture = self._redundant_command_port.Eval(context)
         accelerations = NullSpaceAccelerations(
-            kin.jacobian,
-            kin.mass_matrix,
-            rotation.T @ commands - kin.jacobian_dot_times_v,
-            self._redundant_command_port.Eval(context),
+            kin.jacobian, kin.mass_matrix, task_acceleration - kin.jacobian_dot_times_v, posture
         )
-        output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
+        if self._sampling_period == 0:
+            output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
+            return
+        # Sampled data: the same law at the state predicted for mid-period under the
+        # accelerations commanded at the sample (docs/sampled_data.md).
+        holder = self._kinematics_cache.Eval(context)
+        middle = MidPeriodState(holder[3], accelerations, self._sampling_period)
+        jacobian_W, jacobian_dot_times_v_W, mass, bias, gravity = (
+            self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
+        )
+        accelerations = NullSpaceAccelerations(
+            self._R_TW @ jacobian_W,
+            mass,
+            task_acceleration - self._R_TW @ jacobian_dot_times_v_W[:, 0],
+            posture,
+        )
+        output.SetFromVector(mass @ accelerations + bias - gravity)
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
         # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound
