@@ -333,6 +333,39 @@ class JointFriction:
 
 
 @dc.dataclass
+class Uncertainty:
+    """How the simulated arm differs from the controller's model (model mismatch).
+
+    The controller keeps the nominal model (the arm's URDF, the scenario's friction is unknown
+    to it anyway); the simulated plant is perturbed. For a single run these are the drawn
+    numbers; a sweep (docs/sweeps.md) draws them per run from ranges under the same keys.
+    Per-link lists hold one entry per moving link (= per joint, in the plant's order) or a
+    single entry for every link.
+    """
+
+    mass: list[float] = dc.field(default_factory=lambda: [0.0])
+    """Relative mass error per link: the simulated link's mass and rotational inertia are the
+    nominal ones times (1 + mass). > -1."""
+    com: list[list[float]] = dc.field(default_factory=lambda: [[0.0, 0.0, 0.0]])
+    """Centre-of-mass offset per link (m, [x, y, z] in the link's frame), added to the
+    nominal centre of mass (the rotational inertia about the centre of mass is kept)."""
+    friction: list[float] = dc.field(default_factory=lambda: [0.0])
+    """Relative LuGre error per joint: stiffness, damping, viscous, Coulomb and stiction
+    torques times (1 + friction) (the Stribeck velocity and exponent kept). > -1; non-zero
+    needs the scenario's `friction`."""
+    position_noise: float = 0.0
+    """Standard deviation (rad) of white Gaussian noise on the measured joint positions,
+    drawn at the control period (the log period if continuous)."""
+    velocity_noise: float = 0.0
+    """Standard deviation (rad/s) of the noise on the measured joint velocities."""
+    noise_seed: int = 0
+    """Seed of the measurement noise: the same seed, the same noise."""
+    delay: float = 0.0
+    """Measurement delay (s) between the plant's state and the controller, rounded to whole
+    control periods (log periods if continuous); a non-zero delay is at least one period."""
+
+
+@dc.dataclass
 class SimulatorSettings:
     """The integrator (the fields of Drake's `SimulatorConfig`, as plain picklable data)."""
 
@@ -397,6 +430,9 @@ class Scenario:
     """LuGre joint friction between the controller and the plant (None: frictionless)."""
     torque_limits: bool = True
     """Saturate the joint torques at the plant's actuator effort limits."""
+    uncertainty: Uncertainty | None = None
+    """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
+    and delay differ from the controller's model (None: a perfect model)."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths."""
 
@@ -665,6 +701,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateRedundant(check, scenario.redundant, num_joints)
     _ValidateSelection(check, scenario)
     _ValidateFriction(check, scenario.friction, num_joints)
+    _ValidateUncertainty(check, scenario, num_joints)
     _ValidateSimulator(check, scenario.simulator)
     force = scenario.external_force
     if force is not None:
@@ -884,6 +921,43 @@ def _ValidateFriction(check: _Checker, friction: JointFriction | None, num_joint
             check.fail(f"{key}.stiction", f"must be >= coulomb ({coulomb:g}), got {stiction:g}")
         check.positive(f"{key}.stribeck_velocity", joint.stribeck_velocity)
         check.positive(f"{key}.stribeck_exponent", joint.stribeck_exponent)
+
+
+def _ValidateUncertainty(check: _Checker, scenario: Scenario, num_joints: int) -> None:
+    uncertainty = scenario.uncertainty
+    if uncertainty is None:
+        return
+    if not isinstance(uncertainty, Uncertainty):
+        check.fail("uncertainty", f"must be an Uncertainty, got {type(uncertainty).__name__}")
+
+    def per_link(key, values):
+        array = check.vector(key, values)
+        if len(array) not in (1, num_joints):
+            check.fail(
+                key,
+                f"has {len(array)} entries: give one per link ({num_joints}) or a single entry "
+                "for every link",
+            )
+        if not np.all(array > -1):
+            check.fail(key, f"relative errors must be > -1, got {list(values)}")
+        return array
+
+    per_link("uncertainty.mass", uncertainty.mass)
+    friction = per_link("uncertainty.friction", uncertainty.friction)
+    if scenario.friction is None and np.any(friction != 0):
+        check.fail("uncertainty.friction", "needs the scenario's friction (it has none)")
+    com = check.points("uncertainty.com", uncertainty.com, minimum=1)
+    if len(com) not in (1, num_joints):
+        check.fail(
+            "uncertainty.com",
+            f"has {len(com)} offsets: give one per link ({num_joints}) or a single one",
+        )
+    check.nonnegative("uncertainty.position_noise", uncertainty.position_noise)
+    check.nonnegative("uncertainty.velocity_noise", uncertainty.velocity_noise)
+    seed = uncertainty.noise_seed
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        check.fail("uncertainty.noise_seed", f"must be an integer >= 0, got {seed!r}")
+    check.nonnegative("uncertainty.delay", uncertainty.delay)
 
 
 def _ValidateSimulator(check: _Checker, settings: SimulatorSettings) -> None:

@@ -31,6 +31,7 @@ from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.measurement import MeasuredState
 from polystab_drake.systems.tracking import SurfaceReference
 
 from .controllers import (
@@ -45,6 +46,7 @@ from .parts import (
     MakePolytope,
     MakeSimulatorConfig,
     MakeSurfacePath,
+    PerturbedFriction,
     TaskFrameTransform,
 )
 from .plant import (
@@ -53,7 +55,9 @@ from .plant import (
     AddJointFriction,
     AddTorqueLimits,
     CheckScenarioFeasible,
+    HasInertiaError,
     InitialVelocities,
+    MakeControllerPlant,
 )
 
 SIGNALS = {
@@ -70,6 +74,7 @@ SIGNALS = {
     "transversal_error": "(xi1, xi2) minus the reference's normal part (surface tracking)",
     "friction_torque": "the LuGre friction torques (with friction)",
     "switch_count": "the selector's number of facet switches (switching selector)",
+    "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -146,9 +151,13 @@ def BuildPolytopeStabilization(
     ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
     builder = DiagramBuilder()
     plant, scene_graph = AddArmPlant(builder, scenario)
+    # The controller's model: the simulated plant itself for a perfect model, else a
+    # nominal plant outside the diagram (the simulated one is perturbed).
+    model = plant if not HasInertiaError(scenario.uncertainty) else MakeControllerPlant(scenario)
     polytope = polytope if polytope is not None else MakePolytope(scenario)
     X_WT = TaskFrameTransform(scenario)
-    CheckScenarioFeasible(scenario, plant, polytope, X_WT)
+    CheckScenarioFeasible(scenario, model, polytope, X_WT)
+    initial_velocities = InitialVelocities(scenario, model, X_WT)
     control_period = scenario.control_period
     log_period = control_period if control_period > 0 else scenario.log_period
     signals: dict[str, OutputPort] = {}
@@ -156,14 +165,17 @@ def BuildPolytopeStabilization(
     linearization = builder.AddNamedSystem(
         "feedback_linearization",
         TransverseFeedbackLinearization(
-            plant,
-            plant.GetFrameByName(END_EFFECTOR_FRAME),
+            model,
+            model.GetFrameByName(END_EFFECTOR_FRAME),
             X_WT,
             redundant_joints=scenario.redundant.joints,
             min_singular_value=scenario.min_singular_value,
         ),
     )
-    builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    measured_state = _AddMeasurement(builder, scenario, plant, initial_velocities, log_period)
+    if measured_state is not plant.get_state_output_port():
+        signals["measured_state"] = measured_state
+    builder.Connect(measured_state, linearization.get_arm_state_input_port())
     end_effector_state = linearization.get_end_effector_state_output_port()
 
     fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -244,8 +256,11 @@ def BuildPolytopeStabilization(
         torque_output = AddTorqueLimits(builder, plant, torque_output)
     actuation = torque_output
     if scenario.friction is not None:
+        friction = PerturbedFriction(
+            scenario.friction, scenario.uncertainty, plant.num_velocities()
+        )
         actuation, signals["friction_torque"] = AddJointFriction(
-            builder, plant, scenario.friction, torque_output
+            builder, plant, friction, torque_output
         )
     builder.Connect(actuation, plant.get_actuation_input_port())
 
@@ -276,12 +291,40 @@ def BuildPolytopeStabilization(
         X_WT=X_WT,
         scenario=scenario,
         log_period=log_period,
-        initial_velocities=InitialVelocities(scenario, plant, X_WT),
+        initial_velocities=initial_velocities,
         simulator_config=MakeSimulatorConfig(scenario.simulator),
         signals=tuple(name for name in SIGNALS if name in signals),
         path=path,
         reference=reference,
     )
+
+
+def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> OutputPort:
+    """The arm state the controller reads: the plant's, or with measurement noise or delay
+    (`uncertainty`) a `MeasuredState` (``measurement``) sampling it every `period`."""
+    uncertainty = scenario.uncertainty
+    state = plant.get_state_output_port()
+    if uncertainty is None or not (
+        uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0 or uncertainty.delay > 0
+    ):
+        return state
+    delay_steps = 0
+    if uncertainty.delay > 0:
+        delay_steps = max(1, int(round(uncertainty.delay / period)))
+    initial_state = np.concatenate([scenario.initial_positions, initial_velocities])
+    measurement = builder.AddNamedSystem(
+        "measurement",
+        MeasuredState(
+            initial_state,
+            period,
+            delay_steps=delay_steps,
+            position_noise=uncertainty.position_noise,
+            velocity_noise=uncertainty.velocity_noise,
+            seed=uncertainty.noise_seed,
+        ),
+    )
+    builder.Connect(state, measurement.get_arm_state_input_port())
+    return measurement.get_measured_state_output_port()
 
 
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):

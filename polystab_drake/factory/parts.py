@@ -8,6 +8,7 @@ short run.
 
 from __future__ import annotations
 
+import dataclasses as dc
 import pickle
 from collections import OrderedDict
 
@@ -137,3 +138,33 @@ def LuGreJointParameters(friction: schema.JointFriction, num_joints: int) -> lis
         )
         for joint in joints
     ]
+
+
+def PerturbedFriction(
+    friction: schema.JointFriction, uncertainty: schema.Uncertainty | None, num_joints: int
+) -> schema.JointFriction:
+    """The simulated arm's friction: `friction` with each joint's stiffness, damping, viscous,
+    Coulomb and stiction torques times (1 + ``uncertainty.friction``) (Stribeck velocity and
+    exponent kept); `friction` itself when there is no friction error."""
+    if uncertainty is None or not np.any(np.asarray(uncertainty.friction) != 0):
+        return friction
+    joints = list(friction.joints)
+    if len(joints) == 1:
+        joints = joints * num_joints
+    errors = list(uncertainty.friction)
+    if len(errors) == 1:
+        errors = errors * num_joints
+    scaled = []
+    for joint, error in zip(joints, errors, strict=True):
+        scale = 1.0 + float(error)
+        scaled.append(
+            dc.replace(
+                joint,
+                stiffness=joint.stiffness * scale,
+                damping=joint.damping * scale,
+                viscous=joint.viscous * scale,
+                coulomb=joint.coulomb * scale,
+                stiction=joint.stiction * scale,
+            )
+        )
+    return dc.replace(friction, joints=scaled)

@@ -10,13 +10,24 @@ The controller does not know the friction: it feedback-linearizes the nominal pl
 
 from __future__ import annotations
 
+import functools
+from importlib.resources import files
+
 import numpy as np
 from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation
 
-from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm, SolveArmPositions
+from polystab_drake.arm import (
+    BASE_FRAME,
+    END_EFFECTOR_FRAME,
+    AddArm,
+    ConfigureParser,
+    MakeArmPlant,
+    SolveArmPositions,
+)
 from polystab_drake.geometry import Polytope
 from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError
 from polystab_drake.systems.disturbance import EndEffectorForce
@@ -29,12 +40,22 @@ from polystab_drake.systems.friction import (
 
 from .parts import LuGreJointParameters
 
+ARM_URDF = "polystab_arm.urdf"
+"""The arm's URDF in ``polystab_drake.models`` (``arm.ARM_URL``)."""
+
 
 def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
     """Adds the arm's MultibodyPlant and SceneGraph, finalized, with the scenario's initial
-    joint positions as the plant's default positions. Returns (plant, scene_graph)."""
+    joint positions as the plant's default positions. Returns (plant, scene_graph).
+
+    This is the simulated arm: with an `uncertainty` that changes the links' masses or
+    centres of mass, it is the perturbed arm (`AddPerturbedArm`), and the controller's model
+    is a second, nominal plant (`MakeControllerPlant`)."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    AddArm(plant)
+    if HasInertiaError(scenario.uncertainty):
+        AddPerturbedArm(plant, scenario.uncertainty)
+    else:
+        AddArm(plant)
     plant.Finalize()
     if len(scenario.initial_positions) != plant.num_positions():
         raise ScenarioError(
@@ -44,6 +65,78 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
         )
     plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
     return plant, scene_graph
+
+
+def HasInertiaError(uncertainty) -> bool:
+    """Whether `uncertainty` (an ``Uncertainty`` or None) changes a link's mass or centre of
+    mass (a perfect model builds the arm exactly as without one)."""
+    if uncertainty is None:
+        return False
+    return bool(np.any(np.asarray(uncertainty.mass) != 0) or np.any(np.asarray(uncertainty.com)))
+
+
+@functools.cache
+def MovingLinkNames() -> tuple[str, ...]:
+    """The arm's links moved by a joint, in the plant's velocity order (one per joint)."""
+    plant = MakeArmPlant()
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
+    joints = sorted(
+        (joint for joint in joints if joint.num_velocities() == 1),
+        key=lambda joint: joint.velocity_start(),
+    )
+    return tuple(joint.child_body().name() for joint in joints)
+
+
+def _PerLink(values, count: int) -> list:
+    values = list(values)
+    return values * count if len(values) == 1 else values
+
+
+def PerturbedArmUrdf(uncertainty) -> str:
+    """The arm's URDF with each moving link's mass and rotational inertia times (1 + mass)
+    and its centre of mass moved by `com` (`uncertainty`: an ``Uncertainty``)."""
+    import xml.etree.ElementTree as ET
+
+    names = MovingLinkNames()
+    masses = _PerLink(uncertainty.mass, len(names))
+    offsets = _PerLink(uncertainty.com, len(names))
+    if len(masses) != len(names) or len(offsets) != len(names):
+        raise ScenarioError(
+            f"uncertainty: give one entry per link ({len(names)}) or a single entry"
+        )
+    root = ET.fromstring((files("polystab_drake.models") / ARM_URDF).read_text())
+    links = {link.get("name"): link for link in root.iter("link")}
+    for name, relative, offset in zip(names, masses, offsets, strict=True):
+        inertial = links[name].find("inertial")
+        scale = 1.0 + float(relative)
+        mass = inertial.find("mass")
+        mass.set("value", repr(float(mass.get("value")) * scale))
+        inertia = inertial.find("inertia")
+        for key, value in inertia.attrib.items():
+            inertia.set(key, repr(float(value) * scale))
+        origin = inertial.find("origin")
+        xyz = np.fromstring(origin.get("xyz"), sep=" ") + np.asarray(offset, dtype=float)
+        origin.set("xyz", " ".join(repr(float(x)) for x in xyz))
+    return ET.tostring(root, encoding="unicode")
+
+
+def AddPerturbedArm(plant: MultibodyPlant, uncertainty) -> None:
+    """`AddArm` for the perturbed arm of `uncertainty` (`PerturbedArmUrdf`): the plant's
+    default parameters are the perturbed ones, so its default context is the experiment."""
+    parser = Parser(plant)
+    ConfigureParser(parser)
+    (model_instance,) = parser.AddModelsFromString(PerturbedArmUrdf(uncertainty), "urdf")
+    plant.WeldFrames(
+        plant.world_frame(), plant.GetFrameByName(BASE_FRAME, model_instance), RigidTransform()
+    )
+
+
+def MakeControllerPlant(scenario: Scenario) -> MultibodyPlant:
+    """The controller's model: a nominal arm plant, finalized, not in any diagram (the
+    feedback linearization keeps its own context of it), the scenario's start as default."""
+    plant = MakeArmPlant()
+    plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
+    return plant
 
 
 def InitialVelocities(
