@@ -1,4 +1,5 @@
-"""Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE].
+"""Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE];
+polystab sweep FILE [--workers N] [--scheduler ADDRESS] [--out TABLE.parquet] [--plot FILE].
 
 SCENARIO is a scenario file (diagrams/plane_point.yaml) or the bare name of a scenario
 shipped with the package (plane_point). Every mistake in the input is one line on stderr
@@ -122,7 +123,10 @@ def main(argv=None) -> int:
     run.add_argument("--html", help="write a self-contained Meshcat recording (HTML) here")
     run.add_argument("--plot", help="write the run's figure here (PNG, PDF, SVG, ...)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _AddSweepCommand(commands)
     args = parser.parse_args(argv)
+    if args.command == "sweep":
+        return _Sweep(args)
     return _Run(args)
 
 
@@ -175,6 +179,82 @@ def _Run(args) -> int:
     if log.interrupted:
         print(f"polystab: interrupted at t = {log.time[-1]:.3f} s", file=sys.stderr)
         return EXIT_INTERRUPTED
+    return 0
+
+
+# --- polystab sweep -------------------------------------------------------------------------
+def _Workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _AddSweepCommand(commands) -> None:
+    sweep = commands.add_parser(
+        "sweep",
+        help="run a parameter sweep or Monte Carlo study on Dask",
+        description="Run every grid point and Monte Carlo draw of a sweep file (docs/sweeps.md) "
+        "on a Dask cluster, one row per run; with --out, rows stream to a parquet file and a "
+        "restarted sweep skips the rows already there.",
+    )
+    sweep.add_argument("sweep", help="a sweep file (diagrams/sweeps/cube_path_tuning.yaml)")
+    sweep.add_argument(
+        "--workers", type=_Workers, help="local worker processes (default: one per core)"
+    )
+    sweep.add_argument(
+        "--scheduler", help="an existing Dask scheduler's address (tcp://host:8786)"
+    )
+    sweep.add_argument("--out", help="the results table (parquet), streamed as runs finish")
+    sweep.add_argument("--plot", help="write the sweep's figure here (PNG, PDF, SVG, ...)")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _Sweep(args) -> int:
+    from polystab_drake.geometry import PolytopeError
+    from polystab_drake.scenarios import ScenarioError
+
+    def fail(error) -> int:
+        message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
+        print(f"polystab: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+
+    try:
+        from polystab_drake.sweeps import LoadSweep, PlotSweep, RunSweep, SummarizeSweep
+
+        out = CheckWritable(args.out, "--out") if args.out else None
+        if out is not None and out.suffix.lower() != ".parquet":
+            raise UsageError(f"--out {args.out}: the table is written as parquet (.parquet)")
+        plot = CheckWritable(args.plot, "--plot") if args.plot else None
+        if plot is not None:
+            CheckPlotFormat(plot)
+        if args.scheduler is not None and args.workers is not None:
+            raise UsageError("--workers applies to the local cluster, not to --scheduler")
+        sweep = LoadSweep(filename=args.sweep)
+        table = RunSweep(
+            sweep,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            output=out,
+            progress=not args.no_progress,
+        )
+    except (UsageError, ScenarioError, PolytopeError, OSError) as error:
+        return fail(error)
+    except KeyboardInterrupt:
+        print("polystab: interrupted (rows finished so far are in --out)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(SummarizeSweep(table))
+    try:
+        if out is not None:
+            print(f"table           {out}")
+        if plot is not None:
+            PlotSweep(table, path=plot)
+            print(f"plot            {plot}")
+    except OSError as error:
+        return fail(error)
     return 0
 
 

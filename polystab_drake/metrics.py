@@ -97,3 +97,79 @@ def SwitchSettlingTimes(log, tolerance: float = 1e-3) -> np.ndarray:
         end = log.time[min(last, len(log.time) - 1)]
         times.append(end - log.time[k])
     return np.array(times)
+
+
+def SurfaceLosses(distance: np.ndarray, epsilon: float) -> int:
+    """How many times `distance` (one per log sample) rose above `epsilon` after first
+    being below it: the times the point left the surface after reaching it."""
+    below = np.asarray(distance) <= epsilon
+    reached = np.flatnonzero(below)
+    if len(reached) == 0:
+        return 0
+    after = below[reached[0] :]
+    return int(np.count_nonzero(after[:-1] & ~after[1:]))
+
+
+def TimeToStayBelow(time: np.ndarray, distance: np.ndarray, tolerance: float) -> float:
+    """The first time after which `distance` stays below `tolerance` (inf if it never does)."""
+    outside = np.flatnonzero(np.asarray(distance) >= tolerance)
+    if len(outside) == 0:
+        return float(time[0])
+    if outside[-1] == len(time) - 1:
+        return float("inf")
+    return float(time[outside[-1] + 1])
+
+
+def RunMetrics(
+    log,
+    distance: np.ndarray | None = None,
+    *,
+    epsilon: float = 0.01,
+    window: float = 0.5,
+    reach_tolerance: float = 1e-3,
+    steady_time: float = 1.0,
+) -> dict[str, float]:
+    """The numbers a sweep keeps of one run (docs/sweeps.md), from its log.
+
+    Args:
+        log: a `SimulationLog`.
+        distance: the end-effector's true distance to the surface per sample (default: the
+            log's; with measurement noise the log's end-effector is the measured one).
+        epsilon: the surface tolerance (m) of `surface_losses`, and the distance below which
+            the point counts as having reached the surface.
+        window: seconds after a switch (and after first reaching the surface) left out of
+            `max_distance_after_settling`; also the corner window of the switch metrics.
+        reach_tolerance: `time_to_reach`'s tolerance (m).
+        steady_time: `steady_distance` is the mean distance over the last this many seconds.
+
+    Returns:
+        final_distance, steady_distance, max_distance_after_settling, surface_losses,
+        switches, peak_torque, saturated_time, time_to_reach, plane_overshoot and (path
+        following) corner_excursion; NaN where undefined.
+    """
+    time = log.time
+    if distance is None:
+        distance = log.distance_to_surface()
+    distance = np.asarray(distance, dtype=float)
+    reached = np.flatnonzero(distance <= epsilon)
+    after_settling = np.nan
+    if len(reached):
+        mask = AwayFromSwitches(log, window, start=time[reached[0]] + window)
+        if np.any(mask):
+            after_settling = float(np.max(distance[mask]))
+    overshoots = SwitchPlaneOvershoots(log, window) if len(log.switch_times) else np.array([])
+    metrics = dict(
+        final_distance=float(distance[-1]),
+        steady_distance=float(np.mean(distance[time >= time[-1] - steady_time])),
+        max_distance_after_settling=after_settling,
+        surface_losses=float(SurfaceLosses(distance, epsilon)),
+        switches=float(len(log.switch_times)),
+        peak_torque=float(np.max(np.abs(log.torque))),
+        saturated_time=float(log.saturated_time),
+        time_to_reach=TimeToStayBelow(time, distance, reach_tolerance),
+        plane_overshoot=float(np.max(overshoots)) if len(overshoots) else np.nan,
+        corner_excursion=np.nan,
+    )
+    if log.path is not None and len(log.switch_times):
+        metrics["corner_excursion"] = float(np.max(SwitchPathDeviations(log, log.path, window)))
+    return metrics
