@@ -7,7 +7,8 @@ Actuated Euler-Lagrange Systems*) on Drake. The public API:
 - scenarios: `LoadScenario`, `Scenario`, `ScenarioError`;
 - diagrams (the factory): `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`,
   `SetInitialState`;
-- runs: `simulate`, `SimulationLog`, `SimulationError`.
+- runs: `simulate`, `SimulationLog`, `SimulationError`;
+- model mismatch and sweeps: `Uncertainty`, `LoadSweep`, `Sweep`, `RunSweep`, `PlotSweep`.
 
 Names are imported lazily, so ``import polystab_drake`` does not load Drake.
 """
@@ -32,6 +33,11 @@ _LAZY = {
     "simulate": "polystab_drake.simulation",
     "SimulationLog": "polystab_drake.simulation",
     "SimulationError": "polystab_drake.simulation",
+    "Uncertainty": "polystab_drake.scenarios",
+    "LoadSweep": "polystab_drake.sweeps",
+    "RunSweep": "polystab_drake.sweeps",
+    "PlotSweep": "polystab_drake.sweeps",
+    "Sweep": "polystab_drake.sweeps",
 }
 
 __all__ = ["Polytope", "PolytopeError", "__version__", *_LAZY]

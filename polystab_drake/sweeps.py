@@ -241,6 +241,18 @@ def LoadSweep(*, filename: str | os.PathLike | None = None, data: str | None = N
     return sweep
 
 
+def Shortened(sweep: Sweep, duration: float | None = None, samples: int | None = None) -> Sweep:
+    """`sweep` with shorter runs and fewer draws (notebooks under test, quick looks); the
+    first `samples` draws are the full sweep's."""
+    shorter = dc.replace(
+        sweep,
+        duration=sweep.duration if duration is None else float(duration),
+        samples=sweep.samples if samples is None else min(int(samples), sweep.samples),
+    )
+    shorter.runs = SweepRuns(shorter)
+    return shorter
+
+
 def _Number(where, key, value, *, positive=False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(f"{where}: {key}: must be a number, got {value!r}")
