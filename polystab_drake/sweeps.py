@@ -563,7 +563,12 @@ def _ReadDone(output, runs):
 
     if output is None or not Path(output).is_file():
         return pd.DataFrame()
-    table = pd.read_parquet(output)
+    try:
+        table = pd.read_parquet(output)
+    except (OSError, ValueError) as error:  # pyarrow's ArrowInvalid is a ValueError
+        raise ScenarioError(
+            f"--out {output}: exists but is not a readable parquet table ({error})"
+        ) from error
     if "run_key" not in table.columns:
         raise ScenarioError(f"--out {output}: not a sweep table (no run_key column)")
     keys = {run.key for run in runs}

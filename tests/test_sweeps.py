@@ -167,6 +167,10 @@ def test_cli_sweep_errors_are_one_line(tmp_path, capsys):
     assert cli.main(["sweep", str(good), "--plot", str(tmp_path / "f.nope")]) == cli.EXIT_USAGE
     with pytest.raises(SystemExit):
         cli.main(["sweep", str(good), "--workers", "0"])
+    garbage = tmp_path / "garbage.parquet"
+    garbage.write_text("not parquet")
+    assert cli.main(["sweep", str(good), "--out", str(garbage)]) == cli.EXIT_USAGE
+    assert "not a readable parquet table" in capsys.readouterr().err
 
 
 def test_cli_sweep_runs(tmp_path, capsys):
