@@ -145,7 +145,8 @@ def RunMetrics(
     Returns:
         final_distance, steady_distance, max_distance_after_settling, surface_losses,
         switches, peak_torque, saturated_time, time_to_reach, plane_overshoot and (path
-        following) corner_excursion; NaN where undefined.
+        following) corner_excursion, the last two over the switches after the point first
+        came within epsilon of the surface (of the path); NaN where undefined.
     """
     time = log.time
     if distance is None:
@@ -157,7 +158,12 @@ def RunMetrics(
         mask = AwayFromSwitches(log, window, start=time[reached[0]] + window)
         if np.any(mask):
             after_settling = float(np.max(distance[mask]))
-    overshoots = SwitchPlaneOvershoots(log, window) if len(log.switch_times) else np.array([])
+    # The switch metrics count corners, not the approach: switches after the point first
+    # reached the surface (path following: the path) within epsilon.
+    switch_times = log.switch_times
+    on_surface = time[reached[0]] if len(reached) else np.inf
+    overshoots = SwitchPlaneOvershoots(log, window) if len(switch_times) else np.array([])
+    overshoots = overshoots[switch_times >= on_surface]
     metrics = dict(
         final_distance=float(distance[-1]),
         steady_distance=float(np.mean(distance[time >= time[-1] - steady_time])),
@@ -170,6 +176,11 @@ def RunMetrics(
         plane_overshoot=float(np.max(overshoots)) if len(overshoots) else np.nan,
         corner_excursion=np.nan,
     )
-    if log.path is not None and len(log.switch_times):
-        metrics["corner_excursion"] = float(np.max(SwitchPathDeviations(log, log.path, window)))
+    if log.path is not None and len(switch_times):
+        on_path = np.flatnonzero(PathDistances(log.path, log.end_effector) <= epsilon)
+        if len(on_path):
+            deviations = SwitchPathDeviations(log, log.path, window)
+            deviations = deviations[switch_times >= time[on_path[0]]]
+            if len(deviations):
+                metrics["corner_excursion"] = float(np.max(deviations))
     return metrics

@@ -189,3 +189,14 @@ def test_cli_sweep_runs(tmp_path, capsys):
 def test_sweep_runs_repeat():
     sweep = LoadSweep(data=SMALL)
     assert [run.key for run in SweepRuns(sweep)] == [run.key for run in sweep.runs]
+
+
+def test_surface_losses_and_time_to_stay_below():
+    from polystab_drake.metrics import SurfaceLosses, TimeToStayBelow
+
+    distance = np.array([0.05, 0.02, 0.005, 0.004, 0.02, 0.003, 0.002, 0.03, 0.001])
+    assert SurfaceLosses(distance, 0.01) == 2  # two rises above epsilon after reaching it
+    assert SurfaceLosses(np.full(4, 0.05), 0.01) == 0  # never reached: nothing lost
+    time = np.arange(len(distance)) * 0.1
+    assert TimeToStayBelow(time, distance, 0.01) == pytest.approx(0.8)
+    assert TimeToStayBelow(time, distance, 1e-4) == np.inf
