@@ -1,21 +1,23 @@
 """Sweep throughput on Dask: runs per second with 1 and 2 (or more) local worker processes.
 
-Run: ``python benchmarks/bench_sweep.py [--workers 1 2] [--samples 12] [--duration 2]
-[--repeat 2]``
+Run: ``python benchmarks/bench_sweep.py [--workers 1 2] [--samples 24] [--duration 4]
+[--repeat 3]``
 
 The sweep is plane_friction (LuGre, the symbolic friction) under a +-20 % mass and +-50 %
 friction Monte Carlo, `--samples` draws of `--duration` s. For each worker count one
-LocalCluster is started, every worker warmed up (imports, numba compilation, the polytope
-cache) by a short run of its own, and then the same sweep timed `--repeat` times through
-``RunSweep(scheduler=...)``; the best is reported. The load average is printed before and
-after each measurement: on a shared machine the ratio is only meaningful next to it (another
-user's process on one of the two cores halves the second worker's share).
+LocalCluster is started and every worker warmed up (imports, numba compilation, the polytope
+cache) by a short run of its own; then the same sweep is timed `--repeat` times on each
+through ``RunSweep(scheduler=...)``, the worker counts interleaved; the median is reported.
+The load average is printed before and after each measurement: on a shared machine the
+ratio is only meaningful next to it (another user's process on one of the two cores halves
+the second worker's share).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -47,49 +49,61 @@ def _Load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def Measure(workers: int, samples: int, duration: float, repeat: int) -> float:
+def _Time(cluster, sweep, workers: int) -> float:
+    before = _Load()
+    start = time.perf_counter()
+    table = RunSweep(sweep, scheduler=cluster.scheduler_address, progress=False)
+    elapsed = time.perf_counter() - start
+    assert (table["error"] == "").all(), table["error"].tolist()
+    print(
+        f"  {workers} worker(s): {len(table)} runs in {elapsed:.1f} s "
+        f"({len(table) / elapsed:.3f} runs/s); load average {before} -> {_Load()}",
+        flush=True,
+    )
+    return elapsed
+
+
+def Measure(worker_counts, samples: int, duration: float, repeat: int) -> dict[int, float]:
+    """Runs per second for each worker count: the median of `repeat` timings, the counts
+    interleaved (1, 2, 1, 2, ...) so that a change of the machine's load hits all alike."""
+    import contextlib
     import logging
 
     from distributed import Client, LocalCluster
 
     sweep = _Sweep(samples, duration)
-    with (
-        LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        errors = client.run(_WarmUp)
-        assert all(error == "" for error in errors.values()), errors
-        best = float("inf")
-        for _ in range(repeat):
-            before = _Load()
-            start = time.perf_counter()
-            table = RunSweep(sweep, scheduler=cluster.scheduler_address, progress=False)
-            elapsed = time.perf_counter() - start
-            assert (table["error"] == "").all()
-            print(
-                f"  {workers} worker(s): {len(table)} runs in {elapsed:.1f} s "
-                f"({len(table) / elapsed:.3f} runs/s); load average {before} -> {_Load()}",
-                flush=True,
+    with contextlib.ExitStack() as stack:
+        clusters = {}
+        for workers in worker_counts:
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    silence_logs=logging.ERROR,
+                )
             )
-            best = min(best, elapsed)
-    return len(sweep.runs) / best
+            client = stack.enter_context(Client(cluster))
+            errors = client.run(_WarmUp)
+            assert all(error == "" for error in errors.values()), errors
+            clusters[workers] = cluster
+        times = {workers: [] for workers in worker_counts}
+        for _ in range(repeat):
+            for workers, cluster in clusters.items():
+                times[workers].append(_Time(cluster, sweep, workers))
+    return {workers: len(sweep.runs) / statistics.median(t) for workers, t in times.items()}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--samples", type=int, default=12)
-    parser.add_argument("--duration", type=float, default=2.0)
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--samples", type=int, default=24)
+    parser.add_argument("--duration", type=float, default=4.0)
+    parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores; load average {_Load()}")
-    rates = {w: Measure(w, args.samples, args.duration, args.repeat) for w in args.workers}
+    rates = Measure(args.workers, args.samples, args.duration, args.repeat)
     base = rates[args.workers[0]]
     for workers, rate in rates.items():
         print(f"{workers} worker(s): {rate:.3f} runs/s, {rate / base:.2f}x {args.workers[0]}")
