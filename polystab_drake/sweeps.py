@@ -583,19 +583,26 @@ def _Write(table, output) -> None:
 
 
 # --- figures -------------------------------------------------------------------------------------
-DEFAULT_PLOT_METRICS = ("steady_distance", "max_distance_after_settling", "peak_torque")
+DEFAULT_PLOT_METRICS = (
+    "steady_distance",
+    "max_distance_after_settling",
+    "corner_excursion",
+    "plane_overshoot",
+    "peak_torque",
+)
 
 
 def PlotSweep(table, x=None, y=None, path=None, compare=None):
-    """The sweep's figure: each metric `y` against each grid field `x` (median and the 10-90 %
-    band over samples, one line per value of `compare`), and, under Monte Carlo, each
+    """The sweep's figure: each metric `y` against each grid field `x` (the median over the
+    other grid fields and the samples, with the 10-90 % band under Monte Carlo; one line per
+    value of `compare`), and, under Monte Carlo, each
     metric's distribution (CDF), one curve per value of `compare` side by side.
 
     Args:
         table: `RunSweep`'s table.
         x: a grid column or a list of them (default: every grid column that varies).
-        y: a metric column or a list of them (default: `DEFAULT_PLOT_METRICS` plus
-            surface_losses and switches when they vary).
+        y: a metric column or a list of them (default: those of `DEFAULT_PLOT_METRICS` that
+            are defined, plus surface_losses and switches when they vary).
         path: write the figure here too (PNG, PDF, ...).
         compare: the column whose values are compared (default: ``variant`` if present).
 
