@@ -109,9 +109,33 @@ def ResolveModelFile(filename: str, source_directory: str | Path, parser: Parser
     return path
 
 
-def _PreprocessUrdf(path: Path, weld_joints: list[str]) -> tuple[str, dict, list[str]]:
-    """(URDF text with `weld_joints` fixed and relative mesh paths made absolute, effort
-    limits by joint, links whose visuals Meshcat cannot draw)."""
+def _PerturbInertia(root, inertia_perturbation: dict) -> None:
+    """Each named link's mass and rotational inertia times its scale, and its centre of mass
+    moved by its offset (link frame; the inertia about the centre of mass is kept)."""
+    links = {link.get("name"): link for link in root.iter("link")}
+    for name, (scale, offset) in inertia_perturbation.items():
+        inertial = links[name].find("inertial")
+        if inertial is None:
+            continue
+        mass = inertial.find("mass")
+        if mass is not None:
+            mass.set("value", repr(float(mass.get("value")) * scale))
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            for key, value in inertia.attrib.items():
+                inertia.set(key, repr(float(value) * scale))
+        origin = inertial.find("origin")
+        if origin is None:
+            origin = ElementTree.SubElement(inertial, "origin", {"xyz": "0 0 0"})
+        xyz = np.fromstring(origin.get("xyz", "0 0 0"), sep=" ") + np.asarray(offset, float)
+        origin.set("xyz", " ".join(repr(float(x)) for x in xyz))
+
+
+def _PreprocessUrdf(
+    path: Path, weld_joints: list[str], inertia_perturbation: dict | None = None
+) -> tuple[str, dict, list[str]]:
+    """(URDF text with `weld_joints` fixed, relative mesh paths made absolute and the links'
+    inertia perturbed, effort limits by joint, links whose visuals Meshcat cannot draw)."""
     try:
         root = ElementTree.fromstring(path.read_text())
     except (ElementTree.ParseError, UnicodeDecodeError) as error:
@@ -167,6 +191,8 @@ def _PreprocessUrdf(path: Path, weld_joints: list[str]) -> tuple[str, dict, list
         name = mesh.get("filename", "")
         if name and "://" not in name and not Path(name).is_absolute():
             mesh.set("filename", str((path.parent / name).resolve()))
+    if inertia_perturbation:
+        _PerturbInertia(root, inertia_perturbation)
     return ElementTree.tostring(root, encoding="unicode"), efforts, undrawable
 
 
@@ -181,9 +207,13 @@ def AddArmFromFile(
     X_WB: RigidTransform | None = None,
     weld_joints=(),
     source_directory: str | Path = ".",
+    inertia_perturbation: dict | None = None,
 ) -> ArmModel:
     """Parses an arm into `plant` (not yet finalized), welds its base to the world and
     actuates every 1-DOF joint. Returns the `ArmModel`.
+
+    `inertia_perturbation` (link name -> (scale, centre-of-mass offset)) rewrites the links'
+    inertia before parsing: the simulated arm of a model-mismatch study (URDF only).
 
     Raises:
         ArmModelError: naming the problem (the file, a frame with the list of frames, a
@@ -196,9 +226,9 @@ def AddArmFromFile(
     efforts: dict = {}
     undrawable: list[str] = []
     if file_format == "urdf":
-        text, efforts, undrawable = _PreprocessUrdf(path, weld_joints)
-    elif weld_joints:
-        raise ArmModelError("arm.weld_joints is supported for URDF arms only")
+        text, efforts, undrawable = _PreprocessUrdf(path, weld_joints, inertia_perturbation)
+    elif weld_joints or inertia_perturbation:
+        raise ArmModelError("arm.weld_joints and mass errors are supported for URDF arms only")
     try:
         if file_format == "urdf":
             (instance,) = parser.AddModelsFromString(text, "urdf")

@@ -32,6 +32,7 @@ from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.measurement import MeasuredState
 from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
 from polystab_drake.systems.tracking import SurfaceReference
 
@@ -47,6 +48,7 @@ from .parts import (
     MakePolytope,
     MakeSimulatorConfig,
     MakeSurfacePath,
+    PerturbedFriction,
     TaskFrameTransform,
 )
 from .plant import (
@@ -73,6 +75,7 @@ SIGNALS = {
     "transversal_error": "(xi1, xi2) minus the reference's normal part (surface tracking)",
     "friction_torque": "the LuGre friction torques (with friction)",
     "switch_count": "the selector's number of facet switches (switching selector)",
+    "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -99,6 +102,8 @@ class StabilizationDiagram:
         given_scenario: the scenario as given.
         arm: the loaded arm (frames, joints, what was actuated or cannot be drawn).
         placement_margin: with ``task_frame: !Auto``, the margin found (m/rad).
+        model: the controller's model of the arm: `plant` itself, or with a mass or
+            centre-of-mass `uncertainty` the nominal plant (the simulated one is perturbed).
     """
 
     diagram: Diagram
@@ -115,6 +120,7 @@ class StabilizationDiagram:
     given_scenario: Scenario | None = None
     arm: ArmModel | None = None
     placement_margin: float | None = None
+    model: MultibodyPlant | None = None
 
     def subsystem(self, name: str):
         return self.diagram.GetSubsystemByName(name)
@@ -156,7 +162,9 @@ def BuildPolytopeStabilization(
     ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
     given = scenario
     builder = DiagramBuilder()
-    plant, scene_graph, arm = AddArmPlant(builder, scenario)
+    # The controller's model: the simulated plant itself for a perfect model, else a
+    # nominal plant outside the diagram (the simulated one is perturbed).
+    plant, scene_graph, arm, model, model_arm = AddArmPlant(builder, scenario)
     polytope = polytope if polytope is not None else MakePolytope(scenario)
     config = scenario.tangential
     path = reference = None
@@ -164,9 +172,12 @@ def BuildPolytopeStabilization(
         path = MakeSurfacePath(config.path, polytope)
     if isinstance(config, schema.Tracking) and config.way_points is not None:
         reference = MakeSurfaceReference(config, polytope)
-    scenario, placement_margin = ResolveStart(scenario, plant, arm, polytope, path)
+    scenario, placement_margin = ResolveStart(scenario, model, model_arm, polytope, path)
     X_WT = TaskFrameTransform(scenario)
-    CheckScenarioFeasible(scenario, plant, arm, polytope, X_WT)
+    if model is not plant:
+        plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
+    CheckScenarioFeasible(scenario, model, model_arm, polytope, X_WT)
+    initial_velocities = InitialVelocities(scenario, model, model_arm, X_WT)
     null_space = isinstance(scenario.redundant, schema.NullSpace)
     control_period = scenario.control_period
     log_period = control_period if control_period > 0 else scenario.log_period
@@ -175,8 +186,8 @@ def BuildPolytopeStabilization(
     linearization = builder.AddNamedSystem(
         "feedback_linearization",
         TransverseFeedbackLinearization(
-            plant,
-            arm.end_effector_frame,
+            model,
+            model_arm.end_effector_frame,
             X_WT,
             redundant_joints=[] if null_space else scenario.redundant.joints,
             p_FE=arm.end_effector_offset,
@@ -186,20 +197,24 @@ def BuildPolytopeStabilization(
             sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
         ),
     )
-    # With a one-sample computation delay and its compensation, the controller computes for
-    # the state predicted one period ahead (docs/sampled_data.md).
+    # The state the controller computes for: the plant's, or as measured (noise, delay:
+    # `uncertainty`), and with a one-sample computation delay and its compensation the state
+    # predicted one period ahead (docs/sampled_data.md).
+    measured_state = _AddMeasurement(builder, scenario, plant, initial_velocities, log_period)
+    if measured_state is not plant.get_state_output_port():
+        signals["measured_state"] = measured_state
     predictor = None
     if scenario.computation_delay and scenario.delay_compensation:
         predictor = builder.AddNamedSystem(
-            "state_predictor", OnePeriodStatePredictor(plant, control_period)
+            "state_predictor", OnePeriodStatePredictor(model, control_period)
         )
-        builder.Connect(plant.get_state_output_port(), predictor.get_arm_state_input_port())
+        builder.Connect(measured_state, predictor.get_arm_state_input_port())
         builder.Connect(
             predictor.get_predicted_arm_state_output_port(),
             linearization.get_arm_state_input_port(),
         )
     else:
-        builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+        builder.Connect(measured_state, linearization.get_arm_state_input_port())
     end_effector_state = linearization.get_end_effector_state_output_port()
 
     fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -285,8 +300,11 @@ def BuildPolytopeStabilization(
         torque_output = AddTorqueLimits(builder, plant, torque_output)
     actuation = torque_output
     if scenario.friction is not None:
+        friction = PerturbedFriction(
+            scenario.friction, scenario.uncertainty, plant.num_velocities()
+        )
         actuation, signals["friction_torque"] = AddJointFriction(
-            builder, plant, scenario.friction, torque_output
+            builder, plant, friction, torque_output
         )
     builder.Connect(actuation, plant.get_actuation_input_port())
 
@@ -323,7 +341,7 @@ def BuildPolytopeStabilization(
         X_WT=X_WT,
         scenario=scenario,
         log_period=log_period,
-        initial_velocities=InitialVelocities(scenario, plant, arm, X_WT),
+        initial_velocities=initial_velocities,
         simulator_config=MakeSimulatorConfig(scenario.simulator),
         signals=tuple(name for name in SIGNALS if name in signals),
         path=path,
@@ -331,7 +349,36 @@ def BuildPolytopeStabilization(
         given_scenario=given,
         arm=arm,
         placement_margin=placement_margin,
+        model=model,
     )
+
+
+def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> OutputPort:
+    """The arm state the controller reads: the plant's, or with measurement noise or delay
+    (`uncertainty`) a `MeasuredState` (``measurement``) sampling it every `period`."""
+    uncertainty = scenario.uncertainty
+    state = plant.get_state_output_port()
+    if uncertainty is None or not (
+        uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0 or uncertainty.delay > 0
+    ):
+        return state
+    delay_steps = 0
+    if uncertainty.delay > 0:
+        delay_steps = max(1, int(round(uncertainty.delay / period)))
+    initial_state = np.concatenate([scenario.initial_positions, initial_velocities])
+    measurement = builder.AddNamedSystem(
+        "measurement",
+        MeasuredState(
+            initial_state,
+            period,
+            delay_steps=delay_steps,
+            position_noise=uncertainty.position_noise,
+            velocity_noise=uncertainty.velocity_noise,
+            seed=uncertainty.noise_seed,
+        ),
+    )
+    builder.Connect(state, measurement.get_arm_state_input_port())
+    return measurement.get_measured_state_output_port()
 
 
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):

@@ -36,30 +36,25 @@ from .parts import FixedFacetIndex, LuGreJointParameters, TaskFrameTransform
 
 def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
     """Adds the scenario's arm (a MultibodyPlant and its SceneGraph), finalized. Returns
-    (plant, scene_graph, arm model); `ResolveStart` then sets the start as the defaults.
+    (plant, scene_graph, arm model, controller's plant, controller's arm model);
+    `ResolveStart` then sets the start as the defaults.
+
+    This is the simulated arm: with an `uncertainty` that changes the links' masses or
+    centres of mass, the perturbed arm (its model file rewritten, so its default parameters
+    are the perturbed ones), and the controller's model is a second, nominal plant
+    (`MakeControllerModel`); otherwise the controller reads the simulated plant itself.
 
     Raises:
         ScenarioError: the arm cannot be loaded (the message names the key: ``arm.filename``,
             ``arm.end_effector_frame``, ...).
     """
-    config = scenario.arm
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    pose = config.base_pose
-    X_WB = RigidTransform(RollPitchYaw(np.radians(pose.rpy_degrees)), pose.translation)
-    try:
-        arm = AddArmFromFile(
-            plant,
-            config.filename,
-            file_format="sdf" if isinstance(config, schema.Sdf) else "urdf",
-            end_effector_frame=config.end_effector_frame,
-            end_effector_offset=config.end_effector_offset,
-            base_frame=config.base_frame,
-            X_WB=X_WB,
-            weld_joints=config.weld_joints,
-            source_directory=scenario.source_directory,
-        )
-    except ArmModelError as error:
-        raise ScenarioError(f"scenario {scenario.name!r}: arm: {error}") from error
+    perturbation = None
+    model = model_arm = None
+    if HasInertiaError(scenario.uncertainty):
+        model, model_arm = MakeControllerModel(scenario)
+        perturbation = InertiaPerturbation(scenario.uncertainty, MovingLinkNames(model, model_arm))
+    arm = _LoadArm(plant, scenario, perturbation)
     plant.Finalize()
     if plant.num_actuators() != plant.num_velocities():
         raise ScenarioError(
@@ -67,7 +62,9 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
             f"{plant.num_actuators()} actuators: the arm must be fully actuated"
         )
     ValidateForArm(scenario, plant.num_positions(), where=f"scenario {scenario.name!r}")
-    return plant, scene_graph, arm
+    if model is None:
+        model, model_arm = plant, arm
+    return plant, scene_graph, arm, model, model_arm
 
 
 def ResolveRedundancy(scenario: Scenario, num_joints: int):
@@ -188,6 +185,82 @@ def ResolveStart(
         redundant=redundancy,
     )
     return resolved, margin
+
+
+def HasInertiaError(uncertainty) -> bool:
+    """Whether `uncertainty` (an ``Uncertainty`` or None) changes a link's mass or centre of
+    mass (a perfect model builds the arm exactly as without one)."""
+    if uncertainty is None:
+        return False
+    return bool(np.any(np.asarray(uncertainty.mass) != 0) or np.any(np.asarray(uncertainty.com)))
+
+
+def MovingLinkNames(plant: MultibodyPlant, arm: ArmModel) -> list[str]:
+    """The arm's links moved by a joint, in the plant's velocity order (one per joint)."""
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices(arm.model_instance)]
+    joints = sorted(
+        (joint for joint in joints if joint.num_velocities() == 1),
+        key=lambda joint: joint.velocity_start(),
+    )
+    return [joint.child_body().name() for joint in joints]
+
+
+def _PerLink(values, count: int) -> list:
+    values = list(values)
+    return values * count if len(values) == 1 else values
+
+
+def InertiaPerturbation(uncertainty, link_names: list[str]) -> dict:
+    """link name -> (1 + mass error, centre-of-mass offset) of `uncertainty`, per moving link."""
+    masses = _PerLink(uncertainty.mass, len(link_names))
+    offsets = _PerLink(uncertainty.com, len(link_names))
+    if len(masses) != len(link_names) or len(offsets) != len(link_names):
+        raise ScenarioError(
+            f"uncertainty: give one entry per link ({len(link_names)}) or a single entry"
+        )
+    return {
+        name: (1.0 + float(relative), np.asarray(offset, dtype=float))
+        for name, relative, offset in zip(link_names, masses, offsets, strict=True)
+    }
+
+
+def _LoadArm(plant: MultibodyPlant, scenario: Scenario, inertia_perturbation=None) -> ArmModel:
+    config = scenario.arm
+    pose = config.base_pose
+    X_WB = RigidTransform(RollPitchYaw(np.radians(pose.rpy_degrees)), pose.translation)
+    try:
+        return AddArmFromFile(
+            plant,
+            config.filename,
+            file_format="sdf" if isinstance(config, schema.Sdf) else "urdf",
+            end_effector_frame=config.end_effector_frame,
+            end_effector_offset=config.end_effector_offset,
+            base_frame=config.base_frame,
+            X_WB=X_WB,
+            weld_joints=config.weld_joints,
+            source_directory=scenario.source_directory,
+            inertia_perturbation=inertia_perturbation,
+        )
+    except ArmModelError as error:
+        raise ScenarioError(f"scenario {scenario.name!r}: arm: {error}") from error
+
+
+def MakeControllerModel(scenario: Scenario) -> tuple[MultibodyPlant, ArmModel]:
+    """The controller's model: the nominal arm in a plant of its own, finalized, not in any
+    diagram (the feedback linearization keeps its own context of it)."""
+    plant = MultibodyPlant(time_step=0.0)
+    arm = _LoadArm(plant, scenario)
+    plant.Finalize()
+    return plant, arm
+
+
+def MakeControllerPlant(scenario: Scenario) -> MultibodyPlant:
+    """`MakeControllerModel`'s plant, with the scenario's initial positions (if given) as
+    its default."""
+    plant, _ = MakeControllerModel(scenario)
+    if scenario.initial_positions is not None:
+        plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
+    return plant
 
 
 def InitialVelocities(
