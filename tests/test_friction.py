@@ -40,7 +40,7 @@ def bristle_rate(p, z, v):
 
 
 def friction_torque(p, z, v):
-    """eq. (3.21) as corrected in SPEC.md: sigma0 z + sigma1 zdot + sigma2 v."""
+    """eq. (3.21) as corrected in docs/thesis_corrections.md: sigma0 z + sigma1 zdot + sigma2 v."""
     return p.stiffness * z + p.damping * bristle_rate(p, z, v) + p.viscous * v
 
 

@@ -6,7 +6,7 @@ linearization independent of how facets are chosen.
 
 Layout (11 numbers): ``[index, a_0, a_1, a_2, b, Q_00, Q_01, Q_02, Q_10, Q_11, Q_12]`` where the
 facet's plane is ``a y + b = 0`` (a unit, outward) and ``Q`` (2 x 3, orthonormal rows) is the
-natural projection onto the plane (SPEC.md, "Math").
+natural projection onto the plane (docs/design.md, "Math").
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """LuGre joint friction (thesis section 3.4.1, eqs. 3.19-3.22), one bristle state per joint.
 
 The thesis's eq. (3.21) drops the bristle state from the friction torque; this module uses the
-standard LuGre torque tau_F = sigma0 z + sigma1 zdot + sigma2 qdot (SPEC.md, typo table).
+standard LuGre torque tau_F = sigma0 z + sigma1 zdot + sigma2 qdot (docs/thesis_corrections.md).
 
 Per joint, with v = qdot the joint velocity and z the mean bristle deflection (rad):
 
@@ -235,7 +235,7 @@ class LuGreFriction(LeafSystem):
         deflection = context.get_continuous_state_vector().CopyToVector()
         velocity = self._joint_velocities_port.Eval(context)
         rate = self._BristleRate(deflection, velocity)
-        # eq. (3.21) as corrected in SPEC.md.
+        # eq. (3.21) as corrected in docs/thesis_corrections.md.
         return self._stiffness * deflection + self._damping * rate + self._viscous * velocity
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives: ContinuousState) -> None:

@@ -16,7 +16,7 @@ linearization does not know (eps'' = w_eps + delta):
   system, clamped at ``integral_limit`` by conditional integration (as ``TransversalPID``);
 - Lyapunov redesign (``redesign_bound`` rho > 0): w_eps += v_rob(w), w = 2 B' P (eps1, eps2),
   P from the nominal closed loop [[0, 1], [-kp, -kd]] (``NominalLyapunovMatrix``) and v_rob
-  Khalil's boundary-layer law (``LyapunovRedesignCommand``, SPEC.md's corrected eq. 3.23).
+  Khalil's boundary-layer law (``LyapunovRedesignCommand``, docs/thesis_corrections.md's eq. 3.23).
 
 The speed law is w_speed = -kd_speed (varpi_dot - speed) (table 5.4: Kd 6 on the speed, no
 integral). Optionally (``ki_speed`` > 0) it gets integral action too, w_speed -= ki_speed J with

@@ -7,8 +7,8 @@ xi1'' = v + delta (delta the friction's acceleration along the facet normal):
 
 - ``TransversalPID``: v = -kp xi1 - kd xi2 - ki I, with I = integral of xi1 dt (table 5.4);
 - ``TransversalLyapunovRedesign``: the PID (or PD, ki = 0) plus Khalil's Lyapunov redesign
-  (ch. 14, eq. 3.23 as corrected in SPEC.md): with A_cl = [[0, 1], [-kp, -kd]] and
-  A_cl' P + P A_cl = -I, w = 2 B' P xi (B = [0, 1]'), and
+  (ch. 14, eq. 3.23 as corrected in docs/thesis_corrections.md): with
+  A_cl = [[0, 1], [-kp, -kd]] and A_cl' P + P A_cl = -I, w = 2 B' P xi (B = [0, 1]'), and
 
       v_rob = -rho w / |w|     when rho |w| >= mu,
       v_rob = -rho^2 w / mu    otherwise (a boundary layer: continuous, no chattering).
