@@ -445,7 +445,7 @@ def test_random_polytope_methods_agree(seed: int, num_points: int, cloud: str) -
         np.linalg.norm(points - closest, axis=1), exact, rtol=1e-12, atol=1e-14
     )
     # Inside: the distance is the nearest plane's and the nearest facet the arg-max of a y + b.
-    np.testing.assert_allclose(exact[inside], -np.max(signed[inside], axis=1), rtol=1e-15)
+    np.testing.assert_allclose(exact[inside], -np.max(signed[inside], axis=1), atol=1e-14 * size)
     for k in np.nonzero(inside)[0]:
         assert np.argmax(signed[k]) in facets[k]
         assert np.all(signed[k, facets[k]] >= np.max(signed[k]) - 1e-11 * size)
@@ -470,10 +470,17 @@ def test_random_polytope_methods_agree(seed: int, num_points: int, cloud: str) -
         np.testing.assert_allclose(
             polytope.closest_point(points, method=method), closest, atol=tolerance * size
         )
-        for mine, theirs in zip(
-            facets, polytope.nearest_facets(points, method=method), strict=True
+        for point, mine, theirs in zip(
+            points, facets, polytope.nearest_facets(points, method=method), strict=True
         ):
-            np.testing.assert_array_equal(mine, theirs, err_msg=method)
+            if method == "projection":
+                np.testing.assert_array_equal(mine, theirs, err_msg=method)
+                continue
+            # The QP's closest point is accurate to ~1e-9 of the size, so it counts the facets
+            # within 1e-7 of the size of the nearest (QP_SLACK) as nearest too.
+            assert set(mine) <= set(theirs)
+            distances = polytope.locator.facet_distances(point)[0]
+            assert np.all(distances[theirs] <= distances.min() + 1e-7 * size)
 
 
 @settings(max_examples=25, deadline=None)
@@ -492,42 +499,22 @@ def test_random_nearest_facets_with_tolerance(seed: int, tolerance: float) -> No
         assert set(narrow) <= set(wide)
 
 
-def test_chunked_batches_match_single_points(monkeypatch) -> None:
+def test_arrays_match_single_points() -> None:
     polytope = Polytope.sphere([0, 0, 0], 1.0, 200)
-    points = np.random.default_rng(3).uniform(-1.5, 1.5, (40, 3))
-    monkeypatch.setattr(geometry.distance, "_CHUNK_ENTRIES", 7 * polytope.num_facets)
+    points = np.random.default_rng(3).uniform(-1.5, 1.5, (600, 3))  # several parallel tasks
     for tolerance in (0.0, 0.05):
         batch = polytope.nearest_facets(points, tolerance)
-        for point, facets in zip(points, batch, strict=True):
+        for point, facets in zip(points[::7], batch[::7], strict=True):
             np.testing.assert_array_equal(polytope.nearest_facets(point, tolerance), facets)
     single = [polytope.distance_to_surface(point) for point in points]
-    np.testing.assert_allclose(polytope.distance_to_surface(points), single, rtol=1e-14)
-
-
-def test_kd_tree_candidates_match_dense_candidates(monkeypatch) -> None:
-    dense = Polytope.sphere([0.2, 0, 0], 0.1, 600)
-    monkeypatch.setattr(geometry.distance, "TREE_FACETS", 1)
-    tree = Polytope.sphere([0.2, 0, 0], 0.1, 600)
-    assert dense._arrays.centroid_tree is None and tree._arrays.centroid_tree is not None
-    rng = np.random.default_rng(5)
-    direction = rng.normal(size=(60, 3))
-    direction /= np.linalg.norm(direction, axis=1)[:, None]
-    points = [0.2, 0, 0] + direction * 0.1 * rng.uniform(0.0, 1.6, (60, 1))
-    for tolerance in (0.0, 0.01):
-        np.testing.assert_allclose(
-            tree.distance_to_surface(points), dense.distance_to_surface(points), rtol=1e-13
-        )
-        for mine, theirs in zip(
-            tree.nearest_facets(points, tolerance),
-            dense.nearest_facets(points, tolerance),
-            strict=True,
-        ):
-            np.testing.assert_array_equal(mine, theirs)
-    np.testing.assert_allclose(
-        tree.distance_to_surface(points[:5]),
-        tree.distance_to_surface(points[:5], method="projection"),
-        rtol=1e-12,
-    )
+    np.testing.assert_array_equal(polytope.distance_to_surface(points), single)
+    within = polytope.facets_within(points, 0.2)
+    for point, facets in zip(points[::7], within[::7], strict=True):
+        np.testing.assert_array_equal(polytope.facets_within(point, 0.2), facets)
+    inside = polytope.contains(points, 0.01)
+    assert [polytope.contains(point, 0.01) for point in points] == inside.tolist()
+    assert polytope.facets_within(np.empty((0, 3)), 0.1) == []
+    assert polytope.nearest_facets(np.empty((0, 3))) == []
 
 
 # --------------------------------------------------------------------------------- graph

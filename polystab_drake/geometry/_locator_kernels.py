@@ -26,11 +26,12 @@ import math
 import numpy as np
 
 try:
-    from numba import njit
+    from numba import njit, prange
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
+    prange = range
 
     def njit(*args, **kwargs):
         """Stand-in for `numba.njit`: leave the function as plain Python."""
@@ -80,6 +81,13 @@ CANDIDATE_CAPACITY = 64
 FLOAT_SCRATCH = STACK_SIZE + 2 * CANDIDATE_CAPACITY
 INT_SCRATCH = STACK_SIZE + CANDIDATE_CAPACITY
 WALK_STEPS = 64
+# Query failures, returned in place of a facet index (the caller raises).
+NOT_FINITE = -1
+BAD_SHAPE = -2
+BAD_HINT = -3
+# Points per task of the parallel array queries (each task keeps its own work space and seeds
+# each query with the previous answer).
+CHUNK_POINTS = 256
 
 
 @njit(cache=True)
@@ -891,59 +899,335 @@ def split(data):
 
 
 @njit(cache=True)
-def query_point(point, hint, data, closest):
-    """Answer one query: y is read from `point`, `closest` receives the closest point.
-
-    Returns (facet index, signed distance); (-1, nan) when y is not finite, (-2, nan) when
-    `point` does not hold 3 numbers.
-    """
-    if point.shape[0] != 3:
-        return -2, np.nan
-    y0 = float(point[0])
-    y1 = float(point[1])
-    y2 = float(point[2])
-    if not (math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
-        return -1, np.nan
+def _work_space(data):
+    """The query work space kept at the end of the combined array (one query at a time)."""
     floats, ints = split(data)
     integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
     reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
-    stack = integers[:STACK_SIZE]
-    candidates = integers[STACK_SIZE:]
-    stack_bounds = reals[:STACK_SIZE]
-    distances = reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY]
-    planes = reals[STACK_SIZE + CANDIDATE_CAPACITY :]
-    position, signed = _search(
-        floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    return (
+        integers[:STACK_SIZE],
+        reals[:STACK_SIZE],
+        integers[STACK_SIZE:],
+        reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY],
+        reals[STACK_SIZE + CANDIDATE_CAPACITY :],
     )
-    _, _, closest[0], closest[1], closest[2], _, _ = _closest_feature(
-        floats, ints, position, y0, y1, y2
-    )
-    return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed
 
 
 @njit(cache=True)
-def query_points(points, hint, data, indices, signed, closest):
-    """Answer a sequence of queries, each seeded with the previous answer."""
+def _fresh_work_space():
+    """A work space of one's own (a task of a parallel array query)."""
+    return (
+        np.empty(STACK_SIZE, dtype=np.int64),
+        np.empty(STACK_SIZE),
+        np.empty(CANDIDATE_CAPACITY, dtype=np.int64),
+        np.empty(CANDIDATE_CAPACITY),
+        np.empty(CANDIDATE_CAPACITY),
+    )
+
+
+@njit(cache=True)
+def _point_error(point, hint, facet_count):
+    """0 when `point` holds 3 finite numbers and `hint` is -1 or a facet index, else the
+    failure code (`BAD_SHAPE`, `NOT_FINITE`, `BAD_HINT`)."""
+    if point.shape[0] != 3:
+        return BAD_SHAPE
+    if not (math.isfinite(point[0]) and math.isfinite(point[1]) and math.isfinite(point[2])):
+        return NOT_FINITE
+    if hint < -1 or hint >= facet_count:
+        return BAD_HINT
+    return 0
+
+
+@njit(cache=True)
+def _nearest(floats, ints, y0, y1, y2, hint, work):
+    """(facet index, signed distance, closest point q) of one point (see `_search`)."""
+    stack, stack_bounds, candidates, distances, planes = work
+    position, signed = _search(
+        floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    )
+    _, _, q0, q1, q2, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
+    return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed, q0, q1, q2
+
+
+@njit(cache=True)
+def query_point(point, hint, data, closest):
+    """Answer one query: y is read from `point`, `closest` receives the closest point.
+
+    Returns (facet index, signed distance), or (a failure code, nan) for a point that is not 3
+    finite numbers or a hint that is neither -1 nor a facet index (see `_point_error`).
+    """
     floats, ints = split(data)
-    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
-    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
-    stack = integers[:STACK_SIZE]
-    candidates = integers[STACK_SIZE:]
-    stack_bounds = reals[:STACK_SIZE]
-    distances = reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY]
-    planes = reals[STACK_SIZE + CANDIDATE_CAPACITY :]
-    for k in range(points.shape[0]):
-        y0 = points[k, 0]
-        y1 = points[k, 1]
-        y2 = points[k, 2]
-        position, signed[k] = _search(
-            floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    error = _point_error(point, hint, ints[H_FACETS])
+    if error < 0:
+        return error, np.nan
+    index, signed, closest[0], closest[1], closest[2] = _nearest(
+        floats, ints, float(point[0]), float(point[1]), float(point[2]), hint, _work_space(data)
+    )
+    return index, signed
+
+
+@njit(cache=True, parallel=True)
+def query_points(points, hint, data, indices, signed, closest):
+    """`query_point` for each row of points (finite, checked by the caller), in parallel
+    tasks of `CHUNK_POINTS` rows, each query seeded with the previous answer of its task."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    for task in prange((count + CHUNK_POINTS - 1) // CHUNK_POINTS):
+        work = _fresh_work_space()
+        seed = hint
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            seed, signed[k], closest[k, 0], closest[k, 1], closest[k, 2] = _nearest(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], seed, work
+            )
+            indices[k] = seed
+
+
+@njit(cache=True)
+def _far_corner(floats, base, y0, y1, y2):
+    """Distance from y to the farthest point of a node's oriented box."""
+    dx = y0 - floats[base]
+    dy = y1 - floats[base + 1]
+    dz = y2 - floats[base + 2]
+    e0 = abs(floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz)
+    e1 = abs(floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz)
+    e2 = abs(floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz)
+    e0 += floats[base + 12]
+    e1 += floats[base + 13]
+    e2 += floats[base + 14]
+    return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+
+
+@njit(cache=True)
+def _plane_high(floats, base, y0, y1, y2, z_norm):
+    """Upper bound on a.y + b over a node's facets: the largest over its cone of normals and
+    range of offsets (the upper half of `_node_bound`'s plane bound)."""
+    dx = y0 - floats[base]
+    dy = y1 - floats[base + 1]
+    dz = y2 - floats[base + 2]
+    along = floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz
+    along += floats[base + 19]
+    across_u = floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz
+    across_u += floats[base + 20]
+    across_v = floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz
+    across_v += floats[base + 21]
+    across = math.sqrt(across_u * across_u + across_v * across_v)
+    cos_alpha = floats[base + 15]
+    if along >= z_norm * cos_alpha:
+        highest = z_norm
+    else:
+        highest = along * cos_alpha + across * floats[base + 16]
+    return highest + floats[base + 18]
+
+
+@njit(cache=True)
+def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, start, fill):
+    """The facets whose polygon is within `reach` of y: their indices go to out[start:] when
+    `fill` (out grows when it must); returns (out, count).
+
+    Top-down over the facet tree. A node is opened unless its lower bound (`_node_bound`)
+    exceeds `reach`, or, with `ball` >= 0, its box is farther than `ball` from q (outside P
+    the facets within reach lie near the closest point q, see `_near_reach`); both tests
+    keep a rounding margin, so no facet within reach is missed. A node whose box lies within
+    `reach` of y (minus the margin) is taken whole, its facets without a distance each.
+    """
+    z0 = y0 - floats[0]
+    z1 = y1 - floats[1]
+    z2 = y2 - floats[2]
+    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    margin = floats[4] + floats[5] * z_norm
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    facet_ints = ints[H_FACET_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
+    count = 0
+    stack[0] = 0  # node * 2 + (1 if taken whole)
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top] >> 1
+        whole = (stack[top] & 1) == 1
+        base = node_floats + NODE_WIDTH * node
+        if not whole:
+            if _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
+                continue
+            if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
+                continue
+            whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
+        if node < first_leaf:
+            stack[top] = 2 * (2 * node + 1) + (1 if whole else 0)
+            stack[top + 1] = 2 * (2 * node + 2) + (1 if whole else 0)
+            top += 2
+            continue
+        first = ints[node_ints + NODE_INT_WIDTH * node]
+        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
+            if not whole:
+                distance, _ = _facet_distance(floats, ints, position, y0, y1, y2, reach)
+                if not distance <= reach:
+                    continue
+            if fill:
+                if start + count == out.shape[0]:
+                    grown = np.empty(2 * out.shape[0] + 16, dtype=np.int64)
+                    grown[: out.shape[0]] = out
+                    out = grown
+                out[start + count] = ints[facet_ints + FACET_INT_WIDTH * position + 2]
+            count += 1
+    if fill:
+        out[start : start + count].sort()
+    return out, count
+
+
+@njit(cache=True)
+def _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work):
+    """(reach, q0, q1, q2, ball) of `_collect` for one point: with radius >= 0 the facets
+    within radius; otherwise the facets within tolerance (plus the tie tolerance) of the
+    nearest one's distance d, which outside P, with q the closest point of P, lie within
+    sqrt(2 d s + s^2) of q (s the extra distance: |y - x|^2 >= d^2 + |x - q|^2 on P)."""
+    if radius >= 0.0:
+        return radius, y0, y1, y2, -1.0
+    _, signed, q0, q1, q2 = _nearest(floats, ints, y0, y1, y2, hint, work)
+    extra = tolerance + floats[3]
+    best = abs(signed)
+    ball = math.sqrt(2.0 * best * extra + extra * extra) if signed > 0.0 else -1.0
+    return best + extra, q0, q1, q2, ball
+
+
+@njit(cache=True)
+def near_facets(point, hint, tolerance, radius, data):
+    """The facets within `radius` of y (radius >= 0), or within `tolerance` of the nearest
+    facet's distance (radius < 0; ties: the tie tolerance), ascending; (failure code, empty)
+    as `query_point` for bad input, else (count, the indices)."""
+    floats, ints = split(data)
+    error = _point_error(point, hint, ints[H_FACETS])
+    if error < 0:
+        return error, np.empty(0, dtype=np.int64)
+    y0 = float(point[0])
+    y1 = float(point[1])
+    y2 = float(point[2])
+    work = _work_space(data)
+    reach, q0, q1, q2, ball = _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work)
+    out, count = _collect(
+        floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0],
+        np.empty(16, dtype=np.int64), 0, True,
+    )  # fmt: skip
+    return count, out[:count]
+
+
+@njit(cache=True, parallel=True)
+def near_facets_many(points, tolerance, radius, data, indptr):
+    """`near_facets` for each row of points (finite): returns the indices of all rows one
+    after the other, row k's at indptr[k]:indptr[k + 1] (indptr, of length K + 1, is filled).
+    Two parallel passes: reaches and counts, then the indices."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    tasks = (count + CHUNK_POINTS - 1) // CHUNK_POINTS
+    reaches = np.empty((count, 5))
+    empty = np.empty(0, dtype=np.int64)
+    for task in prange(tasks):
+        work = _fresh_work_space()
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            y0 = points[k, 0]
+            y1 = points[k, 1]
+            y2 = points[k, 2]
+            reach, q0, q1, q2, ball = _near_reach(
+                floats, ints, y0, y1, y2, -1, tolerance, radius, work
+            )
+            reaches[k, 0] = reach
+            reaches[k, 1] = q0
+            reaches[k, 2] = q1
+            reaches[k, 3] = q2
+            reaches[k, 4] = ball
+            _, indptr[k + 1] = _collect(
+                floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0], empty, 0, False
+            )
+    indptr[0] = 0
+    for k in range(count):
+        indptr[k + 1] += indptr[k]
+    out = np.empty(indptr[count], dtype=np.int64)
+    for task in prange(tasks):
+        stack = np.empty(STACK_SIZE, dtype=np.int64)
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            _collect(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], reaches[k, 0],
+                reaches[k, 1], reaches[k, 2], reaches[k, 3], reaches[k, 4], stack, out,
+                indptr[k], True,
+            )  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _exceeds(floats, ints, y0, y1, y2, tolerance, stack):
+    """Whether a.y + b > tolerance for some facet: depth first over the facet tree, a node
+    skipped when its upper bound (`_plane_high`, plus a rounding margin) is <= tolerance."""
+    z0 = y0 - floats[0]
+    z1 = y1 - floats[1]
+    z2 = y2 - floats[2]
+    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    margin = floats[4] + floats[5] * z_norm
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    facet_floats = ints[H_FACET_FLOATS]
+    first_leaf = ints[H_FIRST_LEAF]
+    stack[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        if _plane_high(floats, node_floats + NODE_WIDTH * node, y0, y1, y2, z_norm) + margin <= (
+            tolerance
+        ):
+            continue
+        if node < first_leaf:
+            stack[top] = 2 * node + 1
+            stack[top + 1] = 2 * node + 2
+            top += 2
+            continue
+        first = ints[node_ints + NODE_INT_WIDTH * node]
+        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
+            f = facet_floats + FACET_WIDTH * position
+            plane = floats[f] * y0 + floats[f + 1] * y1 + floats[f + 2] * y2 + floats[f + 3]
+            if plane > tolerance:
+                return True
+    return False
+
+
+@njit(cache=True)
+def contains_point(point, tolerance, data):
+    """1 if a.y + b <= tolerance for every facet, 0 if not, or a failure code (bad point)."""
+    floats, ints = split(data)
+    error = _point_error(point, -1, ints[H_FACETS])
+    if error < 0:
+        return error
+    stack = _work_space(data)[0]
+    return 0 if _exceeds(floats, ints, point[0], point[1], point[2], tolerance, stack) else 1
+
+
+@njit(cache=True, parallel=True)
+def contains_points(points, tolerance, data, inside):
+    """`contains_point` for each row of points (finite), in parallel."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    for task in prange((count + CHUNK_POINTS - 1) // CHUNK_POINTS):
+        stack = np.empty(STACK_SIZE, dtype=np.int64)
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            inside[k] = not _exceeds(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], tolerance, stack
+            )
+
+
+@njit(cache=True)
+def facet_distances(point, facets, data, distances, planes, closest):
+    """For each facet index of `facets`: the distance from y to its polygon, a.y + b and the
+    polygon's closest point (the one point-to-polygon kernel, `_closest_feature`)."""
+    floats, ints = split(data)
+    tree_position = ints[H_TREE_POSITION]
+    y0 = point[0]
+    y1 = point[1]
+    y2 = point[2]
+    for s in range(facets.shape[0]):
+        position = ints[tree_position + facets[s]]
+        distances[s], planes[s], closest[s, 0], closest[s, 1], closest[s, 2], _, _ = (
+            _closest_feature(floats, ints, position, y0, y1, y2)
         )
-        _, _, closest[k, 0], closest[k, 1], closest[k, 2], _, _ = _closest_feature(
-            floats, ints, position, y0, y1, y2
-        )
-        hint = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2]
-        indices[k] = hint
 
 
 @njit(cache=True)

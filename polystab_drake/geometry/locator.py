@@ -50,6 +50,7 @@ import numpy as np
 import scipy.sparse
 
 from polystab_drake.geometry import _locator_kernels as kernels
+from polystab_drake.geometry.errors import PolytopeError
 
 TIE_TOLERANCE = 1e-12
 """Facets whose distances are within this many metres of the minimum tie (lowest index wins)."""
@@ -61,10 +62,13 @@ _FLOAT64 = np.dtype(np.float64)
 
 
 def _as_point(y) -> np.ndarray:
-    """y as a float64 vector, or ValueError naming its shape."""
-    point = np.asarray(y, dtype=np.float64)
+    """y as a float64 vector, or PolytopeError naming its shape."""
+    try:
+        point = np.asarray(y, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise PolytopeError(f"y must be an array of numbers: {error}") from error
     if point.shape != (3,):
-        raise ValueError(f"y must have shape (3,), got {point.shape}")
+        raise PolytopeError(f"y must have shape (3,), got {point.shape}")
     return point
 
 
@@ -246,24 +250,24 @@ class FacetLocator:
         offsets = np.ascontiguousarray(offsets, dtype=np.float64)
         facet_count = len(normals)
         if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 3:
-            raise ValueError(f"vertices must be (K, 3) with K >= 3, got {vertices.shape}")
+            raise PolytopeError(f"vertices must be (K, 3) with K >= 3, got {vertices.shape}")
         if normals.shape != (facet_count, 3) or facet_count == 0:
-            raise ValueError(f"normals must be (M, 3) with M >= 1, got {normals.shape}")
+            raise PolytopeError(f"normals must be (M, 3) with M >= 1, got {normals.shape}")
         if offsets.shape != (facet_count,):
-            raise ValueError(f"offsets must be ({facet_count},), got {offsets.shape}")
+            raise PolytopeError(f"offsets must be ({facet_count},), got {offsets.shape}")
         if not (np.all(np.isfinite(vertices)) and np.all(np.isfinite(normals))):
-            raise ValueError("vertices and normals must be finite")
+            raise PolytopeError("vertices and normals must be finite")
         if not np.all(np.isfinite(offsets)):
-            raise ValueError("offsets must be finite")
+            raise PolytopeError("offsets must be finite")
         normal_error = np.abs(np.linalg.norm(normals, axis=1) - 1.0)
         if normal_error.max() > 1e-9:
-            raise ValueError(
+            raise PolytopeError(
                 f"normals must be unit vectors (worst |1 - |a_i||: {normal_error.max():.2e})"
             )
         if leaf_size < 1:
-            raise ValueError(f"leaf_size must be positive, got {leaf_size}")
+            raise PolytopeError(f"leaf_size must be positive, got {leaf_size}")
         if not (np.isfinite(map_density) and map_density > 0.0):
-            raise ValueError(f"map_density must be positive and finite, got {map_density}")
+            raise PolytopeError(f"map_density must be positive and finite, got {map_density}")
         if isinstance(facets, np.ndarray) and facets.ndim == 2:
             degrees = np.full(len(facets), facets.shape[1], dtype=np.int64)
             corners = np.ascontiguousarray(facets, dtype=np.int64).ravel()
@@ -271,16 +275,16 @@ class FacetLocator:
             degrees = np.fromiter((len(f) for f in facets), dtype=np.int64, count=len(facets))
             corners = np.concatenate([np.asarray(f, dtype=np.int64).ravel() for f in facets])
         if len(degrees) != facet_count:
-            raise ValueError(f"{len(degrees)} facets for {facet_count} normals")
+            raise PolytopeError(f"{len(degrees)} facets for {facet_count} normals")
         if degrees.min() < 3:
-            raise ValueError("every facet needs at least 3 vertices")
+            raise PolytopeError("every facet needs at least 3 vertices")
         if corners.min() < 0 or corners.max() >= len(vertices):
-            raise ValueError("facet vertex index out of range")
+            raise PolytopeError("facet vertex index out of range")
         corner_starts = np.concatenate(([0], np.cumsum(degrees)))
         if adjacency is not None:
             adjacency = scipy.sparse.csr_matrix(adjacency)
             if adjacency.shape != (facet_count, facet_count):
-                raise ValueError(
+                raise PolytopeError(
                     f"adjacency must be ({facet_count}, {facet_count}), got {adjacency.shape}"
                 )
 
@@ -290,7 +294,6 @@ class FacetLocator:
         self._degrees = degrees
         self._corners = corners
         self._corner_starts = corner_starts
-        self._brute_force_data = None
 
         centroids = (
             np.add.reduceat(vertices[corners], corner_starts[:-1], axis=0) / degrees[:, None]
@@ -460,114 +463,153 @@ class FacetLocator:
         self.__dict__.update(state)
         self._fresh_points = _fresh_points()
 
+    def _check(self, code: int, y: np.ndarray, hint: int) -> None:
+        """Raise the PolytopeError of a kernel's failure code (see `kernels._point_error`)."""
+        if code == kernels.BAD_SHAPE:
+            raise PolytopeError(f"y must have shape (3,), got {np.shape(y)}")
+        if code == kernels.NOT_FINITE:
+            raise PolytopeError(f"y must be finite, got {y}")
+        if code == kernels.BAD_HINT:
+            raise PolytopeError(
+                f"hint must be -1 (none) or a facet index in [0, {self.facet_count}), got {hint}"
+            )
+
     def query(self, y: np.ndarray, hint: int = -1) -> tuple[int, float, np.ndarray]:
         """(nearest facet index, signed distance to the surface, closest surface point).
 
         `hint` is a facet expected to be near, normally the previous answer (-1: none); it
         only speeds the search up. The closest point is a new array on every call.
+
+        Raises:
+            PolytopeError: y is not 3 finite numbers, or hint is neither -1 nor a facet.
         """
         # A query costs a few microseconds, so the checks are the cheapest that keep every
-        # input safe: a float64 vector goes to the kernel as it is (which checks its length
-        # and finiteness), anything else through numpy first.
+        # input safe: a float64 vector goes to the kernel as it is (which checks its length,
+        # finiteness and the hint), anything else through numpy first.
         if type(y) is not np.ndarray or y.dtype is not _FLOAT64 or y.ndim != 1:
             y = _as_point(y)
         closest = next(self._fresh_points)
         index, signed = kernels.query_point(y, hint, self._data, closest)
         if index < 0:
-            if index == -2:
-                raise ValueError(f"y must have shape (3,), got {y.shape}")
-            raise ValueError(f"y must be finite, got {y}")
+            self._check(index, y, hint)
         return index, signed, closest
 
     def query_many(
         self, Y: np.ndarray, hint: int = -1
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Answer the rows of Y in order, each seeded with the previous answer.
+        """`query` for each row of Y (in parallel with numba; each query seeded with the
+        previous answer of its batch of rows, the first with `hint`).
 
         Returns (indices (K,), signed distances (K,), closest points (K, 3)).
         """
-        points = np.ascontiguousarray(Y, dtype=np.float64)
-        if points.ndim != 2 or points.shape[1] != 3:
-            raise ValueError(f"Y must have shape (K, 3), got {points.shape}")
-        if not np.all(np.isfinite(points)):
-            raise ValueError("Y must be finite")
+        points = self._as_points(Y)
+        self._check_hint(hint)
         indices = np.empty(len(points), dtype=np.int64)
         signed = np.empty(len(points))
         closest = np.empty((len(points), 3))
         kernels.query_points(points, int(hint), self._data, indices, signed, closest)
         return indices, signed, closest
 
-    def _padded_polygons(self):
-        """Facet polygons padded to the largest vertex count, in facet order (brute force)."""
-        if self._brute_force_data is None:
-            width = int(self._degrees.max())
-            slot = np.arange(width)
-            valid = slot[None, :] < self._degrees[:, None]
-            position = self._corner_starts[:-1, None] + np.minimum(
-                slot, self._degrees[:, None] - 1
-            )
-            following = self._corner_starts[:-1, None] + np.where(
-                slot[None, :] + 1 < self._degrees[:, None], slot[None, :] + 1, 0
-            )
-            start = self.vertices[self._corners[position]]
-            vector = self.vertices[self._corners[following]] - start
-            outward = np.cross(vector, self.normals[:, None, :])
-            centroid = (
-                np.add.reduceat(self.vertices[self._corners], self._corner_starts[:-1], axis=0)
-                / self._degrees[:, None]
-            )
-            flip = np.einsum("ikj,ikj->ik", centroid[:, None, :] - start, outward) > 0.0
-            outward[flip] *= -1.0
-            length_squared = np.einsum("ikj,ikj->ik", vector, vector)
-            inverse = np.divide(
-                1.0, length_squared, out=np.zeros_like(length_squared), where=length_squared > 0
-            )
-            self._brute_force_data = (valid, start, vector, outward, inverse)
-        return self._brute_force_data
+    def nearest_facets(self, y: np.ndarray, tolerance: float = 0.0, hint: int = -1) -> np.ndarray:
+        """The facets whose polygon distance to y is within tolerance (plus `TIE_TOLERANCE`)
+        of the smallest, ascending (Algorithm 3.2.3's set J). The first is `query`'s facet."""
+        tolerance = self._check_length(tolerance, "tolerance")
+        y = _as_point(y)
+        count, facets = kernels.near_facets(y, hint, tolerance, -1.0, self._data)
+        if count < 0:
+            self._check(count, y, hint)
+        return facets
 
-    def polygon_distances(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(d_i(y), a_i y + b_i, closest point of each facet polygon), vectorized over facets."""
-        y0, y1, y2 = np.asarray(y, dtype=np.float64)
-        valid, start, vector, outward, inverse = self._padded_polygons()
-        a0, a1, a2 = self.normals.T
-        plane = a0 * y0 + a1 * y1 + a2 * y2 + self.offsets
-        p0 = (y0 - plane * a0)[:, None]
-        p1 = (y1 - plane * a1)[:, None]
-        p2 = (y2 - plane * a2)[:, None]
-        v0, v1, v2 = start[..., 0], start[..., 1], start[..., 2]
-        d0, d1, d2 = vector[..., 0], vector[..., 1], vector[..., 2]
-        test = (
-            (p0 - v0) * outward[..., 0] + (p1 - v1) * outward[..., 1] + (p2 - v2) * outward[..., 2]
-        )
-        failed = (test > 0.0) & valid
-        t = ((y0 - v0) * d0 + (y1 - v1) * d1 + (y2 - v2) * d2) * inverse
-        t = np.minimum(np.maximum(t, 0.0), 1.0)
-        q0, q1, q2 = v0 + t * d0, v1 + t * d1, v2 + t * d2
-        r0, r1, r2 = y0 - q0, y1 - q1, y2 - q2
-        squared = np.where(failed, r0 * r0 + r1 * r1 + r2 * r2, np.inf)
-        nearest_edge = np.argmin(squared, axis=1)
-        rows = np.arange(len(plane))
-        inside = ~failed.any(axis=1)
-        distance = np.where(inside, np.abs(plane), np.sqrt(squared[rows, nearest_edge]))
-        closest = np.where(
-            inside[:, None],
-            np.column_stack((p0[:, 0], p1[:, 0], p2[:, 0])),
-            np.column_stack(
-                (q0[rows, nearest_edge], q1[rows, nearest_edge], q2[rows, nearest_edge])
-            ),
-        )
-        return distance, plane, closest
+    def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray:
+        """The facets whose polygon is within `radius` of y (closed), ascending."""
+        radius = self._check_length(radius, "radius")
+        y = _as_point(y)
+        count, facets = kernels.near_facets(y, -1, 0.0, radius, self._data)
+        if count < 0:
+            self._check(count, y, -1)
+        return facets
+
+    def nearest_facets_many(
+        self, Y: np.ndarray, tolerance: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """`nearest_facets` for each row of Y, in CSR form: (indptr (K + 1,), indices); row
+        k's facets are indices[indptr[k]:indptr[k + 1]]."""
+        tolerance = self._check_length(tolerance, "tolerance")
+        points = self._as_points(Y)
+        indptr = np.zeros(len(points) + 1, dtype=np.int64)
+        return indptr, kernels.near_facets_many(points, tolerance, -1.0, self._data, indptr)
+
+    def facets_within_many(self, Y: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """`facets_within` for each row of Y, in CSR form as `nearest_facets_many`."""
+        radius = self._check_length(radius, "radius")
+        points = self._as_points(Y)
+        indptr = np.zeros(len(points) + 1, dtype=np.int64)
+        return indptr, kernels.near_facets_many(points, 0.0, radius, self._data, indptr)
+
+    def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool:
+        """Whether a_i y + b_i <= tolerance for every facet (branch and bound on the tree)."""
+        y = _as_point(y)
+        answer = kernels.contains_point(y, float(tolerance), self._data)
+        if answer < 0:
+            self._check(answer, y, -1)
+        return answer == 1
+
+    def contains_many(self, Y: np.ndarray, tolerance: float = 0.0) -> np.ndarray:
+        """`contains` for each row of Y: (K,) bools."""
+        points = self._as_points(Y)
+        inside = np.empty(len(points), dtype=bool)
+        kernels.contains_points(points, float(tolerance), self._data, inside)
+        return inside
+
+    def facet_distances(
+        self, y: np.ndarray, facets: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(distance from y to each facet polygon, a_i y + b_i, closest point of each polygon)
+        for the facet indices `facets` (default: every facet), by the kernel the queries use.
+        """
+        y = _as_point(y)
+        if not np.all(np.isfinite(y)):
+            raise PolytopeError(f"y must be finite, got {y}")
+        if facets is None:
+            facets = np.arange(self.facet_count)
+        facets = np.ascontiguousarray(facets, dtype=np.int64).ravel()
+        if len(facets) and (facets.min() < 0 or facets.max() >= self.facet_count):
+            raise PolytopeError(f"facet indices must be in [0, {self.facet_count})")
+        distances = np.empty(len(facets))
+        planes = np.empty(len(facets))
+        closest = np.empty((len(facets), 3))
+        kernels.facet_distances(y, facets, self._data, distances, planes, closest)
+        return distances, planes, closest
 
     def brute_force(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
-        """Reference answer by checking every facet polygon (numpy; slow, for tests).
+        """Reference answer by checking every facet polygon (slow, for tests).
 
         Same tie rule as `query`; the sign is + iff some a_i y + b_i > 0.
         """
-        distance, plane, closest = self.polygon_distances(y)
+        distance, plane, closest = self.facet_distances(y)
         smallest = distance.min()
         index = int(np.flatnonzero(distance <= smallest + TIE_TOLERANCE)[0])
         signed = float(smallest) if plane.max() > 0.0 else -float(smallest)
         return index, signed, closest[index].copy()
+
+    def _as_points(self, Y: np.ndarray) -> np.ndarray:
+        points = np.ascontiguousarray(Y, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 3:
+            raise PolytopeError(f"Y must have shape (K, 3), got {points.shape}")
+        if not np.all(np.isfinite(points)):
+            raise PolytopeError("Y must be finite")
+        return points
+
+    def _check_hint(self, hint: int) -> None:
+        if not (isinstance(hint, int | np.integer) and -1 <= hint < self.facet_count):
+            self._check(kernels.BAD_HINT, None, hint)
+
+    @staticmethod
+    def _check_length(value: float, name: str) -> float:
+        value = float(value)
+        if not (np.isfinite(value) and value >= 0.0):
+            raise PolytopeError(f"{name} must be finite and >= 0, got {value}")
+        return value
 
 
 def PolytopeArrays(polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:

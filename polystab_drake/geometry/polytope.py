@@ -38,6 +38,11 @@ def _frozen_sparse(matrix: csr_array) -> csr_array:
     return matrix
 
 
+def _rows(indptr: np.ndarray, indices: np.ndarray) -> list[np.ndarray]:
+    """The rows of a CSR index list: indices[indptr[k]:indptr[k + 1]] for each k."""
+    return np.split(indices, indptr[1:-1]) if len(indptr) > 1 else []
+
+
 class Polytope:
     """A bounded, full-dimensional convex polytope in R^3 with its facets and facet graph.
 
@@ -81,7 +86,7 @@ class Polytope:
         self._adjacency = _frozen_sparse(facet_graph.adjacency)
         self._route_graph = facet_graph.route_lengths
         self._arrays = distance.facet_arrays(
-            vertices, facet_ptr, polygon_vertices, self._normals, self._offsets, self._centroids
+            vertices, facet_ptr, polygon_vertices, self._normals, self._offsets
         )
         self._qp_program = None
         self._locator = None
@@ -235,7 +240,9 @@ class Polytope:
 
     @property
     def locator(self):
-        """The fast exact nearest-facet locator (`FacetLocator`), built on first use."""
+        """The facet index (`FacetLocator`) every "exact" query goes through, built on first
+        use: nearest facet, signed distance, closest point, the facets within a tolerance of
+        the nearest or within a radius, and containment, for one point or an (N, 3) array."""
         if self._locator is None:
             from polystab_drake.geometry.locator import FacetLocator
 
@@ -256,6 +263,9 @@ class Polytope:
         distance is positive outside P and negative inside. `hint`, the previous answer for a
         point that moved a little, makes the query cheaper, never different. Exact: it agrees
         with `nearest_facets(y)[0]` and `distance_to_surface(y)`.
+
+        Raises:
+            PolytopeError: y is not 3 finite numbers, or `hint` is neither -1 nor a facet.
         """
         locator = self._locator
         if locator is None:
@@ -277,53 +287,71 @@ class Polytope:
     def _points(self, y: np.ndarray) -> tuple[np.ndarray, bool]:
         array = np.asarray(y)
         if array.shape == (3,):
-            return as_finite_array(array, "y", (3,)).reshape(1, 3), True
+            return as_finite_array(array, "y", (3,)), True
         return as_finite_array(array, "y", (None, 3)), False
 
-    def _query(self, y: np.ndarray, method: str, tolerance: float) -> tuple:
-        points, single = self._points(y)
+    @staticmethod
+    def _check_tolerance(tolerance: float, name: str = "tolerance") -> float:
         if not (_is_number(tolerance) and np.isfinite(tolerance) and tolerance >= 0.0):
-            raise PolytopeError(f"tolerance must be finite and >= 0, got {tolerance}")
-        if method not in METHODS:
+            raise PolytopeError(f"{name} must be finite and >= 0, got {tolerance}")
+        return float(tolerance)
+
+    def _thesis_query(self, points: np.ndarray, method: str, tolerance: float):
+        """The thesis's methods (B.1.1 "projection", B.2.1 "qp") on points (K, 3)."""
+        if method == "projection":
+            return distance.projection_query(self._arrays, points, tolerance)
+        if method != "qp":
             raise PolytopeError(f"unknown method {method!r}: use one of {METHODS}")
-        if len(points) == 0:
-            return distance.SurfaceQuery(np.empty(0), np.empty((0, 3)), []), single
+        if self._qp_program is None:
+            self._qp_program = distance.VertexQP(
+                self._vertices, self._arrays.center, self._arrays.size
+            )
+        return distance.qp_query(self._arrays, points, tolerance, self._qp_program)
+
+    def _nearest(self, y: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray, bool]:
+        """(distances (K,), closest points (K, 3), single) of distance_to_surface and
+        closest_point."""
+        points, single = self._points(y)
         if method == "exact":
-            result = distance.exact_query(self._arrays, points, tolerance)
-        elif method == "projection":
-            result = distance.projection_query(self._arrays, points, tolerance)
-        else:
-            if self._qp_program is None:
-                self._qp_program = distance.VertexQP(
-                    self._vertices, self._arrays.center, self._arrays.size
-                )
-            result = distance.qp_query(self._arrays, points, tolerance, self._qp_program)
-        return result, single
+            if single:
+                _, signed, closest = self.locator.query(points)
+                return np.array([abs(signed)]), closest[None], True
+            _, signed, closest = self.locator.query_many(points)
+            return np.abs(signed), closest, False
+        if len(points) == 0 and method in METHODS:
+            return np.empty(0), np.empty((0, 3)), False
+        result = self._thesis_query(np.atleast_2d(points), method, 0.0)
+        return result.distances, result.closest_points, single
 
     def signed_distances(self, y: np.ndarray) -> np.ndarray:
         """a_i y + b_i for every facet: (M,) for one point (3,), (K, M) for points (K, 3)."""
         points, single = self._points(y)
-        signed = points @ self._normals.T + self._offsets
-        return signed[0] if single else signed
+        return points @ self._normals.T + self._offsets
 
     def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool | np.ndarray:
-        """Whether a_i y + b_i <= tolerance for all i: a bool, or (K,) bools for (K, 3)."""
-        signed = np.atleast_2d(self.signed_distances(y))
-        inside = np.all(signed <= tolerance, axis=1)
-        return bool(inside[0]) if np.shape(y) == (3,) else inside
+        """Whether a_i y + b_i <= tolerance for all i: a bool, or (K,) bools for (K, 3).
+
+        Through the facet index (branch and bound over the facet tree, not all M planes).
+        """
+        points, single = self._points(y)
+        if not (_is_number(tolerance) and np.isfinite(tolerance)):
+            raise PolytopeError(f"tolerance must be a finite number, got {tolerance}")
+        if single:
+            return self.locator.contains(points, float(tolerance))
+        return self.locator.contains_many(points, float(tolerance))
 
     def distance_to_surface(self, y: np.ndarray, method: Method = "exact") -> float | np.ndarray:
         """Distance (>= 0) from y to the surface of P, inside or outside.
 
         Inside P it is min_i |a_i y + b_i|; outside, the distance to P.
         """
-        result, single = self._query(y, method, 0.0)
-        return float(result.distances[0]) if single else result.distances
+        distances, _, single = self._nearest(y, method)
+        return float(distances[0]) if single else distances
 
     def closest_point(self, y: np.ndarray, method: Method = "exact") -> np.ndarray:
         """The point of the surface of P closest to y: (3,), or (K, 3) for points (K, 3)."""
-        result, single = self._query(y, method, 0.0)
-        return result.closest_points[0] if single else result.closest_points
+        _, closest, single = self._nearest(y, method)
+        return closest[0] if single else closest
 
     def nearest_facets(
         self, y: np.ndarray, tolerance: float = 0.0, method: Method = "exact"
@@ -331,11 +359,31 @@ class Polytope:
         """The facets whose distance to y is within ``tolerance`` of the minimum, ascending.
 
         This is the set J of Algorithm 3.2.3; a facet's distance is the distance from y to the
-        facet polygon. Ties are decided with a round-off slack of 1e-12 times the part's size
-        (1e-7 for the QP's closest point). One point gives an int array, points (K, 3) a list.
+        facet polygon. Ties are decided with a round-off slack of 1e-12 m
+        (`locator.TIE_TOLERANCE`; 1e-7 times the part's size for the QP's closest point).
+        One point gives an int array, points (K, 3) a list.
         """
-        result, single = self._query(y, method, tolerance)
+        points, single = self._points(y)
+        tolerance = self._check_tolerance(tolerance)
+        if method == "exact":
+            if single:
+                return self.locator.nearest_facets(points, tolerance)
+            indptr, facets = self.locator.nearest_facets_many(points, tolerance)
+            return _rows(indptr, facets)
+        if len(points) == 0 and method in METHODS:
+            return []
+        result = self._thesis_query(np.atleast_2d(points), method, tolerance)
         return result.nearest_facets[0] if single else result.nearest_facets
+
+    def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
+        """The facets whose polygon is within ``radius`` of y (closed), ascending: an int
+        array for one point (3,), a list of them for points (K, 3)."""
+        points, single = self._points(y)
+        radius = self._check_tolerance(radius, "radius")
+        if single:
+            return self.locator.facets_within(points, radius)
+        indptr, facets = self.locator.facets_within_many(points, radius)
+        return _rows(indptr, facets)
 
     # ------------------------------------------------------------------------------ graph
 
