@@ -202,11 +202,12 @@ class SurfacePath:
 
 
 def _FacetsHolding(polytope, point, tolerance) -> list[int]:
-    """The facets whose closed polygon holds `point` (empty if it is off the surface)."""
-    signed = polytope.normals @ point + polytope.offsets
-    if np.any(signed > tolerance):
+    """The facets whose closed polygon holds `point`, to `tolerance` (empty if it is off the
+    surface): inside P to the tolerance, and within it of the polygon (the facet index)."""
+    point = np.asarray(point, dtype=float)
+    if not polytope.contains(point, tolerance):
         return []
-    return [int(i) for i in np.flatnonzero(np.abs(signed) <= tolerance)]
+    return [int(i) for i in polytope.facets_within(point, tolerance)]
 
 
 def CirclePath(

@@ -6,7 +6,6 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
-import polystab_drake.systems.selector as selector_module
 from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm
 from polystab_drake.geometry import Polytope
 from polystab_drake.systems import feedback_linearization as fl
@@ -97,14 +96,10 @@ def _SlowSelect(selector, y, ydot, current):
         (Polytope.sphere([0.15, 0.15, 0.15], 0.05, 12000), "transversal"),
     ],
 )
-def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score, monkeypatch):
-    if polytope.num_facets == 1200:
-        # Candidates from the centroid grid (as above the scan threshold), not the full scan.
-        monkeypatch.setattr(selector_module, "SCAN_ALL_FACETS", 0)
+def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score):
     selector = FacetSelector(
         polytope, period=0.01, dwell_time=0.15, epsilon=0.01, ridge_score=ridge_score
     )
-    assert (selector._centroid_grid is None) == (polytope.num_facets <= 6)
     generator = np.random.default_rng(7)
     center = polytope.vertices.mean(axis=0)
     compared = near = 0
@@ -132,15 +127,3 @@ def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score, mon
             )
             compared += 1
     assert near > compared // 2  # the compiled case was exercised
-
-
-def test_centroid_grid_candidates_hold_every_centroid_within_the_radius():
-    generator = np.random.default_rng(11)
-    centroids = generator.uniform(-0.05, 0.05, (5000, 3))
-    grid = selector_module.CentroidGrid(centroids, 0.012)
-    for y in generator.uniform(-0.08, 0.08, (200, 3)):
-        candidates = grid.Candidates(y)
-        assert len(np.unique(candidates)) == len(candidates)
-        within = np.flatnonzero(np.linalg.norm(centroids - y, axis=1) <= 0.012)
-        assert set(within) <= set(candidates.tolist())
-    assert len(grid.Candidates(np.array([1.0, 0.0, 0.0]))) == 0  # far outside: none

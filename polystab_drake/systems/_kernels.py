@@ -1,7 +1,8 @@
-"""Small compiled kernels for the per-step hot paths (numba, cached on disk).
+"""Small compiled control kernels for the per-step hot paths (numba, cached on disk).
 
 Each kernel does what a few numpy calls did, without their per-call overhead (a 4 x 4
-``np.linalg.solve`` costs about 20 us, almost all of it dispatch).
+``np.linalg.solve`` costs about 20 us, almost all of it dispatch). Geometry (distances,
+nearest facets) is not here: it is the polytope's facet index's (`geometry.locator`).
 """
 
 from __future__ import annotations
@@ -84,88 +85,25 @@ def FeedbackTorque(
 
 
 @numba.njit(cache=True)
-def PolygonDistances(
-    y, facets, normals, offsets, inward, inward_offset, start, edge, inverse_length2
-):
-    """Exact distance from y to each facet polygon of `facets` (the tables of the selector's
-    `_FacetPolygons`): |a y + b| when y projects inside the polygon, else the distance to the
-    nearest edge segment."""
-    result = np.empty(len(facets))
-    num_edges = start.shape[1]
-    for s in range(len(facets)):
-        m = facets[s]
-        inside = True
-        for k in range(num_edges):
-            projection = inward[m, k, 0] * y[0] + inward[m, k, 1] * y[1] + inward[m, k, 2] * y[2]
-            if not projection >= inward_offset[m, k]:
-                inside = False
-                break
-        if inside:
-            result[s] = abs(
-                normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
-            )
-            continue
-        best = np.inf
-        for k in range(num_edges):
-            r0 = y[0] - start[m, k, 0]
-            r1 = y[1] - start[m, k, 1]
-            r2 = y[2] - start[m, k, 2]
-            e0, e1, e2 = edge[m, k, 0], edge[m, k, 1], edge[m, k, 2]
-            along = (r0 * e0 + r1 * e1 + r2 * e2) * inverse_length2[m, k]
-            along = min(max(along, 0.0), 1.0)
-            d0, d1, d2 = r0 - along * e0, r1 - along * e1, r2 - along * e2
-            best = min(best, d0 * d0 + d1 * d1 + d2 * d2)
-        result[s] = np.sqrt(best)
-    return result
-
-
-@numba.njit(cache=True)
 def NearFacetChoice(
     y,
     ydot,
     current,
-    candidates,
-    centroids,
-    facet_radii,
-    epsilon,
+    near,
     hysteresis,
     hysteresis_speed,
     printed_score,
-    tangent_bases,
     normals,
     offsets,
-    inward,
-    inward_offset,
-    start,
-    edge,
-    inverse_length2,
+    tangent_bases,
 ):
     """The selector's near-surface decision around the current facet, in one compiled call:
-    J = the `candidates` (a superset, from the centroid ball query) within epsilon of y,
-    Algorithm 3.2.3 on J (`ChooseOnRidge` with the speed threshold and plane margin) and the
-    hysteresis rule around `current` (`FacetSelector.SelectFacet`).
+    Algorithm 3.2.3 on J = `near` (the facets within epsilon of y, from the polytope's facet
+    index), with the speed threshold and plane margin (`ChooseOnRidge`) and the hysteresis
+    rule around `current` (`FacetSelector.SelectFacet`).
 
-    Returns the chosen facet, or -1 when the current facet is farther than epsilon or J is
-    empty or misses it (the caller then takes the general path)."""
-    tables = (normals, offsets, inward, inward_offset, start, edge, inverse_length2)
-    if PolygonDistances(y, np.array([current], dtype=np.int64), *tables)[0] > epsilon:
-        return -1
-    # J: the candidates whose centroid is within epsilon + their circumradius, then within
-    # epsilon by the exact point-to-polygon distance (the selector's _LocalFacetsWithin).
-    within_reach = np.empty(len(candidates), dtype=np.int64)
-    count = 0
-    for s in range(len(candidates)):
-        m = candidates[s]
-        c0 = centroids[m, 0] - y[0]
-        c1 = centroids[m, 1] - y[1]
-        c2 = centroids[m, 2] - y[2]
-        reach = epsilon + facet_radii[m]
-        if c0 * c0 + c1 * c1 + c2 * c2 <= reach * reach:
-            within_reach[count] = m
-            count += 1
-    within_reach = within_reach[:count]
-    distances = PolygonDistances(y, within_reach, *tables)
-    near = within_reach[distances <= epsilon]  # any order: ties go to the lowest index below
+    Returns the chosen facet, or -1 when J is empty or misses the current facet (farther
+    than epsilon: the caller then takes the general path)."""
     count = len(near)
     if count == 0:
         return -1
@@ -218,29 +156,3 @@ def NearFacetChoice(
     else:
         better = scores[choice_slot] > scores[current_slot] + hysteresis
     return near[choice_slot] if better else current
-
-
-@numba.njit(cache=True)
-def GridCandidates(y, origin, cell_size, shape, cell_starts, cell_facets):
-    """The facets whose centroid lies in the 27 grid cells around y's cell (`CentroidGrid`):
-    a superset of the facets with centroid within `cell_size` of y. Empty far outside the
-    grid."""
-    index = np.empty(3, dtype=np.int64)
-    for d in range(3):
-        index[d] = np.int64(np.floor((y[d] - origin[d]) / cell_size))
-        if index[d] < -1 or index[d] > shape[d]:
-            return np.empty(0, dtype=np.int64)
-    count = 0
-    for pass_ in range(2):  # count, then fill
-        if pass_ == 1:
-            result = np.empty(count, dtype=np.int64)
-            count = 0
-        for i in range(max(index[0] - 1, 0), min(index[0] + 2, shape[0])):
-            for j in range(max(index[1] - 1, 0), min(index[1] + 2, shape[1])):
-                for k in range(max(index[2] - 1, 0), min(index[2] + 2, shape[2])):
-                    cell = (i * shape[1] + j) * shape[2] + k
-                    start, end = cell_starts[cell], cell_starts[cell + 1]
-                    if pass_ == 1:
-                        result[count : count + end - start] = cell_facets[start:end]
-                    count += end - start
-    return result

@@ -50,15 +50,13 @@ h = v_h = 0, which switches the hysteresis off and leaves the rule above). A tan
 target farther than h outside P makes the facets' controllers disagree; the selector then
 alternates (at most once per dwell) and holds the point within about that distance.
 
-Cost. The update first tests the current facet c: if its exact distance is within epsilon
-(the common case while sliding along the surface), d_min <= epsilon for sure, the coarse
-test is skipped, and J is found locally: a k-d tree ball query on the facet centroids
-(radius epsilon + the facet circumradius) gives candidates, their exact point-to-polygon
-distances give J, in O(log M + |J|). (A breadth-first search over the facet graph from c
-was the first version; on the 12000-facet sphere, where J holds ~150 facets of 1.6 mm, its
-Python loop cost 1.9 ms an update.) Otherwise the selector runs the O(M) coarse test of
-Algorithm 3.2.1 and the global geometry query `_LocateNearestFacets`, the one method a
-faster nearest-facet locator replaces.
+Cost. Every geometric question goes to the polytope's facet index (`Polytope.locator`, the
+compiled `FacetLocator`): the update first asks it for J, the facets within epsilon of y (one
+pass over its facet tree, O(log M + |J|)); if the current facet c is in J (the common case
+while sliding along the surface), d_min <= epsilon for sure, the coarse test is skipped, and
+Algorithm 3.2.3 with the hysteresis rule runs on J in one compiled call (`NearFacetChoice`).
+Otherwise the selector runs the O(M) coarse test of Algorithm 3.2.1 and, near, J again, or,
+far, the index's nearest facets (`_LocateNearestFacets`).
 """
 
 from __future__ import annotations
@@ -67,9 +65,8 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
-from scipy.spatial import cKDTree
 
-from polystab_drake.systems._kernels import GridCandidates, NearFacetChoice, PolygonDistances
+from polystab_drake.systems._kernels import NearFacetChoice
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -91,40 +88,6 @@ _SUCCEEDED = EventStatus.Succeeded()
 NEVER = -1e9
 # Scores closer than this are ties (broken to the lowest index).
 TIE_TOLERANCE = 1e-12
-# Up to this many facets the compiled near-surface test scans every facet (a few us); above,
-# it takes its candidates from a grid of the facet centroids (`CentroidGrid`).
-SCAN_ALL_FACETS = 4096
-# The most cells a centroid grid may have (its cells grow beyond the query radius if needed).
-MAX_GRID_CELLS = 1 << 21
-
-
-class CentroidGrid:
-    """A uniform grid of the facet centroids, read-only, for compiled candidate queries:
-    `GridCandidates` returns the facets in the 27 cells around a point, a superset of those
-    with centroid within `radius` of it (cells at least `radius` wide). The k-d tree's ball
-    query gives the same superset role from Python but returns a list (~30 us at 12000
-    facets, ~120 us at 100000, per step)."""
-
-    def __init__(self, centroids: np.ndarray, radius: float):
-        lower, upper = centroids.min(axis=0), centroids.max(axis=0)
-        cell_size = float(radius)
-        while np.prod(np.floor((upper - lower) / cell_size) + 1) > MAX_GRID_CELLS:
-            cell_size *= 1.5
-        self.origin = np.ascontiguousarray(lower, dtype=float)
-        self.cell_size = cell_size
-        self.shape = (np.floor((upper - lower) / cell_size) + 1).astype(np.int64)
-        cells = np.floor((centroids - lower) / cell_size).astype(np.int64)
-        cells = np.minimum(cells, self.shape - 1)
-        flat = (cells[:, 0] * self.shape[1] + cells[:, 1]) * self.shape[2] + cells[:, 2]
-        order = np.argsort(flat, kind="stable")
-        self.cell_facets = np.ascontiguousarray(order, dtype=np.int64)
-        counts = np.bincount(flat, minlength=int(np.prod(self.shape)))
-        self.cell_starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-
-    def Candidates(self, y: np.ndarray) -> np.ndarray:
-        return GridCandidates(
-            y, self.origin, self.cell_size, self.shape, self.cell_starts, self.cell_facets
-        )
 
 
 class RidgeChoice(NamedTuple):
@@ -266,35 +229,17 @@ class FacetSelector(LeafSystem):
         self.ridge_score = ridge_score
 
         # Read-only tables (never written after construction).
-        self._normals = np.asarray(polytope.normals, dtype=float)
-        self._offsets = np.asarray(polytope.offsets, dtype=float)
-        self._tangent_bases = np.asarray(polytope.tangent_bases, dtype=float)
+        self._normals = np.ascontiguousarray(polytope.normals, dtype=float)
+        self._offsets = np.ascontiguousarray(polytope.offsets, dtype=float)
+        self._tangent_bases = np.ascontiguousarray(polytope.tangent_bases, dtype=float)
         self._signals = PackPolytopeFacets(polytope)
-        self._polygons = _FacetPolygons(polytope, self._normals, self._offsets)
-        self._centroids = np.asarray(polytope.facet_centroids, dtype=float)
-        self._facet_radii = np.max(
-            np.linalg.norm(self._polygons.start - self._centroids[:, None, :], axis=2), axis=1
-        )
-        self._largest_radius = float(self._facet_radii.max())
-        self._centroid_tree = cKDTree(self._centroids)
-        self._all_facets = np.arange(len(self._normals), dtype=np.int64)
-        self._centroid_grid = None
-        if len(self._normals) > SCAN_ALL_FACETS:
-            self._centroid_grid = CentroidGrid(
-                self._centroids, self.epsilon + self._largest_radius
-            )
-        self._tangent_bases_contiguous = np.ascontiguousarray(self._tangent_bases)
-        self._centroids = np.ascontiguousarray(self._centroids)
-        self._facet_radii = np.ascontiguousarray(self._facet_radii, dtype=float)
-        # Load the compiled kernels now, with the argument types of a run (numba specializes
-        # on layout and writability): a load costs 10-20 ms, inside the run's wall time if
-        # left to the first step.
-        self._NearChoice(np.array(self._centroids[0]), np.zeros(3), 0)
-        if distance_method == "exact":
-            # Build the polytope's lazy locator now (diagram construction), not in the
-            # simulator's initialization event, which the run's wall time includes.
-            polytope.locator  # noqa: B018
-            polytope.nearest_facet(np.array(self._centroids[0]))
+        # The facet index, built now (diagram construction), not in the simulator's
+        # initialization event, which the run's wall time includes; a first query and a first
+        # near choice load the compiled kernels (10-20 ms each, with the argument types of a
+        # run: numba specializes on layout and writability).
+        self._index = polytope.locator
+        self._NearChoice(np.array(polytope.facet_centroids[0]), np.zeros(3), 0)
+        polytope.nearest_facet(np.array(polytope.facet_centroids[0]))
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
         initial = np.array([0.0, NEVER, 0.0])
@@ -379,33 +324,22 @@ class FacetSelector(LeafSystem):
         return choice.facet if better else current
 
     def _NearChoice(self, y, ydot, current: int) -> int:
-        """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`); -1 when the
-        current facet is farther than epsilon (or J misses it): then the general path."""
-        if self._centroid_grid is None:
-            candidates = self._all_facets
-        else:
-            candidates = self._centroid_grid.Candidates(y)
-        polygons = self._polygons
+        """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`) on J from the
+        facet index; -1 when the current facet is farther than epsilon (not in J): then the
+        general path."""
+        y = np.ascontiguousarray(y, dtype=float)
         return int(
             NearFacetChoice(
-                np.ascontiguousarray(y),
-                np.ascontiguousarray(ydot),
+                y,
+                np.ascontiguousarray(ydot, dtype=float),
                 int(current),
-                candidates,
-                self._centroids,
-                self._facet_radii,
-                self.epsilon,
+                self._index.facets_within(y, self.epsilon),
                 self.hysteresis,
                 self.hysteresis_speed,
                 self.ridge_score == "printed",
-                self._tangent_bases_contiguous,
-                polygons.normals,
-                polygons.offsets,
-                polygons.inward,
-                polygons.inward_offset,
-                polygons.start,
-                polygons.edge,
-                polygons.inverse_length2,
+                self._normals,
+                self._offsets,
+                self._tangent_bases,
             )
         )
 
@@ -433,72 +367,43 @@ class FacetSelector(LeafSystem):
         """The facets whose distance to y is within `tolerance` of the smallest (ascending):
         the one global geometry query.
 
-        With the "exact" method the polytope's fast locator finds the nearest facet and its
-        distance d (microseconds, flat in the facet count); the other facets within
-        d + tolerance lie in a small ball (below), so a k-d tree ball query on the facet
-        centroids (widened by the largest facet circumradius) and exact distances of those
-        candidates give the rest. The thesis's methods ("projection", B.1.1; "qp", B.2.1)
-        scan every facet. `hint` (the current facet) only makes the locator faster.
+        With the "exact" method the polytope's facet index answers it (microseconds, flat in
+        the facet count; `hint`, the current facet, only makes it faster). The thesis's
+        methods ("projection", B.1.1; "qp", B.2.1) scan every facet.
         """
         if self.distance_method != "exact":
             return np.asarray(
                 self._polytope.nearest_facets(y, tolerance=tolerance, method=self.distance_method),
                 dtype=int,
             )
-        nearest, signed, closest = self._polytope.nearest_facet(y, -1 if hint is None else hint)
-        reach = abs(signed) + tolerance
-        if signed > 0:
-            # Outside, with c the closest point of P: every p in P has |p - y|^2 >=
-            # d^2 + |p - c|^2, so the facets within d + tolerance lie within
-            # sqrt(2 d tolerance + tolerance^2) of c.
-            center, radius = closest, np.sqrt(2.0 * signed * tolerance + tolerance**2)
-        else:
-            center, radius = y, reach
-        candidates = np.asarray(
-            self._centroid_tree.query_ball_point(center, radius + self._largest_radius),
-            dtype=int,
-        )
-        candidates = candidates[self.FacetDistances(y, candidates) <= reach]
-        return np.union1d(candidates, [nearest])
+        return self._index.nearest_facets(y, tolerance, -1 if hint is None else int(hint))
 
     def _GlobalFacetsWithin(self, y, hint: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """J, the facets within epsilon of y, and their distances (Algorithm 3.2.3's
+        point-to-set distances); empty if every facet is farther."""
+        if self.distance_method == "exact":
+            facets = self._index.facets_within(y, self.epsilon)
+            return facets, self.FacetDistances(y, facets)
         nearest = self._LocateNearestFacets(y, 0.0, hint)
         distance = float(self.FacetDistances(y, nearest[:1])[0])
         if distance > self.epsilon:
             return np.zeros(0, dtype=int), np.zeros(0)
-        # J: every facet within epsilon (Algorithm 3.2.3's point-to-set distances).
         facets = self._LocateNearestFacets(y, self.epsilon - distance, int(nearest[0]))
         distances = self.FacetDistances(y, facets)
         keep = distances <= self.epsilon
         return facets[keep], distances[keep]
 
     def _LocalFacetsWithin(self, y, start: int) -> tuple[np.ndarray, np.ndarray] | None:
-        """J, the facets within epsilon of y, found near y; None if the current facet
-        `start` is itself farther than epsilon (then the global test decides).
-
-        A facet within epsilon has its centroid within epsilon + its circumradius of y, so a
-        k-d tree ball query on the centroids gives a superset of J in O(log M + |J|), and the
-        exact point-to-polygon distances of those candidates give J.
-        """
+        """J, the facets within epsilon of y, and their distances; None if the current facet
+        `start` is itself farther than epsilon (then the global test decides)."""
         if self.FacetDistances(y, [start])[0] > self.epsilon:
             return None
-        candidates = np.asarray(
-            self._centroid_tree.query_ball_point(y, self.epsilon + self._largest_radius),
-            dtype=int,
-        )
-        reach = self.epsilon + self._facet_radii[candidates]
-        centroid_offsets = self._centroids[candidates] - y
-        candidates = candidates[
-            np.einsum("ij,ij->i", centroid_offsets, centroid_offsets) <= reach**2
-        ]
-        distances = self.FacetDistances(y, candidates)
-        within = distances <= self.epsilon
-        order = np.argsort(candidates[within])
-        return candidates[within][order], distances[within][order]
+        facets = self._index.facets_within(np.asarray(y, dtype=float), self.epsilon)
+        return facets, self.FacetDistances(y, facets)
 
     def FacetDistances(self, y, facets) -> np.ndarray:
-        """Exact distance from y to each facet polygon of `facets` (vectorized)."""
-        return self._polygons.Distances(np.asarray(y, dtype=float), np.asarray(facets, dtype=int))
+        """Exact distance from y to each facet polygon of `facets` (the facet index's)."""
+        return self._index.facet_distances(np.asarray(y, dtype=float), facets)[0]
 
     # -- context access ----------------------------------------------------------------------
     def get_end_effector_state_input_port(self):
@@ -516,52 +421,6 @@ class FacetSelector(LeafSystem):
 
     def GetLastSwitchTime(self, context) -> float:
         return float(context.get_discrete_state(self._state_index).GetAtIndex(LAST_SWITCH_TIME))
-
-
-class _FacetPolygons:
-    """Read-only per-facet edge tables for point-to-facet distances.
-
-    Loops are counter-clockwise about each outward normal and padded to the longest by
-    repeating the first vertex (a zero-length edge changes no distance).
-    """
-
-    def __init__(self, polytope, normals: np.ndarray, offsets: np.ndarray):
-        vertices = np.asarray(polytope.vertices, dtype=float)
-        # Polytope.facet_vertices is counter-clockwise seen from outside (the geometry's
-        # contract, tested there), so the loops need no reorientation here.
-        loops = [polytope.facet_vertices(i) for i in range(len(normals))]
-        size = max(len(loop) for loop in loops)
-        padded = np.empty((len(loops), size), dtype=np.int64)
-        for i, loop in enumerate(loops):
-            padded[i, : len(loop)] = loop
-            padded[i, len(loop) :] = loop[0]
-        start = vertices[padded]
-        edge = np.roll(start, -1, axis=1) - start
-        length2 = np.einsum("mkd,mkd->mk", edge, edge)
-        self.normals, self.offsets = normals, offsets
-        self.start = start
-        self.edge = edge
-        self.inverse_length2 = np.where(length2 > 0, 1.0 / np.where(length2 > 0, length2, 1), 0)
-        self.inward = np.cross(normals[:, None, :], edge)  # a x edge points into the polygon
-        # Inside iff (p - start) . inward >= 0 on every edge; with p = y - (a.y + b) a and
-        # inward perpendicular to a, that is y . inward >= start . inward.
-        self.inward_offset = np.einsum("mkd,mkd->mk", start, self.inward)
-        self.normals = np.ascontiguousarray(normals, dtype=float)
-        self.offsets = np.ascontiguousarray(offsets, dtype=float)
-        self.Distances(np.zeros(3), np.zeros(1, dtype=np.int64))  # compile / load the kernel
-
-    def Distances(self, y: np.ndarray, facets: np.ndarray) -> np.ndarray:
-        return PolygonDistances(
-            np.ascontiguousarray(y, dtype=float),
-            np.ascontiguousarray(facets, dtype=np.int64),
-            self.normals,
-            self.offsets,
-            self.inward,
-            self.inward_offset,
-            self.start,
-            self.edge,
-            self.inverse_length2,
-        )
 
 
 def AddFacetSelector(builder, scenario, polytope, linearization):

@@ -242,14 +242,15 @@ class SurfaceReference:
 
     @staticmethod
     def _FacetsHolding(polytope, start, end, tolerance) -> list[int]:
-        normals, offsets = np.asarray(polytope.normals), np.asarray(polytope.offsets)
+        """The facets holding the segment start -> end: both ends within `tolerance` of the
+        facet's polygon (a convex polygon then holds the whole segment), from the facet index."""
         for point in (start, end):
-            if np.any(normals @ point + offsets > tolerance):
+            if not polytope.contains(point, tolerance):
                 raise SurfaceReferenceError(f"way-point {point.tolist()} is outside the polytope")
-        on_plane = (np.abs(normals @ start + offsets) <= tolerance) & (
-            np.abs(normals @ end + offsets) <= tolerance
+        on_both = np.intersect1d(
+            polytope.facets_within(start, tolerance), polytope.facets_within(end, tolerance)
         )
-        facets = np.flatnonzero(on_plane).tolist()
+        facets = on_both.tolist()
         if not facets:
             raise SurfaceReferenceError(
                 f"segment {start.tolist()} -> {end.tolist()} is on no facet: put a way-point "
