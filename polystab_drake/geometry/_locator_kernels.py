@@ -14,7 +14,8 @@ parent)``: a leaf holds the facets at tree positions ``first .. first + count - 
 node (count 0) has the children ``first`` and ``first + 1``; per facet ``(first_edge,
 edge_count, facet_index, leaf)``; the tree position of each facet index; per edge ``(twin,
 start vertex, end vertex, facet)``; the facets around each vertex in CSR form; the direction
-map (a tree position per cell); and `INT_SCRATCH` integers of work space.
+map (a tree position per cell); per node the tree positions of its facets, ``(first,
+count)`` (contiguous under every node); and `INT_SCRATCH` integers of work space.
 
 Both live in one float64 array (`split` views its tail as the ints), because every array
 handed to a numba function costs about 0.1 us to unbox from Python and a query has a budget
@@ -48,7 +49,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 16
+HEADER = 17
 # Header slots of ints.
 (
     H_NODES,
@@ -67,7 +68,8 @@ HEADER = 16
     H_FLOAT_SCRATCH,
     H_INT_SCRATCH,
     H_FIRST_LEAF,
-) = range(16)
+    H_NODE_RANGES,
+) = range(17)
 # Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
 # the vertices' bounding box per axis (the direction map's scaling).
 F_MAP_SCALE = 6
@@ -967,15 +969,22 @@ def query_point(point, hint, data, closest):
 
 
 @njit(cache=True, parallel=True)
-def query_points(points, hint, data, indices, signed, closest):
+def query_points(points, hint, seed_step, data, indices, signed, closest):
     """`query_point` for each row of points (finite, checked by the caller), in parallel
-    tasks of `CHUNK_POINTS` rows, each query seeded with the previous answer of its task."""
+    tasks of `CHUNK_POINTS` rows. A row within `seed_step` of the previous one is seeded with
+    its answer (rows along a trajectory), any other with none (the direction map)."""
     floats, ints = split(data)
     count = points.shape[0]
     for task in prange((count + CHUNK_POINTS - 1) // CHUNK_POINTS):
         work = _fresh_work_space()
         seed = hint
         for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            if k > task * CHUNK_POINTS:
+                d0 = points[k, 0] - points[k - 1, 0]
+                d1 = points[k, 1] - points[k - 1, 1]
+                d2 = points[k, 2] - points[k - 1, 2]
+                if not d0 * d0 + d1 * d1 + d2 * d2 <= seed_step * seed_step:
+                    seed = -1
             seed, signed[k], closest[k, 0], closest[k, 1], closest[k, 2] = _nearest(
                 floats, ints, points[k, 0], points[k, 1], points[k, 2], seed, work
             )
@@ -1039,13 +1048,14 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
     node_ints = ints[H_NODE_INTS]
     facet_ints = ints[H_FACET_INTS]
     first_leaf = ints[H_FIRST_LEAF]
+    node_ranges = ints[H_NODE_RANGES]
     count = 0
-    stack[0] = 0  # node * 2 + (1 if taken whole)
+    stack[0] = 0
     top = 1
     while top > 0:
         top -= 1
-        node = stack[top] >> 1
-        whole = (stack[top] & 1) == 1
+        node = stack[top]
+        whole = False
         base = node_floats + NODE_WIDTH * node
         if not whole:
             if _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
@@ -1053,27 +1063,82 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
             if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
                 continue
             whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
+        if whole:  # every facet under the node, by its range of tree positions
+            first = ints[node_ranges + 2 * node]
+            size = ints[node_ranges + 2 * node + 1]
+            if fill:
+                if start + count + size > out.shape[0]:
+                    out = _grown(out, start + count + size)
+                for k in range(size):
+                    out[start + count + k] = ints[facet_ints + FACET_INT_WIDTH * (first + k) + 2]
+            count += size
+            continue
         if node < first_leaf:
-            stack[top] = 2 * (2 * node + 1) + (1 if whole else 0)
-            stack[top + 1] = 2 * (2 * node + 2) + (1 if whole else 0)
+            stack[top] = 2 * node + 1
+            stack[top + 1] = 2 * node + 2
             top += 2
             continue
         first = ints[node_ints + NODE_INT_WIDTH * node]
         for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
-            if not whole:
-                distance, _ = _facet_distance(floats, ints, position, y0, y1, y2, reach)
-                if not distance <= reach:
-                    continue
+            distance, _ = _facet_distance(floats, ints, position, y0, y1, y2, reach)
+            if not distance <= reach:
+                continue
             if fill:
                 if start + count == out.shape[0]:
-                    grown = np.empty(2 * out.shape[0] + 16, dtype=np.int64)
-                    grown[: out.shape[0]] = out
-                    out = grown
+                    out = _grown(out, start + count + 1)
                 out[start + count] = ints[facet_ints + FACET_INT_WIDTH * position + 2]
             count += 1
     if fill:
-        out[start : start + count].sort()
+        _ascending(out[start : start + count])
     return out, count
+
+
+@njit(cache=True)
+def _grown(out, needed):
+    """out copied into a larger array holding at least `needed` entries."""
+    grown = np.empty(max(needed, 2 * out.shape[0] + 16), dtype=np.int64)
+    grown[: out.shape[0]] = out
+    return grown
+
+
+@njit(cache=True)
+def _ascending(values):
+    """Sort nonnegative integers in place: insertion sort when few, else an LSD radix sort
+    with 11-bit digits (linear: a set J of thousands of facets is sorted in microseconds)."""
+    count = values.shape[0]
+    if count <= 32:
+        for i in range(1, count):
+            value = values[i]
+            j = i - 1
+            while j >= 0 and values[j] > value:
+                values[j + 1] = values[j]
+                j -= 1
+            values[j + 1] = value
+        return
+    largest = 0
+    for i in range(count):
+        largest = max(largest, values[i])
+    source = values
+    target = np.empty(count, dtype=np.int64)
+    buckets = np.empty(2048, dtype=np.int64)
+    shift = 0
+    swapped = False
+    while (largest >> shift) > 0:
+        buckets[:] = 0
+        for i in range(count):
+            buckets[(source[i] >> shift) & 2047] += 1
+        total = 0
+        for b in range(2048):
+            total, buckets[b] = total + buckets[b], total
+        for i in range(count):
+            digit = (source[i] >> shift) & 2047
+            target[buckets[digit]] = source[i]
+            buckets[digit] += 1
+        source, target = target, source
+        swapped = not swapped
+        shift += 11
+    if swapped:
+        values[:] = source
 
 
 @njit(cache=True)

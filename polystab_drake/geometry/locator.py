@@ -44,6 +44,7 @@ same kernels run as plain Python (slow, still exact) and the tree is built with 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -62,7 +63,9 @@ _FLOAT64 = np.dtype(np.float64)
 
 
 def _as_point(y) -> np.ndarray:
-    """y as a float64 vector, or PolytopeError naming its shape."""
+    """y as a float64 vector, or PolytopeError naming its shape (finiteness is the kernels')."""
+    if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
+        return y
     try:
         point = np.asarray(y, dtype=np.float64)
     except (TypeError, ValueError) as error:
@@ -420,6 +423,7 @@ class FacetLocator:
             star_indptr,
             star_facets,
             np.full(6 * map_size * map_size, -1, dtype=np.int64),
+            np.column_stack((node_start, node_count)).ravel(),
             np.zeros(kernels.INT_SCRATCH, dtype=np.int64),
         ]
         float_offsets = np.cumsum([0] + [len(p) for p in float_parts])
@@ -440,7 +444,8 @@ class FacetLocator:
         header[kernels.H_MAP_SIZE] = map_size
         header[kernels.H_FIRST_LEAF] = first_leaf
         header[kernels.H_FLOAT_SCRATCH] = float_offsets[4]
-        header[kernels.H_INT_SCRATCH] = int_offsets[8]
+        header[kernels.H_NODE_RANGES] = int_offsets[8]
+        header[kernels.H_INT_SCRATCH] = int_offsets[9]
         header_floats[kernels.F_INT_START] = float_offsets[-1]
         self._data = np.concatenate((*float_parts, np.concatenate(int_parts).view(np.float64)))
         floats, ints = kernels.split(self._data)
@@ -448,6 +453,8 @@ class FacetLocator:
         self._fresh_points = _fresh_points()
         self.adjacency = adjacency
         self.node_count = len(node_start)
+        # query_many seeds a row with the previous answer when the rows are this close.
+        self._seed_step = 4.0 * diameter / math.sqrt(facet_count)
 
     @property
     def facet_count(self) -> int:
@@ -468,7 +475,7 @@ class FacetLocator:
         if code == kernels.BAD_SHAPE:
             raise PolytopeError(f"y must have shape (3,), got {np.shape(y)}")
         if code == kernels.NOT_FINITE:
-            raise PolytopeError(f"y must be finite, got {y}")
+            raise PolytopeError(f"y holds NaN or infinite values: {y}")
         if code == kernels.BAD_HINT:
             raise PolytopeError(
                 f"hint must be -1 (none) or a facet index in [0, {self.facet_count}), got {hint}"
@@ -497,8 +504,9 @@ class FacetLocator:
     def query_many(
         self, Y: np.ndarray, hint: int = -1
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """`query` for each row of Y (in parallel with numba; each query seeded with the
-        previous answer of its batch of rows, the first with `hint`).
+        """`query` for each row of Y, in parallel (numba). A row within a few facet sizes
+        of the one before is seeded with that row's answer (a trajectory), others as `query`
+        without a hint; the first row with `hint`. Seeds change the time, never the answer.
 
         Returns (indices (K,), signed distances (K,), closest points (K, 3)).
         """
@@ -507,7 +515,9 @@ class FacetLocator:
         indices = np.empty(len(points), dtype=np.int64)
         signed = np.empty(len(points))
         closest = np.empty((len(points), 3))
-        kernels.query_points(points, int(hint), self._data, indices, signed, closest)
+        kernels.query_points(
+            points, int(hint), self._seed_step, self._data, indices, signed, closest
+        )
         return indices, signed, closest
 
     def nearest_facets(self, y: np.ndarray, tolerance: float = 0.0, hint: int = -1) -> np.ndarray:
@@ -549,6 +559,8 @@ class FacetLocator:
     def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool:
         """Whether a_i y + b_i <= tolerance for every facet (branch and bound on the tree)."""
         y = _as_point(y)
+        if not -math.inf < tolerance < math.inf:
+            raise PolytopeError(f"tolerance must be a finite number, got {tolerance}")
         answer = kernels.contains_point(y, float(tolerance), self._data)
         if answer < 0:
             self._check(answer, y, -1)
@@ -569,7 +581,7 @@ class FacetLocator:
         """
         y = _as_point(y)
         if not np.all(np.isfinite(y)):
-            raise PolytopeError(f"y must be finite, got {y}")
+            raise PolytopeError(f"y holds NaN or infinite values: {y}")
         if facets is None:
             facets = np.arange(self.facet_count)
         facets = np.ascontiguousarray(facets, dtype=np.int64).ravel()
@@ -597,7 +609,7 @@ class FacetLocator:
         if points.ndim != 2 or points.shape[1] != 3:
             raise PolytopeError(f"Y must have shape (K, 3), got {points.shape}")
         if not np.all(np.isfinite(points)):
-            raise PolytopeError("Y must be finite")
+            raise PolytopeError("Y holds NaN or infinite values")
         return points
 
     def _check_hint(self, hint: int) -> None:
@@ -606,6 +618,10 @@ class FacetLocator:
 
     @staticmethod
     def _check_length(value: float, name: str) -> float:
+        if type(value) is float and 0.0 <= value < math.inf:  # the common case, cheaply
+            return value
+        if not (isinstance(value, int | float | np.integer | np.floating) and value == value):
+            raise PolytopeError(f"{name} must be a finite number >= 0, got {value!r}")
         value = float(value)
         if not (np.isfinite(value) and value >= 0.0):
             raise PolytopeError(f"{name} must be finite and >= 0, got {value}")

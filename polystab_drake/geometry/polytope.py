@@ -38,9 +38,13 @@ def _frozen_sparse(matrix: csr_array) -> csr_array:
     return matrix
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def _rows(indptr: np.ndarray, indices: np.ndarray) -> list[np.ndarray]:
     """The rows of a CSR index list: indices[indptr[k]:indptr[k + 1]] for each k."""
-    return np.split(indices, indptr[1:-1]) if len(indptr) > 1 else []
+    bounds = indptr.tolist()
+    return [indices[start:end] for start, end in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
 class Polytope:
@@ -308,6 +312,10 @@ class Polytope:
             )
         return distance.qp_query(self._arrays, points, tolerance, self._qp_program)
 
+    def _is_plain_point(self, y: object) -> bool:
+        """Whether y is a float64 (3,) array: the kernels take it as it is (and check it)."""
+        return type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,)
+
     def _nearest(self, y: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray, bool]:
         """(distances (K,), closest points (K, 3), single) of distance_to_surface and
         closest_point."""
@@ -333,6 +341,8 @@ class Polytope:
 
         Through the facet index (branch and bound over the facet tree, not all M planes).
         """
+        if self._is_plain_point(y) and type(tolerance) is float:
+            return self.locator.contains(y, tolerance)
         points, single = self._points(y)
         if not (_is_number(tolerance) and np.isfinite(tolerance)):
             raise PolytopeError(f"tolerance must be a finite number, got {tolerance}")
@@ -345,11 +355,15 @@ class Polytope:
 
         Inside P it is min_i |a_i y + b_i|; outside, the distance to P.
         """
+        if method == "exact" and self._is_plain_point(y):  # the controller's case, cheaply
+            return abs(self.locator.query(y)[1])
         distances, _, single = self._nearest(y, method)
         return float(distances[0]) if single else distances
 
     def closest_point(self, y: np.ndarray, method: Method = "exact") -> np.ndarray:
         """The point of the surface of P closest to y: (3,), or (K, 3) for points (K, 3)."""
+        if method == "exact" and self._is_plain_point(y):
+            return self.locator.query(y)[2]
         _, closest, single = self._nearest(y, method)
         return closest[0] if single else closest
 
@@ -363,6 +377,8 @@ class Polytope:
         (`locator.TIE_TOLERANCE`; 1e-7 times the part's size for the QP's closest point).
         One point gives an int array, points (K, 3) a list.
         """
+        if method == "exact" and self._is_plain_point(y):
+            return self.locator.nearest_facets(y, tolerance)
         points, single = self._points(y)
         tolerance = self._check_tolerance(tolerance)
         if method == "exact":
@@ -378,6 +394,8 @@ class Polytope:
     def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
         """The facets whose polygon is within ``radius`` of y (closed), ascending: an int
         array for one point (3,), a list of them for points (K, 3)."""
+        if self._is_plain_point(y):
+            return self.locator.facets_within(y, radius)
         points, single = self._points(y)
         radius = self._check_tolerance(radius, "radius")
         if single:
