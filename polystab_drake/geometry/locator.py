@@ -332,6 +332,7 @@ class FacetLocator:
             1.0, length_squared, out=np.zeros_like(length_squared), where=length_squared > 0.0
         )
         edges = np.column_stack((points, edge_vectors, outward, inverse_length_squared))
+        del edge_vectors, outward, flip, length_squared, inverse_length_squared
         # Ridges and vertex stars for the walk over the surface (see kernels._walk).
         end_vertex = tree_corners[following]
         edge_ints = np.column_stack(
@@ -342,6 +343,7 @@ class FacetLocator:
         star_indptr = np.concatenate(
             ([0], np.cumsum(np.bincount(tree_corners, minlength=len(vertices))))
         )
+        del end_vertex, by_vertex, corner_owner, source
 
         offset_from_reference = (normals @ reference + offsets)[order]
         if kernels.HAVE_NUMBA:
@@ -447,7 +449,16 @@ class FacetLocator:
         header[kernels.H_NODE_RANGES] = int_offsets[8]
         header[kernels.H_INT_SCRATCH] = int_offsets[9]
         header_floats[kernels.F_INT_START] = float_offsets[-1]
-        self._data = np.concatenate((*float_parts, np.concatenate(int_parts).view(np.float64)))
+        # One array, filled part by part (two concatenations would hold three copies of the
+        # data at once: 1.3 GB more at a million facets).
+        self._data = np.empty(float_offsets[-1] + int_offsets[-1])
+        for start, part in zip(float_offsets, float_parts, strict=False):
+            self._data[start : start + len(part)] = part
+        del float_parts, records, edges
+        int_view = self._data[float_offsets[-1] :].view(np.int64)
+        for start, part in zip(int_offsets, int_parts, strict=False):
+            int_view[start : start + len(part)] = part
+        del int_parts, edge_ints, facet_ints, node_ints
         floats, ints = kernels.split(self._data)
         kernels.direction_map(floats, ints, map_size, ints[int_offsets[7] : int_offsets[8]])
         self._fresh_points = _fresh_points()
