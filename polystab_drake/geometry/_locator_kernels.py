@@ -1031,7 +1031,8 @@ def _plane_high(floats, base, y0, y1, y2, z_norm):
 @njit(cache=True)
 def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, start, fill):
     """The facets whose polygon is within `reach` of y: their indices go to out[start:] when
-    `fill` (out grows when it must); returns (out, count).
+    `fill` is 1 (ascending) or 2 (in tree order; out grows when it must); returns (out,
+    count).
 
     Top-down over the facet tree. A node is opened unless its lower bound (`_node_bound`)
     exceeds `reach`, or, with `ball` >= 0, its box is farther than `ball` from q (outside P
@@ -1088,7 +1089,7 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
                     out = _grown(out, start + count + 1)
                 out[start + count] = ints[facet_ints + FACET_INT_WIDTH * position + 2]
             count += 1
-    if fill:
+    if fill == 1:
         _ascending(out[start : start + count])
     return out, count
 
@@ -1157,10 +1158,11 @@ def _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work):
 
 
 @njit(cache=True)
-def near_facets(point, hint, tolerance, radius, data):
+def near_facets(point, hint, tolerance, radius, ascending, data):
     """The facets within `radius` of y (radius >= 0), or within `tolerance` of the nearest
-    facet's distance (radius < 0; ties: the tie tolerance), ascending; (failure code, empty)
-    as `query_point` for bad input, else (count, the indices)."""
+    facet's distance (radius < 0; ties: the tie tolerance), ascending (or, if not
+    `ascending`, in no particular order); (failure code, empty) as `query_point` for bad
+    input, else (count, the indices)."""
     floats, ints = split(data)
     error = _point_error(point, hint, ints[H_FACETS])
     if error < 0:
@@ -1172,7 +1174,7 @@ def near_facets(point, hint, tolerance, radius, data):
     reach, q0, q1, q2, ball = _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work)
     out, count = _collect(
         floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0],
-        np.empty(16, dtype=np.int64), 0, True,
+        np.empty(16, dtype=np.int64), 0, 1 if ascending else 2,
     )  # fmt: skip
     return count, out[:count]
 
@@ -1202,7 +1204,7 @@ def near_facets_many(points, tolerance, radius, data, indptr):
             reaches[k, 3] = q2
             reaches[k, 4] = ball
             _, indptr[k + 1] = _collect(
-                floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0], empty, 0, False
+                floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0], empty, 0, 0
             )
     indptr[0] = 0
     for k in range(count):
@@ -1214,7 +1216,7 @@ def near_facets_many(points, tolerance, radius, data, indptr):
             _collect(
                 floats, ints, points[k, 0], points[k, 1], points[k, 2], reaches[k, 0],
                 reaches[k, 1], reaches[k, 2], reaches[k, 3], reaches[k, 4], stack, out,
-                indptr[k], True,
+                indptr[k], 1,
             )  # fmt: skip
     return out
 

@@ -536,16 +536,17 @@ class FacetLocator:
         of the smallest, ascending (Algorithm 3.2.3's set J). The first is `query`'s facet."""
         tolerance = self._check_length(tolerance, "tolerance")
         y = _as_point(y)
-        count, facets = kernels.near_facets(y, hint, tolerance, -1.0, self._data)
+        count, facets = kernels.near_facets(y, hint, tolerance, -1.0, True, self._data)
         if count < 0:
             self._check(count, y, hint)
         return facets
 
-    def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray:
-        """The facets whose polygon is within `radius` of y (closed), ascending."""
+    def facets_within(self, y: np.ndarray, radius: float, ascending: bool = True) -> np.ndarray:
+        """The facets whose polygon is within `radius` of y (closed), ascending (or, with
+        ``ascending=False``, in no particular order, which saves the sort)."""
         radius = self._check_length(radius, "radius")
         y = _as_point(y)
-        count, facets = kernels.near_facets(y, -1, 0.0, radius, self._data)
+        count, facets = kernels.near_facets(y, -1, 0.0, radius, bool(ascending), self._data)
         if count < 0:
             self._check(count, y, -1)
         return facets

@@ -55,8 +55,11 @@ compiled `FacetLocator`): the update first asks it for J, the facets within epsi
 pass over its facet tree, O(log M + |J|)); if the current facet c is in J (the common case
 while sliding along the surface), d_min <= epsilon for sure, the coarse test is skipped, and
 Algorithm 3.2.3 with the hysteresis rule runs on J in one compiled call (`NearFacetChoice`).
-Otherwise the selector runs the O(M) coarse test of Algorithm 3.2.1 and, near, J again, or,
-far, the index's nearest facets (`_LocateNearestFacets`).
+Otherwise J comes from the index from scratch and, when it is empty (every facet farther
+than epsilon: Algorithm 3.2.1's coarse test would have sent the point to the same place, or
+found a plane but no polygon within epsilon), the index's nearest facets decide
+(`_LocateNearestFacets`). With the thesis's distance methods ("projection", "qp") the O(M)
+coarse test of Algorithm 3.2.1 screens first, as printed.
 """
 
 from __future__ import annotations
@@ -294,6 +297,11 @@ class FacetSelector(LeafSystem):
         if local is not None:
             # Near: the current facet is within epsilon, so d_min <= epsilon and J is local.
             near, near_distances = local
+        elif self.distance_method == "exact":
+            # Algorithm 3.2.1, lines 2-4, by the facet index: J is empty when every facet is
+            # farther than epsilon, which the coarse test (some |a_i y + b_i| <= epsilon, a
+            # lower bound) only screens for; both cases then take the closest point below.
+            near, near_distances = self._GlobalFacetsWithin(y, current)
         else:
             # Coarse distances from xi1 (Algorithm 3.2.1, lines 2-4).
             if np.min(np.abs(self._normals @ y + self._offsets)) > self.epsilon:
@@ -333,7 +341,7 @@ class FacetSelector(LeafSystem):
                 y,
                 np.ascontiguousarray(ydot, dtype=float),
                 int(current),
-                self._index.facets_within(y, self.epsilon),
+                self._index.facets_within(y, self.epsilon, ascending=False),
                 self.hysteresis,
                 self.hysteresis_speed,
                 self.ridge_score == "printed",
