@@ -293,20 +293,22 @@ class FacetSelector(LeafSystem):
             chosen = self._NearChoice(y, ydot, current)
             if chosen >= 0:
                 return chosen
-        local = self._LocalFacetsWithin(y, current) if current is not None else None
-        if local is not None:
-            # Near: the current facet is within epsilon, so d_min <= epsilon and J is local.
-            near, near_distances = local
-        elif self.distance_method == "exact":
-            # Algorithm 3.2.1, lines 2-4, by the facet index: J is empty when every facet is
-            # farther than epsilon, which the coarse test (some |a_i y + b_i| <= epsilon, a
-            # lower bound) only screens for; both cases then take the closest point below.
-            near, near_distances = self._GlobalFacetsWithin(y, current)
+        if self.distance_method == "exact":
+            # J from the facet index: the facets within epsilon (Algorithm 3.2.3), the same
+            # set whether the current facet is among them or not. Empty when every facet is
+            # farther than epsilon, which Algorithm 3.2.1's coarse test (some |a_i y + b_i|
+            # <= epsilon, a lower bound) only screens for: both go to the closest point.
+            near = self._index.facets_within(y, self.epsilon)
         else:
-            # Coarse distances from xi1 (Algorithm 3.2.1, lines 2-4).
-            if np.min(np.abs(self._normals @ y + self._offsets)) > self.epsilon:
-                return self._ClosestFacet(y, current)
-            near, near_distances = self._GlobalFacetsWithin(y, current)
+            local = self._LocalFacetsWithin(y, current) if current is not None else None
+            if local is not None:
+                # Near: the current facet is within epsilon, so d_min <= epsilon, J is local.
+                near = local[0]
+            else:
+                # Coarse distances from xi1 (Algorithm 3.2.1, lines 2-4).
+                if np.min(np.abs(self._normals @ y + self._offsets)) > self.epsilon:
+                    return self._ClosestFacet(y, current)
+                near = self._GlobalFacetsWithin(y, current)[0]
         if len(near) == 0:
             # Near a facet's plane but not its polygon: use the closest point after all.
             return self._ClosestFacet(y, current)
