@@ -9,7 +9,8 @@ Prints median microseconds per point (wall clock, from Python) of
   inside, half outside, radius uniform in [0, 0.1 m] from the centre);
 - ``nearest_facet, scattered``: points uniform in a box three times the part's size;
 - ``facets_within(y, 0.01)`` (the selector's J) and ``contains`` near the surface;
-- the array forms on 600 x 50 = 30 000 points (the median of 5 passes, per point);
+- the array forms on 600 x 50 = 30 000 points (the median of 5 passes, per point; 600 points
+  for ``nearest_facets(Y, tolerance=0.01)``, whose answer holds thousands of facets a point);
 - coal's BVH distance (unsigned, triangles) on the same near-surface points, if installed
   (``pip install -e ".[bench]"``);
 
@@ -135,8 +136,9 @@ def main():
             "array: distance_to_surface": PerPoint(polytope.distance_to_surface, array),
             "array: closest_point": PerPoint(polytope.closest_point, array),
             "array: nearest_facets": PerPoint(polytope.nearest_facets, array),
-            "array: nearest_facets, tolerance=0.01": PerPoint(
-                lambda Y, p=polytope: p.nearest_facets(Y, 0.01), array
+            # J at 1 cm holds thousands of facets a point (50 000 at 1M facets): 600 points.
+            "array (600 points): nearest_facets, tolerance=0.01": PerPoint(
+                lambda Y, p=polytope: p.nearest_facets(Y, 0.01), array[:600]
             ),
             "array: contains": PerPoint(polytope.contains, array),
         }

@@ -767,7 +767,7 @@ def _branch_and_bound(
 
 @njit(cache=True)
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
-    """(tree position, signed distance) of the answer for y.
+    """(tree position, signed distance, candidate count) of the answer for y.
 
     1. `_walk` from the hint, or (no hint) from the direction map's facet for y.
     2. If the walk certifies the closest point q of P (y outside P, distance d), every facet
@@ -885,9 +885,11 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
                     answer = position
                 if plane > 0.0:
                     outside = True
+    # count (-1 after an overflow) says how many of the candidates hold the facets evaluated
+    # within the tie tolerance of the best: every facet of the answer's tie set is among them.
     if outside:
-        return answer, best
-    return answer, -best
+        return answer, best, count
+    return answer, -best, count
 
 
 @njit(cache=True)
@@ -943,12 +945,42 @@ def _point_error(point, hint, facet_count):
 @njit(cache=True)
 def _nearest(floats, ints, y0, y1, y2, hint, work):
     """(facet index, signed distance, closest point q) of one point (see `_search`)."""
+    index, signed, q0, q1, q2, _ = _nearest_and_ties(floats, ints, y0, y1, y2, hint, work)
+    return index, signed, q0, q1, q2
+
+
+@njit(cache=True)
+def _nearest_and_ties(floats, ints, y0, y1, y2, hint, work):
+    """`_nearest` and the number of candidates left in the work space (-1: overflowed)."""
     stack, stack_bounds, candidates, distances, planes = work
-    position, signed = _search(
+    position, signed, count = _search(
         floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
     )
     _, _, q0, q1, q2, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
-    return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed, q0, q1, q2
+    index = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2]
+    return index, signed, q0, q1, q2, count
+
+
+@njit(cache=True)
+def _ties(floats, ints, work, count, best, out):
+    """The facets of `_search`'s `count` candidates within the tie tolerance of the best
+    distance (the nearest facets at tolerance 0), into out (room for `count`) ascending and
+    once each (the search may evaluate a facet twice); returns how many."""
+    candidates = work[2]
+    distances = work[3]
+    facet_ints = ints[H_FACET_INTS]
+    tied = 0
+    for j in range(count):
+        if distances[j] <= best + floats[3]:
+            out[tied] = ints[facet_ints + FACET_INT_WIDTH * candidates[j] + 2]
+            tied += 1
+    _ascending(out[:tied])
+    unique = min(tied, 1)
+    for j in range(1, tied):
+        if out[j] != out[unique - 1]:
+            out[unique] = out[j]
+            unique += 1
+    return unique
 
 
 @njit(cache=True)
@@ -1171,6 +1203,12 @@ def near_facets(point, hint, tolerance, radius, ascending, data):
     y1 = float(point[1])
     y2 = float(point[2])
     work = _work_space(data)
+    if radius < 0.0 and tolerance == 0.0:  # the nearest facets: the search's tie set
+        _, signed, _, _, _, candidates = _nearest_and_ties(floats, ints, y0, y1, y2, hint, work)
+        if candidates >= 0:
+            out = np.empty(candidates, dtype=np.int64)
+            count = _ties(floats, ints, work, candidates, abs(signed), out)
+            return count, out[:count]
     reach, q0, q1, q2, ball = _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work)
     out, count = _collect(
         floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0],
@@ -1179,22 +1217,41 @@ def near_facets(point, hint, tolerance, radius, ascending, data):
     return count, out[:count]
 
 
+TIES_KEPT = 8  # nearest facets per row kept between the passes of `near_facets_many`
+
+
 @njit(cache=True, parallel=True)
 def near_facets_many(points, tolerance, radius, data, indptr):
     """`near_facets` for each row of points (finite): returns the indices of all rows one
     after the other, row k's at indptr[k]:indptr[k + 1] (indptr, of length K + 1, is filled).
-    Two parallel passes: reaches and counts, then the indices."""
+    Two parallel passes: reaches and counts, then the indices. At tolerance 0 the first pass
+    keeps the search's tie sets (up to `TIES_KEPT` a row; larger ones are collected again)."""
     floats, ints = split(data)
     count = points.shape[0]
     tasks = (count + CHUNK_POINTS - 1) // CHUNK_POINTS
     reaches = np.empty((count, 5))
+    ties_only = radius < 0.0 and tolerance == 0.0
+    ties = np.empty((count if ties_only else 0, TIES_KEPT), dtype=np.int64)
+    tie_count = np.full(count, -1, dtype=np.int64)
     empty = np.empty(0, dtype=np.int64)
     for task in prange(tasks):
         work = _fresh_work_space()
+        row = np.empty(CANDIDATE_CAPACITY, dtype=np.int64)
         for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
             y0 = points[k, 0]
             y1 = points[k, 1]
             y2 = points[k, 2]
+            if ties_only:
+                _, signed, _, _, _, candidates = _nearest_and_ties(
+                    floats, ints, y0, y1, y2, -1, work
+                )
+                if candidates >= 0:
+                    tied = _ties(floats, ints, work, candidates, abs(signed), row)
+                    if tied <= TIES_KEPT:
+                        ties[k, :tied] = row[:tied]
+                        tie_count[k] = tied
+                        indptr[k + 1] = tied
+                        continue
             reach, q0, q1, q2, ball = _near_reach(
                 floats, ints, y0, y1, y2, -1, tolerance, radius, work
             )
@@ -1213,6 +1270,9 @@ def near_facets_many(points, tolerance, radius, data, indptr):
     for task in prange(tasks):
         stack = np.empty(STACK_SIZE, dtype=np.int64)
         for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            if tie_count[k] >= 0:
+                out[indptr[k] : indptr[k] + tie_count[k]] = ties[k, : tie_count[k]]
+                continue
             _collect(
                 floats, ints, points[k, 0], points[k, 1], points[k, 2], reaches[k, 0],
                 reaches[k, 1], reaches[k, 2], reaches[k, 3], reaches[k, 4], stack, out,

@@ -170,7 +170,7 @@ class VertexQP:
 def qp_query(
     arrays: FacetArrays, points: np.ndarray, tolerance: float, program: VertexQP
 ) -> SurfaceQuery:
-    """Algorithm B.2.1 (method ``"qp"``), with the inside test's sign corrected (SPEC.md).
+    """Algorithm B.2.1 (method ``"qp"``), with the inside test's sign corrected.
 
     Inside P: the distance is min_i |a_i y + b_i|. Outside: the QP's closest point p; the
     nearest facets are those whose plane passes through p. With ``tolerance > 0`` the other

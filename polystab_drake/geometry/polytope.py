@@ -1,4 +1,4 @@
-"""The convex polytope P = {y : a_i y + b_i <= 0} the end-effector is held on (SPEC.md, Math).
+"""The convex polytope P = {y : a_i y + b_i <= 0} the end-effector is held on (thesis section 2.3).
 
 A :class:`Polytope` is immutable: its arrays are float64 (indices int64), C-contiguous and
 read-only, and its facet order is deterministic. Build one with a constructor
