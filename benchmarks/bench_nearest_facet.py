@@ -6,7 +6,8 @@ Prints median microseconds per query (wall clock, from Python) for
 
 - ``B.1.1 loop``: the thesis's projection algorithm, facet by facet (``method="projection"``);
 - ``B.2.1 cvxpy``: the thesis's convex program through cvxpy + Clarabel (``method="qp"``);
-- ``numpy exact``: vectorized exact point-to-polygon geometry (``method="exact"``);
+- ``nearest_facets``: ``Polytope.nearest_facets(y)`` (``method="exact"``, the facet index;
+  until issue 12 a vectorized numpy scan of the facets);
 - ``Drake Projection``: ``HPolyhedron.Projection`` (outside points only: inside, the
   projection onto P is the point itself, which says nothing about the surface);
 - ``Drake SceneGraph``: ``QueryObject.ComputeSignedDistanceToPoint`` to a ``Convex`` shape;
@@ -163,7 +164,7 @@ def main() -> None:
             Median(lambda y, p=polytope: p.nearest_facets(y, method="qp"), points[:qp_count]),
             qp_count,
         )
-        row["numpy exact"] = (Median(polytope.nearest_facets, points), len(points))
+        row["nearest_facets"] = (Median(polytope.nearest_facets, points), len(points))
         from pydrake.geometry.optimization import HPolyhedron
 
         hpolyhedron = HPolyhedron(polytope.normals, -polytope.offsets)

@@ -37,8 +37,17 @@ kernels (`_locator_kernels`):
    nearly equidistant.
 
 Nodes are pruned only when their bound exceeds the best distance by more than the tie
-tolerance plus a rounding margin, so the answer is exact, not approximate. Without numba the
-same kernels run as plain Python (slow, still exact) and the tree is built with numpy.
+tolerance plus a rounding margin, so the answer is exact, not approximate.
+
+The same tree answers the other queries of `Polytope`: the facets within a tolerance of the
+nearest one's distance (Algorithm 3.2.3's J; at tolerance 0 the search's own tie set) and the
+facets within a radius, by one top-down pass that opens a node unless its lower bound
+exceeds the reach (outside P also unless its box misses the small ball around the closest
+point that holds every such facet) and takes a node whole when its box lies within reach;
+containment, by depth-first search on the nodes' upper bounds of a.y + b; and each of them
+for an (N, 3) array in parallel (numba ``prange``, tasks of `kernels.CHUNK_POINTS` rows).
+Without numba the same kernels run as plain Python (slow, still exact) and the tree is
+built with numpy.
 """
 
 from __future__ import annotations
