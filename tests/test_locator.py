@@ -480,6 +480,19 @@ for y in np.array([0.45, 0.0, 0.25]) + rng.uniform(-0.1, 0.1, size=(40, 3)):
     expected = locator.brute_force(y)
     assert index == expected[0] and abs(signed - expected[1]) <= 1e-9, (y, index, expected)
     assert np.linalg.norm(closest - expected[2]) <= 1e-9
+    distance, plane, _ = locator.facet_distances(y)
+    within = np.flatnonzero(distance <= distance.min() + 0.002 + 1e-12)
+    assert np.array_equal(locator.nearest_facets(y, 0.002), within)
+    assert np.array_equal(locator.facets_within(y, 0.01), np.flatnonzero(distance <= 0.01))
+    assert locator.contains(y) == bool(plane.max() <= 0.0)
+points = np.array([0.45, 0.0, 0.25]) + rng.uniform(-0.1, 0.1, size=(20, 3))
+indices, signed, closest = locator.query_many(points)
+indptr, facets = locator.nearest_facets_many(points, 0.001)
+inside = locator.contains_many(points)
+for k, y in enumerate(points):
+    assert (indices[k], signed[k]) == locator.query(y)[:2]
+    assert np.array_equal(facets[indptr[k] : indptr[k + 1]], locator.nearest_facets(y, 0.001))
+    assert inside[k] == locator.contains(y)
 print("ok")
 """
 
