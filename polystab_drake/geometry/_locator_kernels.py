@@ -1091,11 +1091,15 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
         whole = False
         base = node_floats + NODE_WIDTH * node
         if not whole:
-            if _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
+            # Cheapest tests first: the box from y, the ball around q, the box within reach;
+            # the full bound (its plane part prunes deep inside P) only for what is left.
+            if _box_distance(floats, base, y0, y1, y2) > reach + margin:
                 continue
             if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
                 continue
             whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
+            if not whole and _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
+                continue
         if whole:  # every facet under the node, by its range of tree positions
             first = ints[node_ranges + 2 * node]
             size = ints[node_ranges + 2 * node + 1]
