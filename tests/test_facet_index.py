@@ -233,6 +233,9 @@ def test_edge_cases():
         polytope.nearest_facet(corner, -2)
     with pytest.raises(PolytopeError, match="hint"):
         polytope.locator.query_many(corner[None], 6)
+    with pytest.raises(PolytopeError, match="hint"):
+        polytope.nearest_facet(corner, 2.0)
+    assert polytope.nearest_facet(corner, np.int64(3))[0] == 0
     with pytest.raises(PolytopeError, match="radius"):
         polytope.facets_within(corner, -1.0)
     with pytest.raises(PolytopeError, match="tolerance"):

@@ -515,6 +515,8 @@ class FacetLocator:
         # finiteness and the hint), anything else through numpy first.
         if type(y) is not np.ndarray or y.dtype is not _FLOAT64 or y.ndim != 1:
             y = _as_point(y)
+        if type(hint) is not int:
+            hint = self._integer_hint(hint)
         closest = next(self._fresh_points)
         index, signed = kernels.query_point(y, hint, self._data, closest)
         if index < 0:
@@ -545,6 +547,8 @@ class FacetLocator:
         of the smallest, ascending (Algorithm 3.2.3's set J). The first is `query`'s facet."""
         tolerance = self._check_length(tolerance, "tolerance")
         y = _as_point(y)
+        if type(hint) is not int:
+            hint = self._integer_hint(hint)
         count, facets = kernels.near_facets(y, hint, tolerance, -1.0, True, self._data)
         if count < 0:
             self._check(count, y, hint)
@@ -632,6 +636,12 @@ class FacetLocator:
         if not np.all(np.isfinite(points)):
             raise PolytopeError("Y holds NaN or infinite values")
         return points
+
+    def _integer_hint(self, hint) -> int:
+        """hint as a Python int (numpy integers too), or the PolytopeError of a bad hint."""
+        if isinstance(hint, np.integer):
+            return int(hint)
+        self._check(kernels.BAD_HINT, None, hint)
 
     def _check_hint(self, hint: int) -> None:
         if not (isinstance(hint, int | np.integer) and -1 <= hint < self.facet_count):
