@@ -477,6 +477,12 @@ class FacetLocator:
         self._seed_step = 4.0 * diameter / math.sqrt(facet_count)
 
     @property
+    def compiled_data(self) -> np.ndarray:
+        """The index as the one flat array its numba kernels read (read it, never write it):
+        for compiled callers that query the index inside their own kernel."""
+        return self._data
+
+    @property
     def facet_count(self) -> int:
         """Number of facets M."""
         return len(self.normals)

@@ -10,6 +10,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from polystab_drake.geometry._locator_kernels import near_facets as _near_facets
+
 
 @numba.njit(cache=True)
 def SolveWithDeterminant(matrix: np.ndarray, rhs: np.ndarray):
@@ -156,3 +158,29 @@ def NearFacetChoice(
     else:
         better = scores[choice_slot] > scores[current_slot] + hysteresis
     return near[choice_slot] if better else current
+
+
+@numba.njit(cache=True)
+def NearFacetChoiceOnIndex(
+    y,
+    ydot,
+    current,
+    index_data,
+    epsilon,
+    hysteresis,
+    hysteresis_speed,
+    printed_score,
+    normals,
+    offsets,
+    tangent_bases,
+):
+    """`NearFacetChoice` with J asked of the facet index in the same compiled call: the
+    facets within epsilon of y (`FacetLocator.facets_within`, unsorted; `index_data` is the
+    locator's `compiled_data`). -1 as `NearFacetChoice`, or when y is not finite."""
+    count, near = _near_facets(y, -1, 0.0, epsilon, False, index_data)
+    if count < 0:
+        return -1
+    return NearFacetChoice(
+        y, ydot, current, near, hysteresis, hysteresis_speed, printed_score, normals, offsets,
+        tangent_bases,
+    )  # fmt: skip

@@ -54,7 +54,8 @@ Cost. Every geometric question goes to the polytope's facet index (`Polytope.loc
 compiled `FacetLocator`): the update first asks it for J, the facets within epsilon of y (one
 pass over its facet tree, O(log M + |J|)); if the current facet c is in J (the common case
 while sliding along the surface), d_min <= epsilon for sure, the coarse test is skipped, and
-Algorithm 3.2.3 with the hysteresis rule runs on J in one compiled call (`NearFacetChoice`).
+Algorithm 3.2.3 with the hysteresis rule runs on J, J and the rule in one compiled call
+(`NearFacetChoiceOnIndex`).
 Otherwise J comes from the index from scratch and, when it is empty (every facet farther
 than epsilon: Algorithm 3.2.1's coarse test would have sent the point to the same place, or
 found a plane but no polygon within epsilon), the index's nearest facets decide
@@ -69,7 +70,7 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from polystab_drake.systems._kernels import NearFacetChoice
+from polystab_drake.systems._kernels import NearFacetChoiceOnIndex
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -241,6 +242,7 @@ class FacetSelector(LeafSystem):
         # near choice load the compiled kernels (10-20 ms each, with the argument types of a
         # run: numba specializes on layout and writability).
         self._index = polytope.locator
+        self._index_data = self._index.compiled_data
         self._NearChoice(np.array(polytope.facet_centroids[0]), np.zeros(3), 0)
         polytope.nearest_facet(np.array(polytope.facet_centroids[0]))
 
@@ -334,16 +336,16 @@ class FacetSelector(LeafSystem):
         return choice.facet if better else current
 
     def _NearChoice(self, y, ydot, current: int) -> int:
-        """`SelectFacet`'s near case in one compiled call (`NearFacetChoice`) on J from the
-        facet index; -1 when the current facet is farther than epsilon (not in J): then the
-        general path."""
-        y = np.ascontiguousarray(y, dtype=float)
+        """`SelectFacet`'s near case in one compiled call (`NearFacetChoiceOnIndex`: J from
+        the facet index, then Algorithm 3.2.3 with hysteresis); -1 when the current facet is
+        farther than epsilon (not in J): then the general path."""
         return int(
-            NearFacetChoice(
-                y,
+            NearFacetChoiceOnIndex(
+                np.ascontiguousarray(y, dtype=float),
                 np.ascontiguousarray(ydot, dtype=float),
                 int(current),
-                self._index.facets_within(y, self.epsilon, ascending=False),
+                self._index_data,
+                self.epsilon,
                 self.hysteresis,
                 self.hysteresis_speed,
                 self.ridge_score == "printed",
