@@ -14,7 +14,8 @@ parent)``: a leaf holds the facets at tree positions ``first .. first + count - 
 node (count 0) has the children ``first`` and ``first + 1``; per facet ``(first_edge,
 edge_count, facet_index, leaf)``; the tree position of each facet index; per edge ``(twin,
 start vertex, end vertex, facet)``; the facets around each vertex in CSR form; the direction
-map (a tree position per cell); and `INT_SCRATCH` integers of work space.
+map (a tree position per cell); per node the tree positions of its facets, ``(first,
+count)`` (contiguous under every node); and `INT_SCRATCH` integers of work space.
 
 Both live in one float64 array (`split` views its tail as the ints), because every array
 handed to a numba function costs about 0.1 us to unbox from Python and a query has a budget
@@ -26,11 +27,12 @@ import math
 import numpy as np
 
 try:
-    from numba import njit
+    from numba import njit, prange
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
+    prange = range
 
     def njit(*args, **kwargs):
         """Stand-in for `numba.njit`: leave the function as plain Python."""
@@ -47,7 +49,7 @@ EDGE_WIDTH = 10  # start vertex (3), edge vector (3), outward in-plane normal (3
 NODE_INT_WIDTH = 3  # first (child or facet), facet count (0: inner node), parent (-1: root)
 FACET_INT_WIDTH = 4  # first edge, edge count, facet index, leaf node
 EDGE_INT_WIDTH = 4  # twin edge (-1: none), start vertex, end vertex, facet (tree position)
-HEADER = 16
+HEADER = 17
 # Header slots of ints.
 (
     H_NODES,
@@ -66,7 +68,8 @@ HEADER = 16
     H_FLOAT_SCRATCH,
     H_INT_SCRATCH,
     H_FIRST_LEAF,
-) = range(16)
+    H_NODE_RANGES,
+) = range(17)
 # Float header: o (3), tie tolerance, absolute and relative margins, then 1 / half-extent of
 # the vertices' bounding box per axis (the direction map's scaling).
 F_MAP_SCALE = 6
@@ -80,6 +83,13 @@ CANDIDATE_CAPACITY = 64
 FLOAT_SCRATCH = STACK_SIZE + 2 * CANDIDATE_CAPACITY
 INT_SCRATCH = STACK_SIZE + CANDIDATE_CAPACITY
 WALK_STEPS = 64
+# Query failures, returned in place of a facet index (the caller raises).
+NOT_FINITE = -1
+BAD_SHAPE = -2
+BAD_HINT = -3
+# Points per task of the parallel array queries (each task keeps its own work space and seeds
+# each query with the previous answer).
+CHUNK_POINTS = 256
 
 
 @njit(cache=True)
@@ -757,7 +767,7 @@ def _branch_and_bound(
 
 @njit(cache=True)
 def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
-    """(tree position, signed distance) of the answer for y.
+    """(tree position, signed distance, candidate count) of the answer for y.
 
     1. `_walk` from the hint, or (no hint) from the direction map's facet for y.
     2. If the walk certifies the closest point q of P (y outside P, distance d), every facet
@@ -875,9 +885,11 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
                     answer = position
                 if plane > 0.0:
                     outside = True
+    # count (-1 after an overflow) says how many of the candidates hold the facets evaluated
+    # within the tie tolerance of the best: every facet of the answer's tie set is among them.
     if outside:
-        return answer, best
-    return answer, -best
+        return answer, best, count
+    return answer, -best, count
 
 
 @njit(cache=True)
@@ -891,59 +903,462 @@ def split(data):
 
 
 @njit(cache=True)
-def query_point(point, hint, data, closest):
-    """Answer one query: y is read from `point`, `closest` receives the closest point.
-
-    Returns (facet index, signed distance); (-1, nan) when y is not finite, (-2, nan) when
-    `point` does not hold 3 numbers.
-    """
-    if point.shape[0] != 3:
-        return -2, np.nan
-    y0 = float(point[0])
-    y1 = float(point[1])
-    y2 = float(point[2])
-    if not (math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
-        return -1, np.nan
+def _work_space(data):
+    """The query work space kept at the end of the combined array (one query at a time)."""
     floats, ints = split(data)
     integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
     reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
-    stack = integers[:STACK_SIZE]
-    candidates = integers[STACK_SIZE:]
-    stack_bounds = reals[:STACK_SIZE]
-    distances = reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY]
-    planes = reals[STACK_SIZE + CANDIDATE_CAPACITY :]
-    position, signed = _search(
-        floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    return (
+        integers[:STACK_SIZE],
+        reals[:STACK_SIZE],
+        integers[STACK_SIZE:],
+        reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY],
+        reals[STACK_SIZE + CANDIDATE_CAPACITY :],
     )
-    _, _, closest[0], closest[1], closest[2], _, _ = _closest_feature(
-        floats, ints, position, y0, y1, y2
-    )
-    return ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2], signed
 
 
 @njit(cache=True)
-def query_points(points, hint, data, indices, signed, closest):
-    """Answer a sequence of queries, each seeded with the previous answer."""
+def _fresh_work_space():
+    """A work space of one's own (a task of a parallel array query)."""
+    return (
+        np.empty(STACK_SIZE, dtype=np.int64),
+        np.empty(STACK_SIZE),
+        np.empty(CANDIDATE_CAPACITY, dtype=np.int64),
+        np.empty(CANDIDATE_CAPACITY),
+        np.empty(CANDIDATE_CAPACITY),
+    )
+
+
+@njit(cache=True)
+def _point_error(point, hint, facet_count):
+    """0 when `point` holds 3 finite numbers and `hint` is -1 or a facet index, else the
+    failure code (`BAD_SHAPE`, `NOT_FINITE`, `BAD_HINT`)."""
+    if point.shape[0] != 3:
+        return BAD_SHAPE
+    if not (math.isfinite(point[0]) and math.isfinite(point[1]) and math.isfinite(point[2])):
+        return NOT_FINITE
+    if hint < -1 or hint >= facet_count:
+        return BAD_HINT
+    return 0
+
+
+@njit(cache=True)
+def _nearest(floats, ints, y0, y1, y2, hint, work):
+    """(facet index, signed distance, closest point q) of one point (see `_search`)."""
+    index, signed, q0, q1, q2, _ = _nearest_and_ties(floats, ints, y0, y1, y2, hint, work)
+    return index, signed, q0, q1, q2
+
+
+@njit(cache=True)
+def _nearest_and_ties(floats, ints, y0, y1, y2, hint, work):
+    """`_nearest` and the number of candidates left in the work space (-1: overflowed)."""
+    stack, stack_bounds, candidates, distances, planes = work
+    position, signed, count = _search(
+        floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    )
+    _, _, q0, q1, q2, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
+    index = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2]
+    return index, signed, q0, q1, q2, count
+
+
+@njit(cache=True)
+def _ties(floats, ints, work, count, best, out):
+    """The facets of `_search`'s `count` candidates within the tie tolerance of the best
+    distance (the nearest facets at tolerance 0), into out (room for `count`) ascending and
+    once each (the search may evaluate a facet twice); returns how many."""
+    candidates = work[2]
+    distances = work[3]
+    facet_ints = ints[H_FACET_INTS]
+    tied = 0
+    for j in range(count):
+        if distances[j] <= best + floats[3]:
+            out[tied] = ints[facet_ints + FACET_INT_WIDTH * candidates[j] + 2]
+            tied += 1
+    _ascending(out[:tied])
+    unique = min(tied, 1)
+    for j in range(1, tied):
+        if out[j] != out[unique - 1]:
+            out[unique] = out[j]
+            unique += 1
+    return unique
+
+
+@njit(cache=True)
+def query_point(point, hint, data, closest):
+    """Answer one query: y is read from `point`, `closest` receives the closest point.
+
+    Returns (facet index, signed distance), or (a failure code, nan) for a point that is not 3
+    finite numbers or a hint that is neither -1 nor a facet index (see `_point_error`).
+    """
     floats, ints = split(data)
-    integers = ints[ints[H_INT_SCRATCH] : ints[H_INT_SCRATCH] + INT_SCRATCH]
-    reals = floats[ints[H_FLOAT_SCRATCH] : ints[H_FLOAT_SCRATCH] + FLOAT_SCRATCH]
-    stack = integers[:STACK_SIZE]
-    candidates = integers[STACK_SIZE:]
-    stack_bounds = reals[:STACK_SIZE]
-    distances = reals[STACK_SIZE : STACK_SIZE + CANDIDATE_CAPACITY]
-    planes = reals[STACK_SIZE + CANDIDATE_CAPACITY :]
-    for k in range(points.shape[0]):
-        y0 = points[k, 0]
-        y1 = points[k, 1]
-        y2 = points[k, 2]
-        position, signed[k] = _search(
-            floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
+    error = _point_error(point, hint, ints[H_FACETS])
+    if error < 0:
+        return error, np.nan
+    index, signed, closest[0], closest[1], closest[2] = _nearest(
+        floats, ints, float(point[0]), float(point[1]), float(point[2]), hint, _work_space(data)
+    )
+    return index, signed
+
+
+@njit(cache=True, parallel=True)
+def query_points(points, hint, seed_step, data, indices, signed, closest):
+    """`query_point` for each row of points (finite, checked by the caller), in parallel
+    tasks of `CHUNK_POINTS` rows. A row within `seed_step` of the previous one is seeded with
+    its answer (rows along a trajectory), any other with none (the direction map)."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    for task in prange((count + CHUNK_POINTS - 1) // CHUNK_POINTS):
+        work = _fresh_work_space()
+        seed = hint
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            if k > task * CHUNK_POINTS:
+                d0 = points[k, 0] - points[k - 1, 0]
+                d1 = points[k, 1] - points[k - 1, 1]
+                d2 = points[k, 2] - points[k - 1, 2]
+                if not d0 * d0 + d1 * d1 + d2 * d2 <= seed_step * seed_step:
+                    seed = -1
+            seed, signed[k], closest[k, 0], closest[k, 1], closest[k, 2] = _nearest(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], seed, work
+            )
+            indices[k] = seed
+
+
+@njit(cache=True)
+def _far_corner(floats, base, y0, y1, y2):
+    """Distance from y to the farthest point of a node's oriented box."""
+    dx = y0 - floats[base]
+    dy = y1 - floats[base + 1]
+    dz = y2 - floats[base + 2]
+    e0 = abs(floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz)
+    e1 = abs(floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz)
+    e2 = abs(floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz)
+    e0 += floats[base + 12]
+    e1 += floats[base + 13]
+    e2 += floats[base + 14]
+    return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+
+
+@njit(cache=True)
+def _plane_high(floats, base, y0, y1, y2, z_norm):
+    """Upper bound on a.y + b over a node's facets: the largest over its cone of normals and
+    range of offsets (the upper half of `_node_bound`'s plane bound)."""
+    dx = y0 - floats[base]
+    dy = y1 - floats[base + 1]
+    dz = y2 - floats[base + 2]
+    along = floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz
+    along += floats[base + 19]
+    across_u = floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz
+    across_u += floats[base + 20]
+    across_v = floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz
+    across_v += floats[base + 21]
+    across = math.sqrt(across_u * across_u + across_v * across_v)
+    cos_alpha = floats[base + 15]
+    if along >= z_norm * cos_alpha:
+        highest = z_norm
+    else:
+        highest = along * cos_alpha + across * floats[base + 16]
+    return highest + floats[base + 18]
+
+
+@njit(cache=True)
+def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, start, fill):
+    """The facets whose polygon is within `reach` of y: their indices go to out[start:] when
+    `fill` is 1 (ascending) or 2 (in tree order; out grows when it must); returns (out,
+    count).
+
+    Top-down over the facet tree. A node is opened unless its lower bound (`_node_bound`)
+    exceeds `reach`, or, with `ball` >= 0, its box is farther than `ball` from q (outside P
+    the facets within reach lie near the closest point q, see `_near_reach`); both tests
+    keep a rounding margin, so no facet within reach is missed. A node whose box lies within
+    `reach` of y (minus the margin) is taken whole, its facets without a distance each.
+    """
+    z0 = y0 - floats[0]
+    z1 = y1 - floats[1]
+    z2 = y2 - floats[2]
+    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    margin = floats[4] + floats[5] * z_norm
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    facet_ints = ints[H_FACET_INTS]
+    first_leaf = ints[H_FIRST_LEAF]
+    node_ranges = ints[H_NODE_RANGES]
+    count = 0
+    stack[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        whole = False
+        base = node_floats + NODE_WIDTH * node
+        if not whole:
+            # Cheapest tests first: the box from y, the ball around q, the box within reach;
+            # the full bound (its plane part prunes deep inside P) only for what is left.
+            if _box_distance(floats, base, y0, y1, y2) > reach + margin:
+                continue
+            if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
+                continue
+            whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
+            if not whole and _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
+                continue
+        if whole:  # every facet under the node, by its range of tree positions
+            first = ints[node_ranges + 2 * node]
+            size = ints[node_ranges + 2 * node + 1]
+            if fill:
+                if start + count + size > out.shape[0]:
+                    out = _grown(out, start + count + size)
+                for k in range(size):
+                    out[start + count + k] = ints[facet_ints + FACET_INT_WIDTH * (first + k) + 2]
+            count += size
+            continue
+        if node < first_leaf:
+            stack[top] = 2 * node + 1
+            stack[top + 1] = 2 * node + 2
+            top += 2
+            continue
+        first = ints[node_ints + NODE_INT_WIDTH * node]
+        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
+            distance, _ = _facet_distance(floats, ints, position, y0, y1, y2, reach)
+            if not distance <= reach:
+                continue
+            if fill:
+                if start + count == out.shape[0]:
+                    out = _grown(out, start + count + 1)
+                out[start + count] = ints[facet_ints + FACET_INT_WIDTH * position + 2]
+            count += 1
+    if fill == 1:
+        _ascending(out[start : start + count])
+    return out, count
+
+
+@njit(cache=True)
+def _grown(out, needed):
+    """out copied into a larger array holding at least `needed` entries."""
+    grown = np.empty(max(needed, 2 * out.shape[0] + 16), dtype=np.int64)
+    grown[: out.shape[0]] = out
+    return grown
+
+
+@njit(cache=True)
+def _ascending(values):
+    """Sort nonnegative integers in place: insertion sort when few, else an LSD radix sort
+    with 11-bit digits (linear: a set J of thousands of facets is sorted in microseconds)."""
+    count = values.shape[0]
+    if count <= 32:
+        for i in range(1, count):
+            value = values[i]
+            j = i - 1
+            while j >= 0 and values[j] > value:
+                values[j + 1] = values[j]
+                j -= 1
+            values[j + 1] = value
+        return
+    largest = 0
+    for i in range(count):
+        largest = max(largest, values[i])
+    source = values
+    target = np.empty(count, dtype=np.int64)
+    buckets = np.empty(2048, dtype=np.int64)
+    shift = 0
+    swapped = False
+    while (largest >> shift) > 0:
+        buckets[:] = 0
+        for i in range(count):
+            buckets[(source[i] >> shift) & 2047] += 1
+        total = 0
+        for b in range(2048):
+            total, buckets[b] = total + buckets[b], total
+        for i in range(count):
+            digit = (source[i] >> shift) & 2047
+            target[buckets[digit]] = source[i]
+            buckets[digit] += 1
+        source, target = target, source
+        swapped = not swapped
+        shift += 11
+    if swapped:
+        values[:] = source
+
+
+@njit(cache=True)
+def _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work):
+    """(reach, q0, q1, q2, ball) of `_collect` for one point: with radius >= 0 the facets
+    within radius; otherwise the facets within tolerance (plus the tie tolerance) of the
+    nearest one's distance d, which outside P, with q the closest point of P, lie within
+    sqrt(2 d s + s^2) of q (s the extra distance: |y - x|^2 >= d^2 + |x - q|^2 on P)."""
+    if radius >= 0.0:
+        return radius, y0, y1, y2, -1.0
+    _, signed, q0, q1, q2 = _nearest(floats, ints, y0, y1, y2, hint, work)
+    extra = tolerance + floats[3]
+    best = abs(signed)
+    ball = math.sqrt(2.0 * best * extra + extra * extra) if signed > 0.0 else -1.0
+    return best + extra, q0, q1, q2, ball
+
+
+@njit(cache=True)
+def near_facets(point, hint, tolerance, radius, ascending, data):
+    """The facets within `radius` of y (radius >= 0), or within `tolerance` of the nearest
+    facet's distance (radius < 0; ties: the tie tolerance), ascending (or, if not
+    `ascending`, in no particular order); (failure code, empty) as `query_point` for bad
+    input, else (count, the indices)."""
+    floats, ints = split(data)
+    error = _point_error(point, hint, ints[H_FACETS])
+    if error < 0:
+        return error, np.empty(0, dtype=np.int64)
+    y0 = float(point[0])
+    y1 = float(point[1])
+    y2 = float(point[2])
+    work = _work_space(data)
+    if radius < 0.0 and tolerance == 0.0:  # the nearest facets: the search's tie set
+        _, signed, _, _, _, candidates = _nearest_and_ties(floats, ints, y0, y1, y2, hint, work)
+        if candidates >= 0:
+            out = np.empty(candidates, dtype=np.int64)
+            count = _ties(floats, ints, work, candidates, abs(signed), out)
+            return count, out[:count]
+    reach, q0, q1, q2, ball = _near_reach(floats, ints, y0, y1, y2, hint, tolerance, radius, work)
+    out, count = _collect(
+        floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0],
+        np.empty(16, dtype=np.int64), 0, 1 if ascending else 2,
+    )  # fmt: skip
+    return count, out[:count]
+
+
+TIES_KEPT = 8  # nearest facets per row kept between the passes of `near_facets_many`
+
+
+@njit(cache=True, parallel=True)
+def near_facets_many(points, tolerance, radius, data, indptr):
+    """`near_facets` for each row of points (finite): returns the indices of all rows one
+    after the other, row k's at indptr[k]:indptr[k + 1] (indptr, of length K + 1, is filled).
+    Two parallel passes: reaches and counts, then the indices. At tolerance 0 the first pass
+    keeps the search's tie sets (up to `TIES_KEPT` a row; larger ones are collected again)."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    tasks = (count + CHUNK_POINTS - 1) // CHUNK_POINTS
+    reaches = np.empty((count, 5))
+    ties_only = radius < 0.0 and tolerance == 0.0
+    ties = np.empty((count if ties_only else 0, TIES_KEPT), dtype=np.int64)
+    tie_count = np.full(count, -1, dtype=np.int64)
+    empty = np.empty(0, dtype=np.int64)
+    for task in prange(tasks):
+        work = _fresh_work_space()
+        row = np.empty(CANDIDATE_CAPACITY, dtype=np.int64)
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            y0 = points[k, 0]
+            y1 = points[k, 1]
+            y2 = points[k, 2]
+            if ties_only:
+                _, signed, _, _, _, candidates = _nearest_and_ties(
+                    floats, ints, y0, y1, y2, -1, work
+                )
+                if candidates >= 0:
+                    tied = _ties(floats, ints, work, candidates, abs(signed), row)
+                    if tied <= TIES_KEPT:
+                        ties[k, :tied] = row[:tied]
+                        tie_count[k] = tied
+                        indptr[k + 1] = tied
+                        continue
+            reach, q0, q1, q2, ball = _near_reach(
+                floats, ints, y0, y1, y2, -1, tolerance, radius, work
+            )
+            reaches[k, 0] = reach
+            reaches[k, 1] = q0
+            reaches[k, 2] = q1
+            reaches[k, 3] = q2
+            reaches[k, 4] = ball
+            _, indptr[k + 1] = _collect(
+                floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, work[0], empty, 0, 0
+            )
+    indptr[0] = 0
+    for k in range(count):
+        indptr[k + 1] += indptr[k]
+    out = np.empty(indptr[count], dtype=np.int64)
+    for task in prange(tasks):
+        stack = np.empty(STACK_SIZE, dtype=np.int64)
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            if tie_count[k] >= 0:
+                out[indptr[k] : indptr[k] + tie_count[k]] = ties[k, : tie_count[k]]
+                continue
+            _collect(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], reaches[k, 0],
+                reaches[k, 1], reaches[k, 2], reaches[k, 3], reaches[k, 4], stack, out,
+                indptr[k], 1,
+            )  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _exceeds(floats, ints, y0, y1, y2, tolerance, stack):
+    """Whether a.y + b > tolerance for some facet: depth first over the facet tree, a node
+    skipped when its upper bound (`_plane_high`, plus a rounding margin) is <= tolerance."""
+    z0 = y0 - floats[0]
+    z1 = y1 - floats[1]
+    z2 = y2 - floats[2]
+    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    margin = floats[4] + floats[5] * z_norm
+    node_floats = ints[H_NODE_FLOATS]
+    node_ints = ints[H_NODE_INTS]
+    facet_floats = ints[H_FACET_FLOATS]
+    first_leaf = ints[H_FIRST_LEAF]
+    stack[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        if _plane_high(floats, node_floats + NODE_WIDTH * node, y0, y1, y2, z_norm) + margin <= (
+            tolerance
+        ):
+            continue
+        if node < first_leaf:
+            stack[top] = 2 * node + 1
+            stack[top + 1] = 2 * node + 2
+            top += 2
+            continue
+        first = ints[node_ints + NODE_INT_WIDTH * node]
+        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
+            f = facet_floats + FACET_WIDTH * position
+            plane = floats[f] * y0 + floats[f + 1] * y1 + floats[f + 2] * y2 + floats[f + 3]
+            if plane > tolerance:
+                return True
+    return False
+
+
+@njit(cache=True)
+def contains_point(point, tolerance, data):
+    """1 if a.y + b <= tolerance for every facet, 0 if not, or a failure code (bad point)."""
+    floats, ints = split(data)
+    error = _point_error(point, -1, ints[H_FACETS])
+    if error < 0:
+        return error
+    stack = _work_space(data)[0]
+    return 0 if _exceeds(floats, ints, point[0], point[1], point[2], tolerance, stack) else 1
+
+
+@njit(cache=True, parallel=True)
+def contains_points(points, tolerance, data, inside):
+    """`contains_point` for each row of points (finite), in parallel."""
+    floats, ints = split(data)
+    count = points.shape[0]
+    for task in prange((count + CHUNK_POINTS - 1) // CHUNK_POINTS):
+        stack = np.empty(STACK_SIZE, dtype=np.int64)
+        for k in range(task * CHUNK_POINTS, min(count, (task + 1) * CHUNK_POINTS)):
+            inside[k] = not _exceeds(
+                floats, ints, points[k, 0], points[k, 1], points[k, 2], tolerance, stack
+            )
+
+
+@njit(cache=True)
+def facet_distances(point, facets, data, distances, planes, closest):
+    """For each facet index of `facets`: the distance from y to its polygon, a.y + b and the
+    polygon's closest point (the one point-to-polygon kernel, `_closest_feature`)."""
+    floats, ints = split(data)
+    tree_position = ints[H_TREE_POSITION]
+    y0 = point[0]
+    y1 = point[1]
+    y2 = point[2]
+    for s in range(facets.shape[0]):
+        position = ints[tree_position + facets[s]]
+        distances[s], planes[s], closest[s, 0], closest[s, 1], closest[s, 2], _, _ = (
+            _closest_feature(floats, ints, position, y0, y1, y2)
         )
-        _, _, closest[k, 0], closest[k, 1], closest[k, 2], _, _ = _closest_feature(
-            floats, ints, position, y0, y1, y2
-        )
-        hint = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2]
-        indices[k] = hint
 
 
 @njit(cache=True)
