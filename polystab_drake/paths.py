@@ -60,9 +60,10 @@ class CirclePiece:
     ``level_set="distance"`` (default) uses rho = |eta1 - c| - r: it is the signed radial
     error in metres with a unit gradient, so the gains of table 5.3 give the same radial
     dynamics at any radius and the acceptance "radial error < 0.1 mm" reads rho directly.
-    ``level_set="squared"`` is the thesis's eq. (5.1), rho = |eta1 - c|^2 - r^2 (with SPEC's
-    r^2 fix): same zero set, but eps is in m^2 and its gradient 2|eta1 - c| scales the radial
-    bandwidth with r. Both are smooth away from the centre, where varpi is undefined.
+    ``level_set="squared"`` is the thesis's eq. (5.1), rho = |eta1 - c|^2 - r^2 (with the
+    r^2 fix of docs/thesis_corrections.md): same zero set, but eps is in m^2 and its gradient
+    2|eta1 - c| scales the radial bandwidth with r. Both are smooth away from the centre,
+    where varpi is undefined.
     """
 
     def __init__(self, facet: int, center, radius: float, normal, level_set: str = "distance"):

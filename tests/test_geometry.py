@@ -299,7 +299,8 @@ def test_other_bad_input(cube: Polytope) -> None:
 
 
 def test_example_b_1_1_by_all_methods() -> None:
-    """Example B.1.1, with SPEC.md's correction: closest point (200, 100, 100), 637.79.
+    """Example B.1.1, corrected (docs/thesis_corrections.md): closest point (200, 100, 100),
+    637.79.
 
     The thesis's square is flat, and a Polytope must be full-dimensional, so it is the bottom
     facet of the box [100, 200]^2 x [100, 101]. The point lies below the square's plane, so

@@ -164,7 +164,7 @@ def test_cube_matches_the_closed_form(cube):
 
 
 def test_thesis_example_b11():
-    # Ex. B.1.1 (SPEC fix): the closest point clamps each coordinate.
+    # Ex. B.1.1 (docs/thesis_corrections.md): the closest point clamps each coordinate.
     big = FacetLocator(*cube_shape(100.0, 200.0))
     index, signed, closest = big.query([560.0, 49.0, -424.0])
     np.testing.assert_allclose(closest, [200.0, 100.0, 100.0])

@@ -2,7 +2,8 @@
 
 The plant is the facet's tangential double integrator w1 = (eta1, eta2), w1' = A1 w1 + B1 v
 (+ A3 w2); the exosystem w2' = A2 w2 generates the reference, and e = D1 w1 + D2 w2 is the
-tracking error. With (X, U) solving the regulator equations (SPEC's corrected thm. 4.3.1)
+tracking error. With (X, U) solving the regulator equations (thm. 4.3.1 as corrected in
+docs/thesis_corrections.md)
 
     A1 X - X A2 + A3 + B1 U = 0,    D1 X + D2 = 0,
 
