@@ -7,7 +7,10 @@
 # of J (a posture PD, dynamically consistent: no acceleration on y), so the thesis's TFL of
 # (xi, eta) stays exact. The gripper's fingers (one a mimic joint) are welded.
 # The controlled point is 10 cm beyond the flange (panda_link8), the tool's tip.
-# See tests/test_arms.py.
+# Measured (20 s, 10 ms, sampled-data torque): placement margin 0.318; facets +x -y -x +y
+# around two and a half times; 0.59 mm max from the path away from switches (more than
+# 0.5 s after each, from the 2nd); 3.3-3.5 mm off the path at the corners (cube_path on our
+# arm: 0.72 and 3.5 mm); no saturation; 13.5x real time. See tests/test_arms.py.
 name: panda_cube_path
 description: Franka Panda on the cube's meridian, placed automatically; null-space posture.
 arm: !Urdf
