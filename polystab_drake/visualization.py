@@ -4,32 +4,72 @@ A Meshcat recording animates transforms and properties only, not new geometry, s
 highlight is pre-created (one object per facet for small parts, a marker disk for large ones)
 and switched with `visible` or moved with a transform; the trail is drawn after the run as
 segments whose `visible` switches on at their time in the recording.
+
+Framing: the default camera looks at the arm and the part together (`FrameCamera`), and a
+part much larger than the arm's work (the 2 m boxes whose one facet is the plane of the
+plane_* scenarios) is drawn as a finite patch around the work (`DisplayPatches`): the facets
+clipped to a box around the arm, the artificial faces of that box left out.
 """
 
 from __future__ import annotations
 
+import logging
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Cylinder, Meshcat, MeshcatParams, MeshcatVisualizer, Rgba
+from pydrake.geometry import Cylinder, Meshcat, MeshcatParams, MeshcatVisualizer, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from polystab_drake.geometry import Polytope
+from polystab_drake.geometry import Polytope, PolytopeError
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 
 ROOT = "/polystab"
 TASK = f"{ROOT}/task_frame"
 POLYTOPE_RGBA = Rgba(0.35, 0.55, 0.85, 0.25)
+PATCH_RGBA = Rgba(0.35, 0.55, 0.85, 0.45)
+EDGE_RGBA = Rgba(0.1, 0.2, 0.4, 1.0)
 HIGHLIGHT_RGBA = Rgba(1.0, 0.55, 0.1, 0.7)
 TRAIL_RGBA = Rgba(0.85, 0.1, 0.1, 1.0)
+PATH_RGBA = Rgba(0.1, 0.65, 0.2, 1.0)
+TARGET_RGBA = Rgba(0.1, 0.65, 0.2, 1.0)
 # Up to this many facets each facet gets a highlight object of its own.
 MAX_PER_FACET_HIGHLIGHTS = 64
+# A part whose size exceeds this many times the arm's is drawn as a patch around the arm.
+LARGE_PART_RATIO = 2.0
+# The patch: the arm's bounding box (task frame) grown by this much on every side (m).
+WORK_MARGIN = 0.1
+# The camera frames the arm's bodies from this one on (0 is the pedestal's base, 2 the
+# shoulder, 3 the elbow) together with the part: the forearm and the tool at the part.
+FRAMED_BODIES_FROM = 3
+# Meshcat's default camera: vertical field of view (degrees).
+CAMERA_FOV_DEGREES = 75.0
 
 
-def StartLocalMeshcat() -> Meshcat:
-    """A Meshcat server on localhost only, on a free port (for recordings and tests)."""
-    return Meshcat(MeshcatParams(host="localhost", port=0))
+@contextmanager
+def _QuietDrake():
+    """Drake's INFO messages (the Meshcat URL among them) silenced for the block."""
+    drake_logger = logging.getLogger("drake")
+    level = drake_logger.level
+    drake_logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        drake_logger.setLevel(level)
+
+
+def StartLocalMeshcat(*, announce: bool = False) -> Meshcat:
+    """A Meshcat server on localhost only, on a free port (for recordings and tests).
+
+    With `announce` False (the default, for recordings written headless) Drake does not
+    print the server's URL: nobody will connect to it, and it is gone when the run ends.
+    Notebooks and live viewing pass ``announce=True`` (or print ``meshcat.web_url()``).
+    """
+    if announce:
+        return Meshcat(MeshcatParams(host="localhost", port=0))
+    with _QuietDrake():
+        return Meshcat(MeshcatParams(host="localhost", port=0))
 
 
 def FacetTriangles(polytope: Polytope, facets=None) -> np.ndarray:
@@ -42,21 +82,176 @@ def FacetTriangles(polytope: Polytope, facets=None) -> np.ndarray:
     return np.asarray(triangles, dtype=np.int32).reshape(-1, 3)
 
 
-def DrawPolytope(meshcat: Meshcat, polytope: Polytope, X_WT: RigidTransform) -> None:
-    """The polytope, translucent, with its ridges, in the task frame."""
+# ------------------------------------------------------------------------------- framing
+
+
+def ArmPointsInWorld(plant, q=None) -> np.ndarray:
+    """(B, 3) the origins of the arm's bodies and its end-effector frame in the world, at
+    `q` (default: the plant's default positions, the scenario's start)."""
+    from polystab_drake.arm import END_EFFECTOR_FRAME
+
+    context = plant.CreateDefaultContext()
+    if q is not None:
+        plant.SetPositions(context, np.asarray(q, dtype=float))
+    from pydrake.multibody.tree import BodyIndex
+
+    points = [
+        plant.get_body(BodyIndex(index)).EvalPoseInWorld(context).translation()
+        for index in range(1, plant.num_bodies())  # body 0 is the world
+    ]
+    points.append(plant.GetFrameByName(END_EFFECTOR_FRAME).CalcPoseInWorld(context).translation())
+    return np.asarray(points)
+
+
+def _ToTask(X_WT: RigidTransform, points_W: np.ndarray) -> np.ndarray:
+    return (X_WT.inverse().multiply(np.asarray(points_W, dtype=float).T)).T
+
+
+def _ToWorld(X_WT: RigidTransform, points_T: np.ndarray) -> np.ndarray:
+    return (X_WT.multiply(np.asarray(points_T, dtype=float).T)).T
+
+
+def DisplayPatches(polytope: Polytope, work_T: np.ndarray | None = None) -> dict[int, np.ndarray]:
+    """{facet: (k, 3) polygon (task frame, counter-clockwise from outside)} to draw.
+
+    Every facet whole, unless the part is more than `LARGE_PART_RATIO` times the size of the
+    work (`work_T`, points in the task frame: the arm at its start): then each facet is
+    clipped to the work's bounding box grown by `WORK_MARGIN`, and facets outside it are
+    left out, so a plane is a finite patch around the arm.
+    """
+    whole = {i: polytope.vertices[polytope.facet_vertices(i)] for i in range(polytope.num_facets)}
+    if work_T is None or len(work_T) == 0:
+        return whole
+    lower = np.min(work_T, axis=0) - WORK_MARGIN
+    upper = np.max(work_T, axis=0) + WORK_MARGIN
+    part_size = np.ptp(polytope.vertices, axis=0).max()
+    if part_size <= LARGE_PART_RATIO * np.ptp(work_T, axis=0).max():
+        return whole
+    eye = np.eye(3)
+    normals = np.vstack([polytope.normals, eye, -eye])
+    offsets = np.concatenate([polytope.offsets, -upper, lower])
+    try:
+        clipped = Polytope.from_halfspaces(normals, offsets)
+    except PolytopeError:  # the box misses the part: draw it whole
+        return whole
+    patches = {}
+    for j in range(clipped.num_facets):
+        match = np.flatnonzero(
+            (np.abs(polytope.normals @ clipped.normals[j] - 1.0) < 1e-9)
+            & (np.abs(polytope.offsets - clipped.offsets[j]) < 1e-9)
+        )
+        if len(match):
+            patches[int(match[0])] = clipped.vertices[clipped.facet_vertices(j)]
+    return patches or whole
+
+
+def CameraPose(points_W: np.ndarray, reach_W, facing_W=None) -> tuple[np.ndarray, np.ndarray]:
+    """(camera position, target) in the world that frames `points_W` (the arm and the
+    part): seen from the side of the arm's reach (`reach_W`, the end-effector at the
+    start; the arm's base is the world origin), on the side `facing_W` points to (the
+    start facet's outward normal), from above, close enough that the points' bounding box
+    fills the view."""
+    points_W = np.asarray(points_W, dtype=float)
+    low, high = points_W.min(axis=0), points_W.max(axis=0)
+    target = 0.5 * (low + high)
+    radius = max(0.5 * float(np.linalg.norm(high - low)), 0.05)
+    along = np.array([reach_W[0], reach_W[1], 0.0])
+    along = along / np.linalg.norm(along) if np.linalg.norm(along) > 1e-6 else np.array([1, 0, 0])
+    side = np.array([-along[1], along[0], 0.0])
+    if facing_W is not None and float(np.dot(side, facing_W)) > 1e-6:
+        pass
+    elif facing_W is not None and float(np.dot(side, facing_W)) < -1e-6:
+        side = -side
+    else:
+        side = -side  # default: from the -y side of a part in front of the arm (+x)
+    direction = side + 0.8 * along + 0.6 * np.array([0.0, 0.0, 1.0])
+    direction /= np.linalg.norm(direction)
+    distance = 0.9 * radius / np.sin(np.radians(CAMERA_FOV_DEGREES) / 2)
+    return target + distance * direction, target
+
+
+def FrameCamera(meshcat: Meshcat, points_W: np.ndarray, reach_W, facing_W=None) -> None:
+    """Points Meshcat's default camera at `points_W` (see `CameraPose`)."""
+    camera, target = CameraPose(points_W, reach_W, facing_W)
+    meshcat.SetCameraPose(camera, target)
+
+
+def _StartFacing(polytope: Polytope, X_WT: RigidTransform, end_effector_T) -> np.ndarray:
+    facet = polytope.nearest_facet(np.asarray(end_effector_T, dtype=float))[0]
+    return X_WT.rotation().multiply(polytope.normals[facet])
+
+
+def _ScenePoints(polytope, X_WT, patches, arm_W) -> np.ndarray:
+    """What the camera frames: the drawn part and the arm from its elbow on (the upper
+    arm and the pedestal may leave the view)."""
+    part_W = _ToWorld(X_WT, np.vstack(list(patches.values())))
+    return np.vstack([part_W, arm_W[FRAMED_BODIES_FROM:]])
+
+
+# ------------------------------------------------------------------------------- drawing
+
+
+def DrawPolytope(
+    meshcat: Meshcat, polytope: Polytope, X_WT: RigidTransform, patches=None
+) -> dict[int, np.ndarray]:
+    """The polytope, translucent, with its edges, in the task frame; `patches` (from
+    `DisplayPatches`, default every facet whole) are the polygons drawn. Returns them."""
+    patches = DisplayPatches(polytope) if patches is None else patches
+    clipped = len(patches) < polytope.num_facets or any(
+        len(loop) != len(polytope.facet_vertices(i)) for i, loop in patches.items()
+    )
     meshcat.SetTransform(TASK, X_WT)
+    if not clipped:
+        meshcat.SetTriangleMesh(
+            f"{TASK}/polytope/faces",
+            np.asfortranarray(polytope.vertices.T),
+            np.asfortranarray(FacetTriangles(polytope).T),
+            POLYTOPE_RGBA,
+        )
+        if polytope.num_facets <= 5000:
+            ridges = np.asarray(polytope.ridges)
+            ends = ridges[:, -2:] if ridges.shape[1] > 2 else ridges
+            start = np.asfortranarray(polytope.vertices[ends[:, 0]].T)
+            end = np.asfortranarray(polytope.vertices[ends[:, 1]].T)
+            meshcat.SetLineSegments(f"{TASK}/polytope/ridges", start, end, 1.0, EDGE_RGBA)
+        return patches
+    vertices, triangles, starts, ends = _PolygonMesh(patches.values())
     meshcat.SetTriangleMesh(
         f"{TASK}/polytope/faces",
-        np.asfortranarray(polytope.vertices.T),
-        np.asfortranarray(FacetTriangles(polytope).T),
-        POLYTOPE_RGBA,
+        np.asfortranarray(vertices.T),
+        np.asfortranarray(triangles.T),
+        PATCH_RGBA,
     )
-    if polytope.num_facets <= 5000:
-        ridges = np.asarray(polytope.ridges)
-        ends = ridges[:, -2:] if ridges.shape[1] > 2 else ridges
-        start = np.asfortranarray(polytope.vertices[ends[:, 0]].T)
-        end = np.asfortranarray(polytope.vertices[ends[:, 1]].T)
-        meshcat.SetLineSegments(f"{TASK}/polytope/ridges", start, end, 1.0, Rgba(0.1, 0.2, 0.4, 1))
+    meshcat.SetLineSegments(
+        f"{TASK}/polytope/ridges",
+        np.asfortranarray(starts.T),
+        np.asfortranarray(ends.T),
+        1.0,
+        EDGE_RGBA,
+    )
+    return patches
+
+
+def _PolygonMesh(loops, lift=None):
+    """(vertices, fan triangles, edge starts, edge ends) of polygons; each lifted by `lift`
+    along its own normal if given."""
+    vertices, triangles, starts, ends = [], [], [], []
+    for loop in loops:
+        loop = np.asarray(loop, dtype=float)
+        if lift is not None:
+            normal = np.cross(loop[1] - loop[0], loop[2] - loop[0])
+            loop = loop + lift * normal / np.linalg.norm(normal)
+        base = sum(len(v) for v in vertices)
+        vertices.append(loop)
+        triangles.extend((base, base + k, base + k + 1) for k in range(1, len(loop) - 1))
+        starts.append(loop)
+        ends.append(np.roll(loop, -1, axis=0))
+    return (
+        np.vstack(vertices),
+        np.asarray(triangles, dtype=np.int32).reshape(-1, 3),
+        np.vstack(starts),
+        np.vstack(ends),
+    )
 
 
 class FacetHighlighter(LeafSystem):
@@ -69,10 +264,11 @@ class FacetHighlighter(LeafSystem):
         - facet
     """
 
-    def __init__(self, meshcat: Meshcat, polytope: Polytope, publish_period: float):
+    def __init__(self, meshcat: Meshcat, polytope: Polytope, publish_period: float, patches=None):
         super().__init__()
         self._meshcat = meshcat
         self._polytope = polytope
+        self._patches = DisplayPatches(polytope) if patches is None else patches
         self._per_facet = polytope.num_facets <= MAX_PER_FACET_HIGHLIGHTS
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
         self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._Publish)
@@ -80,14 +276,13 @@ class FacetHighlighter(LeafSystem):
         # Which facet is drawn is a side effect on the viewer, not simulation state: it never
         # feeds back into the dynamics, so simulating twice still gives the same result.
         self._drawn = -1
-        normals = polytope.normals
         if self._per_facet:
-            for i in range(polytope.num_facets):
-                lifted = polytope.vertices + 1e-4 * normals[i]
+            for i, loop in self._patches.items():
+                vertices, triangles, _, _ = _PolygonMesh([loop], lift=1e-4)
                 meshcat.SetTriangleMesh(
                     self._Path(i),
-                    np.asfortranarray(lifted.T),
-                    np.asfortranarray(FacetTriangles(polytope, [i]).T),
+                    np.asfortranarray(vertices.T),
+                    np.asfortranarray(triangles.T),
                     HIGHLIGHT_RGBA,
                 )
                 meshcat.SetProperty(self._Path(i), "visible", False)
@@ -110,9 +305,10 @@ class FacetHighlighter(LeafSystem):
             return
         t = context.get_time()
         if self._per_facet:
-            if self._drawn >= 0:
+            if self._drawn in self._patches:
                 self._meshcat.SetProperty(self._Path(self._drawn), "visible", False, t)
-            self._meshcat.SetProperty(self._Path(facet), "visible", True, t)
+            if facet in self._patches:
+                self._meshcat.SetProperty(self._Path(facet), "visible", True, t)
         else:
             normal = self._polytope.normals[facet]
             centroid = self._polytope.facet_centroids[facet]
@@ -126,27 +322,105 @@ class FacetHighlighter(LeafSystem):
 
 
 def AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output, period):
-    """Adds the arm's MeshcatVisualizer, draws the polytope, and highlights the facet."""
+    """Adds the arm's MeshcatVisualizer, draws the polytope (a patch around the arm if it is
+    much larger than the arm's work), highlights the facet, and frames the camera on the
+    arm and the part."""
     meshcat.Delete(ROOT)
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-    DrawPolytope(meshcat, polytope, X_WT)
+    arm_W = ArmPointsInWorld(builder.GetSubsystemByName("plant"))
+    patches = DisplayPatches(polytope, _ToTask(X_WT, arm_W[FRAMED_BODIES_FROM:]))
+    DrawPolytope(meshcat, polytope, X_WT, patches)
+    FrameCamera(
+        meshcat,
+        _ScenePoints(polytope, X_WT, patches, arm_W),
+        arm_W[-1],
+        _StartFacing(polytope, X_WT, _ToTask(X_WT, arm_W[-1:])[0]),
+    )
     highlighter = builder.AddNamedSystem(
-        "facet_highlighter", FacetHighlighter(meshcat, polytope, max(period, 1.0 / 64))
+        "facet_highlighter",
+        FacetHighlighter(meshcat, polytope, max(period, 1.0 / 64), patches),
     )
     builder.Connect(facet_output, highlighter.get_facet_input_port())
 
 
+def _SetTube(meshcat, path, start, end, radius, rgba) -> None:
+    """A cylinder of `radius` from `start` to `end` (task frame)."""
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        meshcat.SetObject(path, Sphere(radius), rgba)
+        meshcat.SetTransform(path, RigidTransform(start))
+        return
+    meshcat.SetObject(path, Cylinder(radius, length), rgba)
+    rotation = RotationMatrix.MakeFromOneVector(axis / length, 2)
+    meshcat.SetTransform(path, RigidTransform(rotation, 0.5 * (start + end)))
+
+
+def _Polyline(meshcat, path, points, radius, rgba, max_pieces=120) -> None:
+    points = np.asarray(points, dtype=float)
+    if len(points) > max_pieces + 1:
+        points = points[np.linspace(0, len(points) - 1, max_pieces + 1).round().astype(int)]
+    for k in range(len(points) - 1):
+        _SetTube(meshcat, f"{path}/{k}", points[k], points[k + 1], radius, rgba)
+
+
+def _ReferencePoints(log) -> np.ndarray | None:
+    """(K, 3) what the end-effector is asked to follow (task frame): the path, the tracking
+    reference, or the target point; None for damped motion."""
+    from polystab_drake import scenarios as schema
+
+    config = log.scenario.tangential
+    if log.path is not None:
+        points = log.path.Sample()
+        return np.vstack([points, points[:1]])
+    if log.reference is not None:
+        return log.reference.Positions(log.time)
+    if isinstance(config, schema.Tracking):
+        start = np.asarray(config.start, dtype=float)
+        return start + np.outer(log.time, np.asarray(config.velocity, dtype=float))
+    if isinstance(config, schema.PointTarget):
+        return np.asarray(config.target, dtype=float)[None, :]
+    return None
+
+
 def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segments: int = 200):
-    """The end-effector's trail, in segments that appear at their time in the recording."""
+    """The end-effector's trail (red tubes that appear at their time in the recording), the
+    path, reference or target it is asked to follow (green), and the camera framed on the
+    arm, the drawn part and the trail."""
     points = log.end_effector
+    size = float(np.ptp(points, axis=0).max()) if len(points) > 1 else 0.0
+    radius = float(np.clip(0.006 * max(size, 0.05), 5e-4, 2e-3))
     chunks = np.array_split(np.arange(len(points)), min(segments, max(1, len(points) - 1)))
     for k, chunk in enumerate(chunks):
-        indices = np.append(chunk, min(chunk[-1] + 1, len(points) - 1))
+        start = points[chunk[0]]
+        end = points[min(chunk[-1] + 1, len(points) - 1)]
         path = f"{TASK}/trail/{k}"
-        meshcat.SetLine(path, np.asfortranarray(points[indices].T), 2.0, TRAIL_RGBA)
+        _SetTube(meshcat, path, start, end, radius, TRAIL_RGBA)
         if recording:
             meshcat.SetProperty(path, "visible", False, 0.0)
             meshcat.SetProperty(path, "visible", True, float(log.time[chunk[0]]))
+    reference = _ReferencePoints(log)
+    if reference is not None and len(reference) == 1:
+        meshcat.SetObject(f"{TASK}/target", Sphere(3 * radius), TARGET_RGBA)
+        meshcat.SetTransform(f"{TASK}/target", RigidTransform(reference[0]))
+    elif reference is not None:
+        _Polyline(meshcat, f"{TASK}/path", reference, 0.6 * radius, PATH_RGBA)
+    # Frame the camera on the whole run: the arm at its start and end, the part, the trail.
+    from polystab_drake.arm import MakeArmPlant
+
+    plant = MakeArmPlant()
+    arm_start, arm_end = ArmPointsInWorld(plant, log.q[0]), ArmPointsInWorld(plant, log.q[-1])
+    patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))
+    scene = np.vstack(
+        [
+            _ScenePoints(log.polytope, X_WT, patches, arm_start),
+            arm_end[FRAMED_BODIES_FROM:],
+            _ToWorld(X_WT, points),
+        ]
+    )
+    FrameCamera(
+        meshcat, scene, _ToWorld(X_WT, points[:1])[0], _StartFacing(log.polytope, X_WT, points[0])
+    )
 
 
 def SaveRecording(meshcat: Meshcat, html_path) -> Path:
