@@ -1,4 +1,11 @@
-"""Figures of a run, after the thesis's: xi (fig. 5.16), eta (fig. 5.17), effort (fig. 5.9)."""
+"""Figures of a run, after the thesis's: xi (fig. 5.16), eta (fig. 5.17), effort (fig. 5.9).
+
+Legends sit beside the panels, never over the curves; facet switches are labelled lines
+(the new facet's index above the first panel); targets and set-points are labelled dashed
+lines. The distance to the surface is signed (positive outside the part) on a symmetric log
+axis, linear within 0.01 mm of zero, so a crossing of the surface is a crossing, not a spike
+to the axis's floor.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +13,90 @@ from pathlib import Path
 
 import numpy as np
 
+SWITCH_COLOR = "0.6"
+TARGET_STYLE = dict(color="k", ls=":", lw=1.0)
+# Within this distance of zero (mm) the distance axis is linear.
+LINEAR_WITHIN_MM = 1e-2
+# Up to this many switches the new facet is written above each switch line.
+MAX_LABELLED_SWITCHES = 16
+
+
+def _Legend(ax, **kwargs) -> None:
+    """The panel's legend to its right, outside the curves."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, **kwargs)
+
+
+def _DistanceAxis(ax) -> None:
+    """Symmetric log axis (mm), decades labelled down to `LINEAR_WITHIN_MM`."""
+    from matplotlib.ticker import SymmetricalLogLocator
+
+    ax.set_yscale("symlog", linthresh=LINEAR_WITHIN_MM, linscale=0.5)
+    ax.yaxis.set_major_locator(SymmetricalLogLocator(base=10, linthresh=LINEAR_WITHIN_MM))
+    ax.grid(True, which="major", axis="y", lw=0.3)
+
+
+def _LogAxis(ax) -> None:
+    """A log axis with every decade labelled (none left bare below 20 mm)."""
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator
+
+    ax.yaxis.set_major_locator(LogLocator(base=10, numticks=15))
+    ax.yaxis.set_major_formatter(LogFormatterSciNotation(base=10))
+    ax.yaxis.set_minor_locator(LogLocator(base=10, subs=np.arange(2, 10) * 0.1, numticks=15))
+    ax.grid(True, which="major", axis="y", lw=0.3)
+
+
+def SignedDistance(log) -> np.ndarray:
+    """(K,) distance (m) to the surface, positive outside the part: the exact distance with
+    the sign of xi1, the selected facet's plane (outside that plane is outside the part;
+    near the surface the converse holds too)."""
+    distance = log.distance_to_surface()
+    sign = np.where(log.transversal_state[:, 0] < 0, -1.0, 1.0)
+    return sign * distance
+
+
+def _Switches(axes, log) -> None:
+    """Labelled switch lines on every panel, the new facet above the first."""
+    switches = log.switches
+    for ax in axes:
+        for k, (t, _, _) in enumerate(switches):
+            ax.axvline(
+                t,
+                color=SWITCH_COLOR,
+                lw=0.7,
+                ls="--",
+                zorder=0,
+                label="facet switch (new facet above)" if (k == 0 and ax is axes[0]) else None,
+            )
+    if 0 < len(switches) <= MAX_LABELLED_SWITCHES:
+        top = axes[0]
+        for t, _, new in switches:
+            top.annotate(
+                f"{new}",
+                xy=(t, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(0, 2),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+                fontsize=7,
+                color="0.3",
+            )
+
+
+def _TangentialTarget(log):
+    """The target point's tangential coordinates on the final facet, or None."""
+    from polystab_drake import scenarios as schema
+
+    config = log.scenario.tangential
+    if not isinstance(config, schema.PointTarget):
+        return None
+    Q = log.polytope.tangent_bases[int(log.facet[-1])]
+    return Q @ np.asarray(config.target, dtype=float)
+
 
 def PlotRun(log, path: str | Path | None = None):
-    """Distance to the surface, transversal states, tangential states and torques vs time.
+    """Distance to the surface, transversal states, tangential states, the path or tracking
+    error, the friction torque (friction runs) and the torques vs time.
 
     Returns the matplotlib figure; with `path`, also writes it (PNG, PDF, ...).
     """
@@ -21,48 +109,68 @@ def PlotRun(log, path: str | Path | None = None):
     t = log.time
     following = log.path_state is not None
     tracking = log.tracking_error is not None
+    friction = log.friction_torque is not None
     extra = following or tracking
-    fig, axes = plt.subplots(5 if extra else 4, 1, figsize=(8, 12 if extra else 10))
-    for ax in axes[1:]:
-        ax.sharex(axes[0])
+    rows = 4 + int(extra) + int(friction)
+    fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True)
     if following:
-        # Across facets (fig. 5.7): the distance to the selected facet's plane, |xi1|.
-        distance = np.abs(log.transversal_state[:, 0])
-        axes[0].set_ylabel("distance to selected facet [mm]")
+        # Across facets (fig. 5.7): the distance to the selected facet's plane, xi1.
+        distance = log.transversal_state[:, 0]
+        axes[0].set_ylabel("distance to the\nselected facet [mm]")
+        label = r"$\xi_1$ (+ outside)"
     else:
-        distance = log.distance_to_surface()
-        axes[0].set_ylabel("distance to surface [mm]")
-    axes[0].semilogy(t, np.maximum(distance, 1e-9) * 1e3)
-    switches = log.switch_times
-    for ax in axes:
-        for s in switches:
-            ax.axvline(s, color="0.8", lw=0.6, zorder=0)
+        distance = SignedDistance(log)
+        axes[0].set_ylabel("distance to\nthe surface [mm]")
+        label = "signed distance (+ outside)"
+    axes[0].plot(t, distance * 1e3, label=label)
+    _DistanceAxis(axes[0])
+    for sign in (1, -1):
+        axes[0].axhline(sign, **TARGET_STYLE, label="1 mm" if sign == 1 else None)
+
     axes[1].plot(t, log.transversal_state[:, 0] * 1e3, label=r"$\xi_1$ [mm]")
     axes[1].plot(t, log.transversal_state[:, 1] * 1e3, label=r"$\xi_2$ [mm/s]")
+    axes[1].axhline(0.0, **TARGET_STYLE, label="set-point 0")
     axes[1].set_ylabel("transversal")
-    axes[1].legend(loc="upper right")
+
     for k, name in enumerate([r"$\eta_{1,1}$", r"$\eta_{1,2}$"]):
         axes[2].plot(t, log.tangential_state[:, k], label=f"{name} [m]")
     for k, name in enumerate([r"$\eta_{2,1}$", r"$\eta_{2,2}$"]):
         axes[2].plot(t, log.tangential_state[:, 2 + k], "--", label=f"{name} [m/s]")
+    target = _TangentialTarget(log)
+    if target is not None:
+        for k, value in enumerate(target):
+            label = "target (final facet)" if k == 0 else None
+            axes[2].axhline(value, **TARGET_STYLE, label=label)
     axes[2].set_ylabel("tangential")
-    axes[2].legend(loc="upper right", ncol=2)
+    row = 3
     if following:  # fig. 5.4 / 5.8: eps and the arc-length rate (NaN where routing)
         states = log.path_state
-        axes[3].plot(t, states[:, 0] * 1e3, label=r"$\epsilon_1$ [mm]")
-        axes[3].plot(t, states[:, 3] * 1e3, label=r"$\dot\varpi$ [mm/s]")
-        axes[3].axhline(log.scenario.tangential.speed * 1e3, color="0.5", ls="--", lw=0.8)
-        axes[3].set_ylabel("path")
-        axes[3].legend(loc="upper right")
+        axes[row].plot(t, states[:, 0] * 1e3, label=r"$\epsilon_1$ [mm]")
+        axes[row].plot(t, states[:, 3] * 1e3, label=r"$\dot\varpi$ [mm/s]")
+        speed = log.scenario.tangential.speed * 1e3
+        axes[row].axhline(speed, **TARGET_STYLE, label=f"speed set-point {speed:g} mm/s")
+        axes[row].axhline(0.0, color="k", lw=0.5)
+        axes[row].set_ylabel("path")
+        row += 1
     if tracking:  # fig. 4.5: the tracking error
-        axes[3].semilogy(t, np.maximum(CalcTrackingError(log), 1e-9) * 1e3)
-        axes[3].set_ylabel(r"$|y - r|$ [mm]")
+        axes[row].semilogy(t, np.maximum(CalcTrackingError(log), 1e-9) * 1e3, label="|y - r|")
+        axes[row].set_ylim(bottom=max(1e-6, axes[row].get_ylim()[0]))
+        _LogAxis(axes[row])
+        axes[row].set_ylabel(r"$|y - r|$ [mm]")
+        row += 1
+    if friction:  # the LuGre torques the controller does not know (sec. 3.4.1)
+        for j in range(log.friction_torque.shape[1]):
+            axes[row].plot(t, log.friction_torque[:, j], label=f"joint {j + 1}")
+        axes[row].set_ylabel("friction\ntorque [N m]")
+        row += 1
     effort = axes[-1]
     for j in range(log.torque.shape[1]):
         effort.plot(t, log.torque[:, j], label=f"joint {j + 1}")
     effort.set_ylabel("torque [N m]")
     effort.set_xlabel("time [s]")
-    effort.legend(loc="upper right", ncol=4)
+    _Switches(axes, log)
+    for ax in axes:
+        _Legend(ax)
     fig.suptitle(log.scenario.name or "polytope stabilization")
     return _Finish(fig, path)
 
@@ -92,16 +200,19 @@ def PlotPathFollowing(log, path: str | Path | None = None):
     if states is None:
         raise ValueError(f"run {log.scenario.name!r} is not a path-following run")
     t = log.time
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     axes[0].plot(t, states[:, 0] * 1e3, label=r"$\epsilon_1$ [mm]")
     axes[0].plot(t, states[:, 1] * 1e3, label=r"$\epsilon_2$ [mm/s]")
+    axes[0].axhline(0.0, **TARGET_STYLE, label="set-point 0")
     axes[0].set_ylabel("path-transversal")
-    axes[0].legend(loc="upper right")
     axes[1].plot(t, states[:, 3] * 1e3, label=r"$\dot\varpi$ [mm/s]")
-    axes[1].axhline(log.scenario.tangential.speed * 1e3, color="0.5", ls="--", label="set-point")
+    speed = log.scenario.tangential.speed * 1e3
+    axes[1].axhline(speed, **TARGET_STYLE, label=f"set-point {speed:g} mm/s")
     axes[1].set_ylabel("speed along the path")
     axes[1].set_xlabel("time [s]")
-    axes[1].legend(loc="lower right")
+    _Switches(axes, log)
+    for ax in axes:
+        _Legend(ax)
     fig.suptitle(f"{log.scenario.name}: nested coordinates")
     return _Finish(fig, path)
 
@@ -113,6 +224,6 @@ def _Finish(fig, path):
         import matplotlib.pyplot as plt
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=110)
         plt.close(fig)
     return fig

@@ -387,9 +387,14 @@ def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segm
     """The end-effector's trail (red tubes that appear at their time in the recording), the
     path, reference or target it is asked to follow (green), and the camera framed on the
     arm, the drawn part and the trail."""
+    from polystab_drake.arm import MakeArmPlant
+
     points = log.end_effector
-    size = float(np.ptp(points, axis=0).max()) if len(points) > 1 else 0.0
-    radius = float(np.clip(0.006 * max(size, 0.05), 5e-4, 2e-3))
+    plant = MakeArmPlant()
+    arm_start, arm_end = ArmPointsInWorld(plant, log.q[0]), ArmPointsInWorld(plant, log.q[-1])
+    patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))
+    part_size = float(np.ptp(np.vstack(list(patches.values())), axis=0).max())
+    radius = float(np.clip(0.008 * part_size, 1e-3, 3e-3))
     chunks = np.array_split(np.arange(len(points)), min(segments, max(1, len(points) - 1)))
     for k, chunk in enumerate(chunks):
         start = points[chunk[0]]
@@ -406,11 +411,6 @@ def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segm
     elif reference is not None:
         _Polyline(meshcat, f"{TASK}/path", reference, 0.6 * radius, PATH_RGBA)
     # Frame the camera on the whole run: the arm at its start and end, the part, the trail.
-    from polystab_drake.arm import MakeArmPlant
-
-    plant = MakeArmPlant()
-    arm_start, arm_end = ArmPointsInWorld(plant, log.q[0]), ArmPointsInWorld(plant, log.q[-1])
-    patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))
     scene = np.vstack(
         [
             _ScenePoints(log.polytope, X_WT, patches, arm_start),
