@@ -122,8 +122,48 @@ def main(argv=None) -> int:
     run.add_argument("--html", help="write a self-contained Meshcat recording (HTML) here")
     run.add_argument("--plot", help="write the run's figure here (PNG, PDF, SVG, ...)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _AddReportCommand(commands)
     args = parser.parse_args(argv)
+    if args.command == "report":
+        return _Report(args)
     return _Run(args)
+
+
+def _AddReportCommand(commands) -> None:
+    report = commands.add_parser(
+        "report",
+        help="run every shipped scenario and write the reproduction report",
+        description="Run every shipped scenario, check the thesis's claims on the logs and "
+        "write DIR/index.html (figures, recordings and the claims table beside it; nothing "
+        "from the network).",
+    )
+    report.add_argument(
+        "--quick", action="store_true", help="shortened runs (a few minutes in all)"
+    )
+    report.add_argument("--out", default="out/report", help="the folder to write (out/report)")
+    report.add_argument(
+        "--only", help="comma-separated scenario names: run only these (the rest: not run)"
+    )
+
+
+def _Report(args) -> int:
+    from polystab_drake.kernel_cache import AnnounceCompilation
+    from polystab_drake.report import WriteReport
+
+    out = Path(args.out)
+    try:
+        CheckWritable(str(out / "index.html"), "--out")
+        only = [name.strip() for name in args.only.split(",")] if args.only else None
+        AnnounceCompilation()
+        page = WriteReport(out, quick=args.quick, only=only)
+    except (UsageError, ValueError) as error:
+        print(f"polystab: error: {str(error).strip().splitlines()[0]}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("polystab: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"report          {page}")
+    return 0
 
 
 def _Run(args) -> int:
@@ -153,6 +193,9 @@ def _Run(args) -> int:
                 f"{args.scenario_name} does not apply"
             )
         scenario = LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
+        from polystab_drake.kernel_cache import AnnounceCompilation
+
+        AnnounceCompilation()  # the first run after an install compiles for 10-15 s
         log = simulate(
             scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )

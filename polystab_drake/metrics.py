@@ -97,3 +97,58 @@ def SwitchSettlingTimes(log, tolerance: float = 1e-3) -> np.ndarray:
         end = log.time[min(last, len(log.time) - 1)]
         times.append(end - log.time[k])
     return np.array(times)
+
+
+# ------------------------------------------------------------ helpers of the report's claims
+
+
+def LastFraction(log, fraction: float = 1.0 / 3.0) -> np.ndarray:
+    """(K,) mask of the last `fraction` of the run (the thesis's "steady state")."""
+    return log.time >= log.time[-1] * (1.0 - fraction)
+
+
+def EndEffectorSpeeds(log) -> np.ndarray:
+    """(K,) end-effector speed (m/s), task frame."""
+    return np.linalg.norm(log.end_effector_velocity, axis=1)
+
+
+def ClosedLoopDeviation(log, kp: float, kd: float) -> float:
+    """max |xi1(t) - xi1_linear(t)| (m): how far the logged transversal state is from the
+    closed form of xi1'' = -kp xi1 - kd xi1' (eq. 3.10's PD on the double integrator of
+    eq. 3.15) started at the logged xi(0). Zero for an exact linearization in continuous
+    time; the 10 ms hold adds a little."""
+    from scipy.linalg import expm
+
+    A = np.array([[0.0, 1.0], [-kp, -kd]])
+    start = log.transversal_state[0]
+    predicted = np.array([(expm(A * (t - log.time[0])) @ start)[0] for t in log.time])
+    return float(np.max(np.abs(log.transversal_state[:, 0] - predicted)))
+
+
+def DecayRate(time: np.ndarray, values: np.ndarray, high: float, low: float) -> float:
+    """The exponential rate (1/s) fitted to ln |values| from the first sample below `high`
+    to the first one below `low` after it (nan if it never gets there)."""
+    values = np.abs(np.asarray(values, dtype=float))
+    below_high = np.flatnonzero(values < high)
+    if len(below_high) == 0:
+        return float("nan")
+    first = below_high[0]
+    below_low = np.flatnonzero(values[first:] < low)
+    if len(below_low) == 0:
+        return float("nan")
+    last = first + below_low[0]
+    if last - first < 3:
+        return float("nan")
+    slope = np.polyfit(time[first : last + 1], np.log(values[first : last + 1]), 1)[0]
+    return float(-slope)
+
+
+def SwitchesAfter(log, start: float) -> list[tuple[float, int, int]]:
+    """The switches (time, from facet, to facet) at or after `start`."""
+    return [switch for switch in log.switches if switch[0] >= start]
+
+
+def OnPathTime(log, tolerance: float = 1e-3) -> float:
+    """The first time (s) the end-effector is within `tolerance` of the path (inf if never)."""
+    near = PathDistances(log.path, log.end_effector) < tolerance
+    return float(log.time[np.argmax(near)]) if near.any() else float("inf")

@@ -1,0 +1,58 @@
+"""`polystab report`: the page, its claims table and its links, on a small subset of runs."""
+
+import re
+
+import pytest
+from chromium import CHROMIUM, MISSING, Screenshot
+
+from polystab_drake import claims
+from polystab_drake.cli import main as polystab_main
+from polystab_drake.report import ShippedScenarios
+
+SUBSET = ["plane_point", "plane_tracking"]
+
+
+def test_every_shipped_scenario_belongs_to_an_experiment():
+    covered = {name for experiment in claims.EXPERIMENTS for name in experiment.scenarios}
+    shipped = {run.name for run in ShippedScenarios()}
+    assert shipped - covered == set()
+    assert covered - shipped == set()
+
+
+def test_quick_durations_name_shipped_scenarios():
+    assert set(claims.QUICK_DURATIONS) <= {run.name for run in ShippedScenarios()}
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    status = polystab_main(["report", "--quick", "--out", str(out), "--only", ",".join(SUBSET)])
+    assert status == 0
+    return out
+
+
+def test_report_page_claims_and_links(report):
+    page = (report / "index.html").read_text()
+    # One row per claim: the subset's measured and judged, the others "not run".
+    rows = re.findall(r"<tr><td>([a-z0-9_]+)</td>.*?<td class=\"([a-z-]+)\">", page, re.S)
+    verdicts = dict(rows)
+    assert verdicts["plane_point"] in ("reproduced", "not-reproduced", "explained")
+    assert verdicts["plane_tracking"] in ("reproduced", "not-reproduced", "explained")
+    assert verdicts["cube_path"] == "not-run"
+    experiments = {experiment.key for experiment in claims.EXPERIMENTS}
+    assert experiments <= {name for name, _ in rows} | {
+        name for experiment in claims.EXPERIMENTS for name in experiment.scenarios
+    }
+    for name in SUBSET:
+        assert (report / "recordings" / f"{name}.html").stat().st_size > 100_000
+        assert (report / "figures" / f"{name}.png").stat().st_size > 10_000
+        assert f'href="recordings/{name}.html"' in page
+        assert f'src="figures/{name}.png"' in page
+    # Nothing from the network.
+    assert not re.search(r"(src|href)=\"(https?:)?//", page)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason=MISSING)
+def test_report_renders_offline(report, tmp_path):
+    shot = Screenshot(report / "index.html", tmp_path / "report.png", size=(1200, 1600))
+    assert shot.std() > 0.05, "the report rendered blank"
