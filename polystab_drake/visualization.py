@@ -431,3 +431,51 @@ def SaveRecording(meshcat: Meshcat, html_path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(meshcat.StaticHtml())
     return path
+
+
+# ------------------------------------------------------------------------------- notebooks
+
+
+def IsHeadless() -> bool:
+    """True when no one is watching: ``POLYSTAB_HEADLESS`` is set (the test suite sets it
+    when it executes the notebooks)."""
+    import os
+
+    return bool(os.environ.get("POLYSTAB_HEADLESS"))
+
+
+def NotebookMeshcat() -> Meshcat | None:
+    """A live Meshcat for a notebook, its URL shown as a link (open it to watch the run);
+    None when headless (`IsHeadless`): the run then only writes its recording."""
+    if IsHeadless():
+        return None
+    meshcat = StartLocalMeshcat(announce=False)
+    try:
+        from IPython.display import HTML, display
+
+        url = meshcat.web_url()
+        display(HTML(f'Live view: <a href="{url}" target="_blank">{url}</a>'))
+    except ImportError:  # not in IPython
+        print(f"Live view: {meshcat.web_url()}")
+    return meshcat
+
+
+def ShowRecording(html_path, height: int = 480) -> None:
+    """Shows the recording at `html_path` inline in a notebook (an iframe holding the whole
+    self-contained page, so it plays with no server and no network); headless, prints a
+    line naming the file."""
+    path = Path(html_path)
+    if IsHeadless():
+        print(f"recording written to {path}")
+        return
+    import html as html_escape
+
+    from IPython.display import HTML, display
+
+    page = html_escape.escape(path.read_text(), quote=True)
+    display(
+        HTML(
+            f'<iframe srcdoc="{page}" style="width: 100%; height: {height}px; border: 0"></iframe>'
+            f"<div>recording: {html_escape.escape(str(path))}</div>"
+        )
+    )

@@ -1,26 +1,36 @@
-"""Every notebook in notebooks/ runs top to bottom (shortened) and is committed without outputs."""
+"""Every notebook in notebooks/ runs top to bottom (shortened, headless, from a folder that is
+not notebooks/), is committed without outputs, and every scenario file has one."""
 
 import nbformat
 import pytest
-from conftest import NOTEBOOKS
+from conftest import DIAGRAMS, NOTEBOOKS
 from nbclient import NotebookClient
 
 NOTEBOOK_PATHS = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
+def test_every_scenario_file_has_a_notebook():
+    missing = [
+        p.stem for p in DIAGRAMS.glob("*.yaml") if not (NOTEBOOKS / f"{p.stem}.ipynb").exists()
+    ]
+    assert not missing, f"README promises a notebook per scenario file; none for {missing}"
+
+
 @pytest.mark.parametrize("path", NOTEBOOK_PATHS, ids=[p.stem for p in NOTEBOOK_PATHS])
-def test_notebook_runs(path, monkeypatch):
+def test_notebook_runs(path, monkeypatch, tmp_path):
     notebook = nbformat.read(path, as_version=4)
     for cell in notebook.cells:
         if cell.cell_type == "code":
             assert not cell.outputs, f"{path.name} is committed with outputs: strip them"
     monkeypatch.setenv("POLYSTAB_NOTEBOOK_DURATION", "0.5")
+    monkeypatch.setenv("POLYSTAB_HEADLESS", "1")  # no live Meshcat; the recording only
     monkeypatch.setenv("MPLBACKEND", "Agg")
     client = NotebookClient(
         notebook,
         timeout=300,
         kernel_name="python3",
-        resources={"metadata": {"path": str(NOTEBOOKS)}},
+        # Started elsewhere than notebooks/: the scenarios are found by their bare names.
+        resources={"metadata": {"path": str(tmp_path)}},
     )
     client.execute()  # raises CellExecutionError, naming the cell, if any cell fails
     errors = [
@@ -30,3 +40,10 @@ def test_notebook_runs(path, monkeypatch):
         if output.get("output_type") == "error"
     ]
     assert not errors
+    printed = "".join(
+        output.get("text", "")
+        for cell in notebook.cells
+        for output in cell.get("outputs", [])
+        if output.get("output_type") == "stream"
+    )
+    assert "Meshcat listening" not in printed, "a headless run advertised a Meshcat URL"
