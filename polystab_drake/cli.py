@@ -195,7 +195,7 @@ def _Run(args) -> int:
         scenario = LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
         from polystab_drake.kernel_cache import AnnounceCompilation
 
-        AnnounceCompilation()  # the first run after an install compiles for 10-15 s
+        AnnounceCompilation(scenario)  # the first run after an install compiles for 10-15 s
         log = simulate(
             scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )

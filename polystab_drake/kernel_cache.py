@@ -10,31 +10,31 @@ from __future__ import annotations
 import sys
 
 
-def _EntryKernels() -> list:
-    """The compiled functions a run calls first (the others are compiled with them)."""
-    import numba
-
+def _EntryKernels(switching: bool) -> list:
+    """The compiled functions a run calls first (the others are compiled with them): the
+    feedback linearization's torque, and with a switching selector its kernels and the
+    nearest-facet locator's query."""
     from polystab_drake.geometry import _locator_kernels
     from polystab_drake.systems import _kernels
 
-    kernels = [
-        value
-        for value in vars(_kernels).values()
-        if isinstance(value, numba.core.registry.CPUDispatcher)
-    ]
-    if isinstance(
-        getattr(_locator_kernels, "query_point", None), numba.core.registry.CPUDispatcher
-    ):
-        kernels.append(_locator_kernels.query_point)
+    kernels = [_kernels.FeedbackTorque]
+    if switching:
+        kernels += [
+            _kernels.GridCandidates,
+            _kernels.NearFacetChoice,
+            _kernels.PolygonDistances,
+            _locator_kernels.query_point,
+        ]
     return kernels
 
 
-def KernelsToCompile() -> list[str]:
-    """Names of the entry kernels with nothing usable in numba's cache (empty if numba is
-    missing or the cache cannot be read: then nothing is announced)."""
+def KernelsToCompile(switching: bool = True) -> list[str]:
+    """Names of the entry kernels of a run (`switching`: with the switching selector) with
+    nothing usable in numba's cache; empty if numba is missing or its cache cannot be read
+    (then nothing is announced)."""
     try:
-        kernels = _EntryKernels()
-    except ImportError:
+        kernels = _EntryKernels(switching)
+    except (ImportError, AttributeError):
         return []
     missing = []
     for kernel in kernels:
@@ -47,10 +47,13 @@ def KernelsToCompile() -> list[str]:
     return missing
 
 
-def AnnounceCompilation(stream=None) -> bool:
-    """Prints one line to `stream` (stderr) if the kernels are about to be compiled;
-    returns whether it did."""
-    if not KernelsToCompile():
+def AnnounceCompilation(scenario=None, stream=None) -> bool:
+    """Prints one line to `stream` (stderr) if the kernels a run of `scenario` (default:
+    any run) calls are about to be compiled; returns whether it did."""
+    switching = scenario is None or (
+        scenario.selection.fixed_facet is None and scenario.selection.fixed_facet_normal is None
+    )
+    if not KernelsToCompile(switching):
         return False
     print(
         "polystab: compiling the numba kernels (first run after an install: about 10-15 s; "

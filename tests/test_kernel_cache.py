@@ -1,0 +1,22 @@
+"""The command line says when the numba kernels are about to be compiled."""
+
+import os
+import subprocess
+import sys
+
+
+def test_an_empty_kernel_cache_is_announced(tmp_path):
+    code = (
+        "import io\n"
+        "from polystab_drake.kernel_cache import AnnounceCompilation, KernelsToCompile\n"
+        "stream = io.StringIO()\n"
+        "assert 'FeedbackTorque' in KernelsToCompile(switching=False)\n"
+        "assert AnnounceCompilation(stream=stream)\n"
+        "print(stream.getvalue(), end='')\n"
+    )
+    environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))  # nothing cached there
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=environment, capture_output=True, text=True, check=True
+    )
+    assert result.stdout.startswith("polystab: compiling the numba kernels")
+    assert len(result.stdout.splitlines()) == 1
