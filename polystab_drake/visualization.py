@@ -287,9 +287,13 @@ class FacetHighlighter(LeafSystem):
                 )
                 meshcat.SetProperty(self._Path(i), "visible", False)
         else:
+            # A disk on the selected facet, large enough to see on a part of thousands of
+            # tiny facets (3 % of the part's size at least).
             size = float(np.sqrt(np.median(polytope.facet_areas)))
+            part = float(np.ptp(polytope.vertices, axis=0).max())
+            radius = max(0.6 * size, 0.03 * part)
             meshcat.SetObject(
-                f"{TASK}/selected_facet/disk", Cylinder(0.6 * size, 0.1 * size), HIGHLIGHT_RGBA
+                f"{TASK}/selected_facet/disk", Cylinder(radius, 0.15 * radius), HIGHLIGHT_RGBA
             )
 
     def _Path(self, facet: int) -> str:

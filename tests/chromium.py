@@ -36,7 +36,18 @@ FLAGS = [
 
 def Screenshot(page: Path, png: Path, size=(900, 700), budget_ms: int = 8000) -> np.ndarray:
     """Renders `page` (a local HTML file) and returns the screenshot as an (H, W, 3) float
-    array in [0, 1]; also writes it to `png`."""
+    array in [0, 1]; also writes it to `png`. A render that hangs (seen once in a while on a
+    loaded machine: the same page renders in 10 s the next time) is tried again, twice."""
+    for attempt in range(3):
+        try:
+            return _Screenshot(page, png, size, budget_ms)
+        except subprocess.TimeoutExpired:
+            if attempt == 2:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _Screenshot(page: Path, png: Path, size, budget_ms: int) -> np.ndarray:
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
             [
@@ -50,7 +61,7 @@ def Screenshot(page: Path, png: Path, size=(900, 700), budget_ms: int = 8000) ->
             ],
             check=True,
             capture_output=True,
-            timeout=120,
+            timeout=90,
         )
     import matplotlib.image
 
