@@ -17,6 +17,8 @@ SWITCH_COLOR = "0.6"
 TARGET_STYLE = dict(color="k", ls=":", lw=1.0)
 # Within this distance of zero (mm) the distance axis is linear.
 LINEAR_WITHIN_MM = 1e-2
+# Up to this many facets the sign of the distance is exact (see `SignedDistance`).
+EXACT_SIGN_FACETS = 2000
 # Up to this many switches the new facet is written above each switch line.
 MAX_LABELLED_SWITCHES = 16
 
@@ -46,12 +48,20 @@ def _LogAxis(ax) -> None:
 
 
 def SignedDistance(log) -> np.ndarray:
-    """(K,) distance (m) to the surface, positive outside the part: the exact distance with
-    the sign of xi1, the selected facet's plane (outside that plane is outside the part;
-    near the surface the converse holds too)."""
+    """(K,) distance (m) to the surface, positive outside the part. Outside means some
+    facet's plane has the point on its outer side (max_i a_i y + b_i > 0); for parts of more
+    than `EXACT_SIGN_FACETS` facets the selected facet's plane decides (xi1), which on a fine
+    tessellation is the same away from its ridges."""
     distance = log.distance_to_surface()
-    sign = np.where(log.transversal_state[:, 0] < 0, -1.0, 1.0)
-    return sign * distance
+    polytope = log.polytope
+    if polytope.num_facets <= EXACT_SIGN_FACETS:
+        outside = np.zeros(len(distance), dtype=bool)
+        for rows in np.array_split(np.arange(len(distance)), max(1, len(distance) // 2000)):
+            planes = log.end_effector[rows] @ polytope.normals.T + polytope.offsets
+            outside[rows] = np.max(planes, axis=1) > 0
+    else:
+        outside = log.transversal_state[:, 0] >= 0
+    return np.where(outside, distance, -distance)
 
 
 def _Switches(axes, log) -> None:
