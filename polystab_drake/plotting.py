@@ -237,3 +237,39 @@ def _Finish(fig, path):
         fig.savefig(path, dpi=110)
         plt.close(fig)
     return fig
+
+
+def PlotComparison(logs: dict, path: str | Path | None = None, title: str = ""):
+    """Runs side by side (the thesis's comparisons: gains, laws, friction compensation):
+    the distance to the path (path following) or to the surface, on a log axis, and the
+    torque's norm. `logs` maps a label to a run. Returns the figure; with `path`, also
+    writes it."""
+    import matplotlib
+
+    if path is not None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from polystab_drake.metrics import PathDistances
+
+    fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+    along_path = all(log.path is not None for log in logs.values())
+    for label, log in logs.items():
+        if along_path:
+            distance = PathDistances(log.path, log.end_effector)
+        else:
+            distance = log.distance_to_surface()
+        axes[0].semilogy(log.time, np.maximum(distance, 1e-7) * 1e3, label=label, lw=1.0)
+        axes[1].plot(log.time, np.linalg.norm(log.torque, axis=1), label=label, lw=1.0)
+    axes[0].axhline(1.0, **TARGET_STYLE, label="1 mm")
+    axes[0].set_ylim(bottom=1e-4)
+    _LogAxis(axes[0])
+    axes[0].set_ylabel(
+        "distance to the\npath [mm]" if along_path else "distance to\nthe surface [mm]"
+    )
+    axes[1].set_ylabel("|torque| [N m]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        _Legend(ax)
+    fig.suptitle(title)
+    return _Finish(fig, path)

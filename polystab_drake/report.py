@@ -90,6 +90,23 @@ def RunScenarios(out: Path, quick: bool, only=None, say=_Say) -> list[ScenarioRu
     return runs
 
 
+def WriteComparisons(runs: list[ScenarioRun], out: Path) -> dict[str, Path]:
+    """One figure per experiment of several scenarios (its runs side by side); returns
+    {experiment key: figure path}."""
+    from polystab_drake.plotting import PlotComparison
+
+    logs = {run.name: run.log for run in runs if run.log is not None}
+    figures = {}
+    for experiment in thesis.EXPERIMENTS:
+        present = {name: logs[name] for name in experiment.scenarios if name in logs}
+        if len(present) < 2:
+            continue
+        figure = out / "figures" / f"{experiment.key}_comparison.png"
+        PlotComparison(present, figure, f"{experiment.title} (thesis {experiment.figures})")
+        figures[experiment.key] = figure
+    return figures
+
+
 def CheckClaims(runs: list[ScenarioRun]) -> list[tuple[thesis.Experiment, list[thesis.Claim]]]:
     """Every experiment's claims on the logs of `runs`."""
     logs = {run.name: run.log for run in runs if run.log is not None}
@@ -157,7 +174,7 @@ def _SpeedRows(runs, out: Path) -> str:
     return "\n".join(rows)
 
 
-def _ExperimentSections(checked, runs, out: Path) -> str:
+def _ExperimentSections(checked, runs, out: Path, comparisons=None) -> str:
     by_name = {run.name: run for run in runs}
     sections = []
     for experiment, claims in checked:
@@ -165,7 +182,13 @@ def _ExperimentSections(checked, runs, out: Path) -> str:
         # A baseline of a comparison (cube_path beside cube_path_lqr) has its own section.
         firsts = {other.scenarios[0] for other, _ in checked}
         shown = [name for k, name in enumerate(own) if k == 0 or name not in firsts]
-        figures = "".join(
+        comparison = (comparisons or {}).get(experiment.key)
+        figures = (
+            f'<figure><img src="{_E(comparison.relative_to(out).as_posix())}" '
+            f'alt="{_E(experiment.key)}"><figcaption>the runs side by side</figcaption></figure>'
+            if comparison is not None
+            else ""
+        ) + "".join(
             f'<figure><img src="{_E(by_name[name].figure.relative_to(out).as_posix())}" '
             f'alt="{_E(name)}"><figcaption>{_E(name)}: '
             f"{_Link(by_name[name].recording, out, 'recording')}</figcaption></figure>"
@@ -189,7 +212,7 @@ def _ExperimentSections(checked, runs, out: Path) -> str:
     return "\n".join(sections)
 
 
-def RenderPage(runs, checked, out: Path, quick: bool, total_time: float) -> str:
+def RenderPage(runs, checked, out: Path, quick: bool, total_time: float, comparisons=None) -> str:
     """The report page (HTML) of `runs` and their `checked` claims."""
     from polystab_drake import __version__
 
@@ -224,7 +247,7 @@ browser.</p>
 {_SpeedRows(runs, out)}
 </table>
 <h2>The experiments</h2>
-{_ExperimentSections(checked, runs, out)}
+{_ExperimentSections(checked, runs, out, comparisons)}
 </body></html>
 """
 
@@ -243,8 +266,10 @@ def WriteReport(out, quick: bool = False, only=None, say=_Say) -> Path:
     runs = RunScenarios(out, quick, only, say)
     checked = CheckClaims(runs)
     say(ClaimTable(checked))
+    comparisons = WriteComparisons(runs, out)
     page = out / "index.html"
-    page.write_text(RenderPage(runs, checked, out, quick, wall_clock.perf_counter() - start))
+    elapsed = wall_clock.perf_counter() - start
+    page.write_text(RenderPage(runs, checked, out, quick, elapsed, comparisons))
     return page
 
 
