@@ -204,7 +204,7 @@ def _ExperimentSections(checked, runs, out: Path, comparisons=None) -> str:
             f'<h2>{_E(experiment.title)}</h2><div class="pair">'
             f'<div class="thesis"><b>Thesis {_E(experiment.figures)}</b> (section '
             f"{_E(experiment.section)})<br>{_E(experiment.caption)}"
-            f'<div class="note">the thesis\'s figures, described (not reproduced here)</div>'
+            '<div class="note">the thesis\'s figures, described in words, not copied</div>'
             f"</div>"
             f'<div class="ours">{figures or "<p>not run</p>"}'
             f'<ul class="numbers">{numbers}</ul></div></div></section>'
