@@ -557,6 +557,38 @@ def _CubeTracking(logs) -> list[Claim]:
     ]
 
 
+def _OtherArms(logs) -> list[Claim]:
+    """The thesis's controller on other arms (ours, beyond the thesis: docs/arms.md)."""
+    claims = []
+    for name in ARM_SCENARIOS:
+        log = logs.get(name)
+        if log is None:
+            continue
+        distance = log.distance_to_surface()
+        reach = log.time_to_reach(1e-3)
+        claims.append(
+            Claim(
+                name,
+                f"The same controller on another arm ({log.q.shape[1]} joints) holds the "
+                "end-effector on the part",
+                "ch. 3 (any fully actuated arm)",
+                "within 1 mm of the surface and staying; final distance < 1 mm",
+                f"within 1 mm from {_When(reach)}; final {_Mm(distance[-1])}; "
+                f"{len(log.switches)} switches",
+                _Verdict(np.isfinite(reach) and distance[-1] < 1e-3),
+            )
+        )
+    return claims
+
+
+# Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
+ARM_SCENARIOS = (
+    "three_joint_plane_point",
+    "panda_cube_path",
+    "panda_plane_friction_robust",
+    "ur5_sphere_damped_12000",
+)
+
 EXPERIMENTS = (
     Experiment(
         "plane_point", "Point stabilization on a plane", "5.3.1", "fig. 5.15-5.17",
@@ -649,6 +681,12 @@ EXPERIMENTS = (
         "(beyond the thesis)",
         "exosystem tracking of a reference over two ridges",
         ("cube_tracking",), _CubeTracking,
+    ),
+    Experiment(
+        "other_arms", "The same controller on other arms (ours)", "ch. 3",
+        "(beyond the thesis)",
+        "the thesis's experiments on a 3-joint arm, a Franka Panda and a UR5",
+        ARM_SCENARIOS, _OtherArms,
     ),
 )  # fmt: skip
 

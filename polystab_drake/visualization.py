@@ -86,20 +86,22 @@ def FacetTriangles(polytope: Polytope, facets=None) -> np.ndarray:
 
 
 def ArmPointsInWorld(plant, q=None) -> np.ndarray:
-    """(B, 3) the origins of the arm's bodies and its end-effector frame in the world, at
-    `q` (default: the plant's default positions, the scenario's start)."""
+    """(B, 3) the origins of the arm's bodies (and of our arm's end-effector frame) in the
+    world, at `q` (default: the plant's default positions, the scenario's start)."""
+    from pydrake.multibody.tree import BodyIndex
+
     from polystab_drake.arm import END_EFFECTOR_FRAME
 
     context = plant.CreateDefaultContext()
     if q is not None:
         plant.SetPositions(context, np.asarray(q, dtype=float))
-    from pydrake.multibody.tree import BodyIndex
-
     points = [
         plant.get_body(BodyIndex(index)).EvalPoseInWorld(context).translation()
         for index in range(1, plant.num_bodies())  # body 0 is the world
     ]
-    points.append(plant.GetFrameByName(END_EFFECTOR_FRAME).CalcPoseInWorld(context).translation())
+    if plant.HasFrameNamed(END_EFFECTOR_FRAME):
+        frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
+        points.append(frame.CalcPoseInWorld(context).translation())
     return np.asarray(points)
 
 
@@ -391,10 +393,11 @@ def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segm
     """The end-effector's trail (red tubes that appear at their time in the recording), the
     path, reference or target it is asked to follow (green), and the camera framed on the
     arm, the drawn part and the trail."""
-    from polystab_drake.arm import MakeArmPlant
+    from polystab_drake.factory import MakeControllerPlant
 
     points = log.end_effector
-    plant = MakeArmPlant()
+    # The run's arm (ours or another), as the controller models it: the same kinematics.
+    plant = MakeControllerPlant(getattr(log, "resolved_scenario", None) or log.scenario)
     arm_start, arm_end = ArmPointsInWorld(plant, log.q[0]), ArmPointsInWorld(plant, log.q[-1])
     patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))
     part_size = float(np.ptp(np.vstack(list(patches.values())), axis=0).max())

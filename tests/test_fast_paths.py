@@ -6,7 +6,6 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
-import polystab_drake.systems.selector as selector_module
 from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm
 from polystab_drake.geometry import Polytope
 from polystab_drake.systems import feedback_linearization as fl
@@ -97,14 +96,10 @@ def _SlowSelect(selector, y, ydot, current):
         (Polytope.sphere([0.15, 0.15, 0.15], 0.05, 12000), "transversal"),
     ],
 )
-def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score, monkeypatch):
-    if polytope.num_facets == 1200:
-        # Candidates from the centroid grid (as above the scan threshold), not the full scan.
-        monkeypatch.setattr(selector_module, "SCAN_ALL_FACETS", 0)
+def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score):
     selector = FacetSelector(
         polytope, period=0.01, dwell_time=0.15, epsilon=0.01, ridge_score=ridge_score
     )
-    assert (selector._centroid_grid is None) == (polytope.num_facets <= 6)
     generator = np.random.default_rng(7)
     center = polytope.vertices.mean(axis=0)
     compared = near = 0
@@ -134,13 +129,46 @@ def test_compiled_near_choice_matches_the_python_rule(polytope, ridge_score, mon
     assert near > compared // 2  # the compiled case was exercised
 
 
-def test_centroid_grid_candidates_hold_every_centroid_within_the_radius():
-    generator = np.random.default_rng(11)
-    centroids = generator.uniform(-0.05, 0.05, (5000, 3))
-    grid = selector_module.CentroidGrid(centroids, 0.012)
-    for y in generator.uniform(-0.08, 0.08, (200, 3)):
-        candidates = grid.Candidates(y)
-        assert len(np.unique(candidates)) == len(candidates)
-        within = np.flatnonzero(np.linalg.norm(centroids - y, axis=1) <= 0.012)
-        assert set(within) <= set(candidates.tolist())
-    assert len(grid.Candidates(np.array([1.0, 0.0, 0.0]))) == 0  # far outside: none
+@pytest.mark.parametrize("redesign_bound", [0.0, 0.5])
+def test_compiled_path_command_matches_the_readable_law(redesign_bound):
+    """NestedPathFollowing's compiled command (`NestedPathCommand`) against its readable
+    parts: PathTransversalCommand, SpeedCommand and a solve of [drho; dvarpi] x = w - curv."""
+    from polystab_drake import paths
+    from polystab_drake.systems.facet_signal import PackPolytopeFacet
+    from polystab_drake.systems.path_following import NestedPathFollowing
+
+    plane = Polytope.box([-1.0, -1.0, -1.0], [1.0, -0.1, 1.0])
+    circle = paths.CirclePath(plane, [0.075, -0.1, -0.15], 0.05)
+    controller = NestedPathFollowing(
+        circle, 0.01, ki=12.0, ki_speed=9.0, integral_limit=1e-3, redesign_bound=redesign_bound
+    )
+    facet = PackPolytopeFacet(plane, circle.facets[0])
+    Q = plane.tangent_bases[circle.facets[0]]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        state = np.concatenate(
+            [Q @ np.array([0.075, -0.1, -0.15]) + rng.uniform(-0.06, 0.06, 2), rng.normal(size=2)]
+        )
+        integral, speed_integral = rng.uniform(-2e-3, 2e-3), rng.uniform(-0.1, 0.1)
+        c = circle.pieces[0].Evaluate(state[:2], Q)
+        eta2 = state[2:]
+        w = np.array(
+            [
+                controller.PathTransversalCommand(
+                    c.transversal_error, c.transversal_error_gradient @ eta2, integral
+                ),
+                controller.SpeedCommand(
+                    c.arc_length_gradient @ eta2 - controller.speed, speed_integral
+                ),
+            ]
+        )
+        curvature = [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
+        expected = np.linalg.solve(
+            np.vstack([c.transversal_error_gradient, c.arc_length_gradient]), w - curvature
+        )
+        np.testing.assert_allclose(
+            controller.CalcCommand(state, facet, integral, speed_integral),
+            expected,
+            rtol=1e-12,
+            atol=1e-12,
+        )

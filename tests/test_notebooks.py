@@ -6,6 +6,8 @@ import pytest
 from conftest import DIAGRAMS, NOTEBOOKS
 from nbclient import NotebookClient
 
+from polystab_drake.arm_model import ExampleRobotDataRoot
+
 NOTEBOOK_PATHS = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
@@ -19,6 +21,11 @@ def test_every_scenario_file_has_a_notebook():
 @pytest.mark.parametrize("path", NOTEBOOK_PATHS, ids=[p.stem for p in NOTEBOOK_PATHS])
 def test_notebook_runs(path, monkeypatch, tmp_path):
     notebook = nbformat.read(path, as_version=4)
+    if (
+        notebook.metadata.get("polystab", {}).get("requires") == "arms"
+        and not ExampleRobotDataRoot()
+    ):
+        pytest.skip("needs the [arms] extra (example-robot-data)")
     for cell in notebook.cells:
         if cell.cell_type == "code":
             assert not cell.outputs, f"{path.name} is committed with outputs: strip them"

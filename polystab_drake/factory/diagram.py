@@ -16,6 +16,7 @@ instead of recomputing them.
 from __future__ import annotations
 
 import dataclasses as dc
+import logging
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -25,12 +26,14 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPo
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, ZeroOrderHold
 
 from polystab_drake import scenarios as schema
-from polystab_drake.arm import END_EFFECTOR_FRAME
+from polystab_drake.arm_model import ArmModel
 from polystab_drake.geometry import Polytope
 from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.measurement import MeasuredState
+from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
 from polystab_drake.systems.tracking import SurfaceReference
 
 from .controllers import (
@@ -45,6 +48,7 @@ from .parts import (
     MakePolytope,
     MakeSimulatorConfig,
     MakeSurfacePath,
+    PerturbedFriction,
     TaskFrameTransform,
 )
 from .plant import (
@@ -54,6 +58,7 @@ from .plant import (
     AddTorqueLimits,
     CheckScenarioFeasible,
     InitialVelocities,
+    ResolveStart,
 )
 
 SIGNALS = {
@@ -70,6 +75,7 @@ SIGNALS = {
     "transversal_error": "(xi1, xi2) minus the reference's normal part (surface tracking)",
     "friction_torque": "the LuGre friction torques (with friction)",
     "switch_count": "the selector's number of facet switches (switching selector)",
+    "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -84,7 +90,8 @@ class StabilizationDiagram:
         plant: the arm's MultibodyPlant.
         polytope: the part, task frame.
         X_WT: the task frame in the world.
-        scenario: the (validated) scenario it was built from.
+        scenario: the resolved scenario: as given, with the task frame placed (``!Auto``),
+            the initial positions solved, the redundancy chosen.
         log_period: the loggers' period (s).
         initial_velocities: the joint velocities at t = 0 (resolved from
             `initial_end_effector_velocity` if set).
@@ -92,6 +99,11 @@ class StabilizationDiagram:
         signals: the logged signals' names (keys of `SIGNALS`) in this diagram.
         path: the surface path of path following (None otherwise).
         reference: the surface reference of cross-facet tracking (None otherwise).
+        given_scenario: the scenario as given.
+        arm: the loaded arm (frames, joints, what was actuated or cannot be drawn).
+        placement_margin: with ``task_frame: !Auto``, the margin found (m/rad).
+        model: the controller's model of the arm: `plant` itself, or with a mass or
+            centre-of-mass `uncertainty` the nominal plant (the simulated one is perturbed).
     """
 
     diagram: Diagram
@@ -105,6 +117,10 @@ class StabilizationDiagram:
     signals: tuple[str, ...] = ()
     path: SurfacePath | None = None
     reference: SurfaceReference | None = None
+    given_scenario: Scenario | None = None
+    arm: ArmModel | None = None
+    placement_margin: float | None = None
+    model: MultibodyPlant | None = None
 
     def subsystem(self, name: str):
         return self.diagram.GetSubsystemByName(name)
@@ -144,11 +160,25 @@ def BuildPolytopeStabilization(
         ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
     """
     ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
+    given = scenario
     builder = DiagramBuilder()
-    plant, scene_graph = AddArmPlant(builder, scenario)
+    # The controller's model: the simulated plant itself for a perfect model, else a
+    # nominal plant outside the diagram (the simulated one is perturbed).
+    plant, scene_graph, arm, model, model_arm = AddArmPlant(builder, scenario)
     polytope = polytope if polytope is not None else MakePolytope(scenario)
+    config = scenario.tangential
+    path = reference = None
+    if isinstance(config, schema.PathFollowing):
+        path = MakeSurfacePath(config.path, polytope)
+    if isinstance(config, schema.Tracking) and config.way_points is not None:
+        reference = MakeSurfaceReference(config, polytope)
+    scenario, placement_margin = ResolveStart(scenario, model, model_arm, polytope, path)
     X_WT = TaskFrameTransform(scenario)
-    CheckScenarioFeasible(scenario, plant, polytope, X_WT)
+    if model is not plant:
+        plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
+    CheckScenarioFeasible(scenario, model, model_arm, polytope, X_WT)
+    initial_velocities = InitialVelocities(scenario, model, model_arm, X_WT)
+    null_space = isinstance(scenario.redundant, schema.NullSpace)
     control_period = scenario.control_period
     log_period = control_period if control_period > 0 else scenario.log_period
     signals: dict[str, OutputPort] = {}
@@ -156,14 +186,35 @@ def BuildPolytopeStabilization(
     linearization = builder.AddNamedSystem(
         "feedback_linearization",
         TransverseFeedbackLinearization(
-            plant,
-            plant.GetFrameByName(END_EFFECTOR_FRAME),
+            model,
+            model_arm.end_effector_frame,
             X_WT,
-            redundant_joints=scenario.redundant.joints,
+            redundant_joints=[] if null_space else scenario.redundant.joints,
+            p_FE=arm.end_effector_offset,
             min_singular_value=scenario.min_singular_value,
+            null_space=null_space,
+            # sampled-data control: the held torque from mid-period model terms
+            sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
         ),
     )
-    builder.Connect(plant.get_state_output_port(), linearization.get_arm_state_input_port())
+    # The state the controller computes for: the plant's, or as measured (noise, delay:
+    # `uncertainty`), and with a one-sample computation delay and its compensation the state
+    # predicted one period ahead (docs/sampled_data.md).
+    measured_state = _AddMeasurement(builder, scenario, plant, initial_velocities, log_period)
+    if measured_state is not plant.get_state_output_port():
+        signals["measured_state"] = measured_state
+    predictor = None
+    if scenario.computation_delay and scenario.delay_compensation:
+        predictor = builder.AddNamedSystem(
+            "state_predictor", OnePeriodStatePredictor(model, control_period)
+        )
+        builder.Connect(measured_state, predictor.get_arm_state_input_port())
+        builder.Connect(
+            predictor.get_predicted_arm_state_output_port(),
+            linearization.get_arm_state_input_port(),
+        )
+    else:
+        builder.Connect(measured_state, linearization.get_arm_state_input_port())
     end_effector_state = linearization.get_end_effector_state_output_port()
 
     fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -184,12 +235,6 @@ def BuildPolytopeStabilization(
     if transversal.HasInputPort("facet"):
         builder.Connect(facet_output, transversal.GetInputPort("facet"))
 
-    config = scenario.tangential
-    path = reference = None
-    if isinstance(config, schema.PathFollowing):
-        path = MakeSurfacePath(config.path, polytope)
-    if isinstance(config, schema.Tracking) and config.way_points is not None:
-        reference = MakeSurfaceReference(config, polytope)
     tangential = builder.AddNamedSystem(
         "tangential_controller",
         MakeTangentialController(
@@ -230,7 +275,7 @@ def BuildPolytopeStabilization(
     )
 
     if scenario.external_force is not None:
-        AddExternalForce(builder, plant, scenario.external_force, X_WT)
+        AddExternalForce(builder, plant, arm, scenario.external_force, X_WT)
 
     torque_output = linearization.get_torque_output_port()
     if control_period > 0:
@@ -239,13 +284,27 @@ def BuildPolytopeStabilization(
         )
         builder.Connect(torque_output, hold.get_input_port())
         torque_output = hold.get_output_port()
+        if scenario.computation_delay:
+            # A second hold samples the first's output before it updates: one period later.
+            delay = builder.AddNamedSystem(
+                "computation_delay_hold", ZeroOrderHold(control_period, plant.num_actuators())
+            )
+            builder.Connect(torque_output, delay.get_input_port())
+            if predictor is not None:
+                # The torque acting over the coming period: the first hold's, not yet taken
+                # over by the delay's hold.
+                builder.Connect(torque_output, predictor.get_held_torque_input_port())
+            torque_output = delay.get_output_port()
     if scenario.torque_limits:
         signals["commanded_torque"] = torque_output
         torque_output = AddTorqueLimits(builder, plant, torque_output)
     actuation = torque_output
     if scenario.friction is not None:
+        friction = PerturbedFriction(
+            scenario.friction, scenario.uncertainty, plant.num_velocities()
+        )
         actuation, signals["friction_torque"] = AddJointFriction(
-            builder, plant, scenario.friction, torque_output
+            builder, plant, friction, torque_output
         )
     builder.Connect(actuation, plant.get_actuation_input_port())
 
@@ -263,6 +322,12 @@ def BuildPolytopeStabilization(
     if meshcat is not None:
         from polystab_drake.visualization import AddVisualization
 
+        if arm.undrawable_visuals:
+            logging.getLogger("polystab_drake").warning(
+                "Meshcat cannot draw these links' .stl visual meshes (it draws .obj, .gltf, "
+                "and .dae): %s",
+                ", ".join(arm.undrawable_visuals),
+            )
         AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output, log_period)
 
     for name in ("torque", "end_effector_state", "facet", "arm_state"):
@@ -276,12 +341,44 @@ def BuildPolytopeStabilization(
         X_WT=X_WT,
         scenario=scenario,
         log_period=log_period,
-        initial_velocities=InitialVelocities(scenario, plant, X_WT),
+        initial_velocities=initial_velocities,
         simulator_config=MakeSimulatorConfig(scenario.simulator),
         signals=tuple(name for name in SIGNALS if name in signals),
         path=path,
         reference=reference,
+        given_scenario=given,
+        arm=arm,
+        placement_margin=placement_margin,
+        model=model,
     )
+
+
+def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> OutputPort:
+    """The arm state the controller reads: the plant's, or with measurement noise or delay
+    (`uncertainty`) a `MeasuredState` (``measurement``) sampling it every `period`."""
+    uncertainty = scenario.uncertainty
+    state = plant.get_state_output_port()
+    if uncertainty is None or not (
+        uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0 or uncertainty.delay > 0
+    ):
+        return state
+    delay_steps = 0
+    if uncertainty.delay > 0:
+        delay_steps = max(1, int(round(uncertainty.delay / period)))
+    initial_state = np.concatenate([scenario.initial_positions, initial_velocities])
+    measurement = builder.AddNamedSystem(
+        "measurement",
+        MeasuredState(
+            initial_state,
+            period,
+            delay_steps=delay_steps,
+            position_noise=uncertainty.position_noise,
+            velocity_noise=uncertainty.velocity_noise,
+            seed=uncertainty.noise_seed,
+        ),
+    )
+    builder.Connect(state, measurement.get_arm_state_input_port())
+    return measurement.get_measured_state_output_port()
 
 
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):
@@ -321,8 +418,9 @@ def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagra
 
     Subsystems are named: ``plant``, ``scene_graph``, ``feedback_linearization``,
     ``facet_selector``, ``transversal_controller``, ``tangential_controller``,
-    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0) and the
-    loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
+    ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0),
+    ``computation_delay_hold`` and ``state_predictor`` (with ``computation_delay`` 1 and its
+    compensation) and the loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
     ``end_effector_state``, ``facet``, ``arm_state``.
     """
     return BuildPolytopeStabilization(scenario, meshcat).diagram

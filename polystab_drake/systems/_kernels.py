@@ -1,13 +1,16 @@
-"""Small compiled kernels for the per-step hot paths (numba, cached on disk).
+"""Small compiled control kernels for the per-step hot paths (numba, cached on disk).
 
 Each kernel does what a few numpy calls did, without their per-call overhead (a 4 x 4
-``np.linalg.solve`` costs about 20 us, almost all of it dispatch).
+``np.linalg.solve`` costs about 20 us, almost all of it dispatch). Geometry (distances,
+nearest facets) is not here: it is the polytope's facet index's (`geometry.locator`).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from polystab_drake.geometry._locator_kernels import near_facets as _near_facets
 
 
 @numba.njit(cache=True)
@@ -46,7 +49,7 @@ def SolveWithDeterminant(matrix: np.ndarray, rhs: np.ndarray):
 
 
 @numba.njit(cache=True)
-def FeedbackTorque(
+def CommandedAccelerations(
     jacobian,
     selector,
     facet_signal,
@@ -54,14 +57,11 @@ def FeedbackTorque(
     tangential_command,
     jacobian_dot_times_v,
     redundant_command,
-    mass_matrix,
-    bias,
-    gravity,
 ):
-    """Eq. (3.15): tau = M D^-1 ([a; Q]^T v_task - Jdot v; v_redundant) + C v - tau_g, with
-    D = [J; S] and v_task = (v_transversal, v_tangential); returns (tau, D, det D, ||D||_F).
-    [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse is its
-    transpose."""
+    """qdd = D^-1 ([a; Q]^T v_task - Jdot v; v_redundant), D = [J; S] and v_task =
+    (v_transversal, v_tangential): the accelerations of eq. (3.15); returns (qdd, D, det D,
+    ||D||_F). [a; Q] (rows 1:4 and 5:11 of the facet signal) is orthonormal, so its inverse
+    is its transpose."""
     num_v = jacobian.shape[1]
     num_r = selector.shape[0]
     decoupling = np.empty((num_v, num_v))
@@ -79,44 +79,158 @@ def FeedbackTorque(
     for r in range(num_r):
         rhs[3 + r] = redundant_command[r]
     accelerations, det = SolveWithDeterminant(decoupling, rhs)
-    torque = mass_matrix @ accelerations + bias - gravity
-    return torque, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
+    return accelerations, decoupling, det, np.sqrt(np.sum(decoupling * decoupling))
 
 
 @numba.njit(cache=True)
-def PolygonDistances(
-    y, facets, normals, offsets, inward, inward_offset, start, edge, inverse_length2
+def FeedbackTorque(
+    jacobian,
+    selector,
+    facet_signal,
+    transversal_command,
+    tangential_command,
+    jacobian_dot_times_v,
+    redundant_command,
+    mass_matrix,
+    bias,
+    gravity,
 ):
-    """Exact distance from y to each facet polygon of `facets` (the tables of the selector's
-    `_FacetPolygons`): |a y + b| when y projects inside the polygon, else the distance to the
-    nearest edge segment."""
-    result = np.empty(len(facets))
-    num_edges = start.shape[1]
-    for s in range(len(facets)):
-        m = facets[s]
-        inside = True
-        for k in range(num_edges):
-            projection = inward[m, k, 0] * y[0] + inward[m, k, 1] * y[1] + inward[m, k, 2] * y[2]
-            if not projection >= inward_offset[m, k]:
-                inside = False
-                break
-        if inside:
-            result[s] = abs(
-                normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
-            )
-            continue
-        best = np.inf
-        for k in range(num_edges):
-            r0 = y[0] - start[m, k, 0]
-            r1 = y[1] - start[m, k, 1]
-            r2 = y[2] - start[m, k, 2]
-            e0, e1, e2 = edge[m, k, 0], edge[m, k, 1], edge[m, k, 2]
-            along = (r0 * e0 + r1 * e1 + r2 * e2) * inverse_length2[m, k]
-            along = min(max(along, 0.0), 1.0)
-            d0, d1, d2 = r0 - along * e0, r1 - along * e1, r2 - along * e2
-            best = min(best, d0 * d0 + d1 * d1 + d2 * d2)
-        result[s] = np.sqrt(best)
+    """Eq. (3.15): tau = M qdd + C v - tau_g with qdd of `CommandedAccelerations`; returns
+    (tau, qdd, D, det D, ||D||_F)."""
+    accelerations, decoupling, det, frobenius = CommandedAccelerations(
+        jacobian,
+        selector,
+        facet_signal,
+        transversal_command,
+        tangential_command,
+        jacobian_dot_times_v,
+        redundant_command,
+    )
+    torque = mass_matrix @ accelerations + bias - gravity
+    return torque, accelerations, decoupling, det, frobenius
+
+
+@numba.njit(cache=True)
+def FacetCoordinates(end_effector, end_effector_velocity, facet_signal):
+    """Eq. (3.6) on the facet of `facet_signal` (index, a, b, Q):
+    (xi1, xi2, eta1, eta2) = (a y + b, a ydot, Q y, Q ydot), as one (6,) array."""
+    result = np.empty(6)
+    y, ydot = end_effector, end_effector_velocity
+    result[0] = facet_signal[4]
+    result[1] = 0.0
+    for d in range(3):
+        result[0] += facet_signal[1 + d] * y[d]
+        result[1] += facet_signal[1 + d] * ydot[d]
+    for row in range(2):
+        position, velocity = 0.0, 0.0
+        for d in range(3):
+            position += facet_signal[5 + 3 * row + d] * y[d]
+            velocity += facet_signal[5 + 3 * row + d] * ydot[d]
+        result[2 + row] = position
+        result[4 + row] = velocity
     return result
+
+
+@numba.njit(cache=True)
+def MidPeriodTorque(
+    rotation,
+    world_jacobian,
+    world_jacobian_dot_times_v,
+    selector,
+    facet_signal,
+    transversal_command,
+    tangential_command,
+    redundant_command,
+    mass_matrix,
+    bias,
+    gravity,
+):
+    """tau of `FeedbackTorque` from the model terms at the mid-period state
+    (`MidPeriodState`), as the plant gives them: the Jacobian and Jdot v in world, rotated
+    here into the task frame by `rotation` = R_TW."""
+    jacobian = rotation @ world_jacobian
+    jacobian_dot_times_v = rotation @ world_jacobian_dot_times_v
+    return FeedbackTorque(
+        jacobian,
+        selector,
+        facet_signal,
+        transversal_command,
+        tangential_command,
+        jacobian_dot_times_v,
+        redundant_command,
+        mass_matrix,
+        bias,
+        gravity,
+    )[0]
+
+
+@numba.njit(cache=True)
+def MidPeriodState(state, accelerations, period):
+    """(q + v T/2 + qdd T^2/8, v + qdd T/2) for state (q, v): docs/sampled_data.md (S3)."""
+    n = accelerations.shape[0]
+    middle = np.empty(2 * n)
+    for i in range(n):
+        v = state[n + i]
+        a = accelerations[i]
+        middle[i] = state[i] + 0.5 * period * v + 0.125 * period * period * a
+        middle[n + i] = v + 0.5 * period * a
+    return middle
+
+
+@numba.njit(cache=True)
+def NestedPathCommand(
+    eta2,
+    transversal_error,
+    transversal_error_gradient,
+    transversal_error_hessian,
+    arc_length_gradient,
+    arc_length_hessian,
+    gains,
+    integral,
+    speed_error_offset,
+    speed_integral,
+):
+    """`NestedPathFollowing`'s command on a path piece (eq. 4.5), in one compiled call:
+    w = (w_eps, w_speed) with
+
+        w_eps   = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B'P (eps1, eps2))],
+        w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J),
+
+    eps1 = rho, eps2 = grad rho . eta2, varpi_dot = grad varpi . eta2, and the tangential
+    command x solving [grad rho; grad varpi] x = w - (eta2' H_rho eta2, eta2' H_varpi eta2)
+    (Cramer). `gains` = (kp, kd, ki, integral_limit, kd_speed, ki_speed,
+    speed_integral_limit, redesign_bound, redesign_boundary_layer, 2 B'P (2)); the speed
+    error is varpi_dot - `speed_error_offset` (the set-point). Returns (x, determinant)."""
+    kp, kd, ki, integral_limit = gains[0], gains[1], gains[2], gains[3]
+    kd_speed, ki_speed, speed_limit = gains[4], gains[5], gains[6]
+    bound, boundary_layer = gains[7], gains[8]
+    g0, g1 = transversal_error_gradient[0], transversal_error_gradient[1]
+    a0, a1 = arc_length_gradient[0], arc_length_gradient[1]
+    e0, e1 = eta2[0], eta2[1]
+    eps2 = g0 * e0 + g1 * e1
+    arc_rate = a0 * e0 + a1 * e1
+    limited = min(max(integral, -integral_limit), integral_limit)
+    w0 = -kp * transversal_error - kd * eps2 - ki * limited
+    if bound > 0:
+        w = gains[9] * transversal_error + gains[10] * eps2
+        if bound * abs(w) >= boundary_layer:
+            w0 += -bound * np.sign(w)
+        else:
+            w0 += -(bound * bound) * w / boundary_layer
+    limited_speed = min(max(speed_integral, -speed_limit), speed_limit)
+    w1 = -kd_speed * (arc_rate - speed_error_offset) - ki_speed * limited_speed
+    h = transversal_error_hessian
+    k = arc_length_hessian
+    r0 = w0 - (e0 * (h[0, 0] * e0 + h[0, 1] * e1) + e1 * (h[1, 0] * e0 + h[1, 1] * e1))
+    r1 = w1 - (e0 * (k[0, 0] * e0 + k[0, 1] * e1) + e1 * (k[1, 0] * e0 + k[1, 1] * e1))
+    determinant = g0 * a1 - g1 * a0
+    command = np.empty(2)
+    if determinant == 0.0:
+        command[:] = np.nan
+        return command, determinant
+    command[0] = (r0 * a1 - g1 * r1) / determinant
+    command[1] = (g0 * r1 - a0 * r0) / determinant
+    return command, determinant
 
 
 @numba.njit(cache=True)
@@ -124,48 +238,21 @@ def NearFacetChoice(
     y,
     ydot,
     current,
-    candidates,
-    centroids,
-    facet_radii,
-    epsilon,
+    near,
     hysteresis,
     hysteresis_speed,
     printed_score,
-    tangent_bases,
     normals,
     offsets,
-    inward,
-    inward_offset,
-    start,
-    edge,
-    inverse_length2,
+    tangent_bases,
 ):
     """The selector's near-surface decision around the current facet, in one compiled call:
-    J = the `candidates` (a superset, from the centroid ball query) within epsilon of y,
-    Algorithm 3.2.3 on J (`ChooseOnRidge` with the speed threshold and plane margin) and the
-    hysteresis rule around `current` (`FacetSelector.SelectFacet`).
+    Algorithm 3.2.3 on J = `near` (the facets within epsilon of y, from the polytope's facet
+    index), with the speed threshold and plane margin (`ChooseOnRidge`) and the hysteresis
+    rule around `current` (`FacetSelector.SelectFacet`).
 
-    Returns the chosen facet, or -1 when the current facet is farther than epsilon or J is
-    empty or misses it (the caller then takes the general path)."""
-    tables = (normals, offsets, inward, inward_offset, start, edge, inverse_length2)
-    if PolygonDistances(y, np.array([current], dtype=np.int64), *tables)[0] > epsilon:
-        return -1
-    # J: the candidates whose centroid is within epsilon + their circumradius, then within
-    # epsilon by the exact point-to-polygon distance (the selector's _LocalFacetsWithin).
-    within_reach = np.empty(len(candidates), dtype=np.int64)
-    count = 0
-    for s in range(len(candidates)):
-        m = candidates[s]
-        c0 = centroids[m, 0] - y[0]
-        c1 = centroids[m, 1] - y[1]
-        c2 = centroids[m, 2] - y[2]
-        reach = epsilon + facet_radii[m]
-        if c0 * c0 + c1 * c1 + c2 * c2 <= reach * reach:
-            within_reach[count] = m
-            count += 1
-    within_reach = within_reach[:count]
-    distances = PolygonDistances(y, within_reach, *tables)
-    near = within_reach[distances <= epsilon]  # any order: ties go to the lowest index below
+    Returns the chosen facet, or -1 when J is empty or misses the current facet (farther
+    than epsilon: the caller then takes the general path)."""
     count = len(near)
     if count == 0:
         return -1
@@ -221,26 +308,26 @@ def NearFacetChoice(
 
 
 @numba.njit(cache=True)
-def GridCandidates(y, origin, cell_size, shape, cell_starts, cell_facets):
-    """The facets whose centroid lies in the 27 grid cells around y's cell (`CentroidGrid`):
-    a superset of the facets with centroid within `cell_size` of y. Empty far outside the
-    grid."""
-    index = np.empty(3, dtype=np.int64)
-    for d in range(3):
-        index[d] = np.int64(np.floor((y[d] - origin[d]) / cell_size))
-        if index[d] < -1 or index[d] > shape[d]:
-            return np.empty(0, dtype=np.int64)
-    count = 0
-    for pass_ in range(2):  # count, then fill
-        if pass_ == 1:
-            result = np.empty(count, dtype=np.int64)
-            count = 0
-        for i in range(max(index[0] - 1, 0), min(index[0] + 2, shape[0])):
-            for j in range(max(index[1] - 1, 0), min(index[1] + 2, shape[1])):
-                for k in range(max(index[2] - 1, 0), min(index[2] + 2, shape[2])):
-                    cell = (i * shape[1] + j) * shape[2] + k
-                    start, end = cell_starts[cell], cell_starts[cell + 1]
-                    if pass_ == 1:
-                        result[count : count + end - start] = cell_facets[start:end]
-                    count += end - start
-    return result
+def NearFacetChoiceOnIndex(
+    y,
+    ydot,
+    current,
+    index_data,
+    epsilon,
+    hysteresis,
+    hysteresis_speed,
+    printed_score,
+    normals,
+    offsets,
+    tangent_bases,
+):
+    """`NearFacetChoice` with J asked of the facet index in the same compiled call: the
+    facets within epsilon of y (`FacetLocator.facets_within`, unsorted; `index_data` is the
+    locator's `compiled_data`). -1 as `NearFacetChoice`, or when y is not finite."""
+    count, near = _near_facets(y, -1, 0.0, epsilon, False, index_data)
+    if count < 0:
+        return -1
+    return NearFacetChoice(
+        y, ydot, current, near, hysteresis, hysteresis_speed, printed_score, normals, offsets,
+        tangent_bases,
+    )  # fmt: skip

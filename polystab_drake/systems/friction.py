@@ -1,7 +1,7 @@
 """LuGre joint friction (thesis section 3.4.1, eqs. 3.19-3.22), one bristle state per joint.
 
 The thesis's eq. (3.21) drops the bristle state from the friction torque; this module uses the
-standard LuGre torque tau_F = sigma0 z + sigma1 zdot + sigma2 qdot (SPEC.md, typo table).
+standard LuGre torque tau_F = sigma0 z + sigma1 zdot + sigma2 qdot (docs/thesis_corrections.md).
 
 Per joint, with v = qdot the joint velocity and z the mean bristle deflection (rad):
 
@@ -235,7 +235,7 @@ class LuGreFriction(LeafSystem):
         deflection = context.get_continuous_state_vector().CopyToVector()
         velocity = self._joint_velocities_port.Eval(context)
         rate = self._BristleRate(deflection, velocity)
-        # eq. (3.21) as corrected in SPEC.md.
+        # eq. (3.21) as corrected in docs/thesis_corrections.md.
         return self._stiffness * deflection + self._damping * rate + self._viscous * velocity
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives: ContinuousState) -> None:
@@ -251,7 +251,9 @@ class LuGreFriction(LeafSystem):
         output.SetFromVector(commanded - self._friction_torque_port.Eval(context))
 
 
-def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> SymbolicVectorSystem:
+def MakeLuGreFrictionSymbolic(
+    parameters: Sequence[LuGreParameters], num_positions: int = 0
+) -> SymbolicVectorSystem:
     """The equations of ``LuGreFriction`` as a C++-evaluated ``SymbolicVectorSystem``.
 
     Same state z (N, continuous, rad). A ``SymbolicVectorSystem`` has one input and one output
@@ -268,7 +270,11 @@ def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> Symbolic
 
     Args:
         parameters: one ``LuGreParameters`` per joint, in the plant's velocity order.
+        num_positions: with nq > 0 the input is [q; qdot; commanded_torque] (nq + 2N): the
+            plant's whole state, q unused, so no system has to select qdot from it.
     """
+    if num_positions < 0:
+        raise ValueError(f"num_positions must be >= 0, got {num_positions}")
     arrays = _ValidatedArrays(parameters)
     num_joints = len(arrays["stiffness"])
     deflection = sym.MakeVectorVariable(num_joints, "z")
@@ -293,7 +299,9 @@ def MakeLuGreFrictionSymbolic(parameters: Sequence[LuGreParameters]) -> Symbolic
     applied = [commanded[j] - friction[j] for j in range(num_joints)]
     return SymbolicVectorSystem(
         state=deflection,
-        input=np.concatenate([velocity, commanded]),
+        input=np.concatenate([sym.MakeVectorVariable(num_positions, "q"), velocity, commanded])
+        if num_positions > 0
+        else np.concatenate([velocity, commanded]),
         dynamics=np.array(rates, dtype=sym.Expression),
         output=np.array(applied + friction, dtype=sym.Expression),
     )

@@ -16,7 +16,7 @@ linearization does not know (eps'' = w_eps + delta):
   system, clamped at ``integral_limit`` by conditional integration (as ``TransversalPID``);
 - Lyapunov redesign (``redesign_bound`` rho > 0): w_eps += v_rob(w), w = 2 B' P (eps1, eps2),
   P from the nominal closed loop [[0, 1], [-kp, -kd]] (``NominalLyapunovMatrix``) and v_rob
-  Khalil's boundary-layer law (``LyapunovRedesignCommand``, SPEC.md's corrected eq. 3.23).
+  Khalil's boundary-layer law (``LyapunovRedesignCommand``, docs/thesis_corrections.md's eq. 3.23).
 
 The speed law is w_speed = -kd_speed (varpi_dot - speed) (table 5.4: Kd 6 on the speed, no
 integral). Optionally (``ki_speed`` > 0) it gets integral action too, w_speed -= ki_speed J with
@@ -39,6 +39,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
 from polystab_drake.paths import SurfacePath
+from polystab_drake.systems._kernels import NestedPathCommand
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 from polystab_drake.systems.robust import LyapunovRedesignCommand, NominalLyapunovMatrix
 
@@ -141,6 +142,20 @@ class NestedPathFollowing(LeafSystem):
         # w = 2 B' P e = gain . (eps1, eps2), P of the nominal PD closed loop (Khalil ch. 14).
         self.lyapunov_matrix = NominalLyapunovMatrix(self.kp, self.kd)
         self._redesign_gain = 2.0 * _B @ self.lyapunov_matrix
+        # The gains of the compiled command (`NestedPathCommand`), in its order.
+        self._command_gains = np.concatenate(
+            [
+                [self.kp, self.kd, self.ki, self.integral_limit, self.kd_speed],
+                [self.ki_speed, self.speed_integral_limit, self.redesign_bound],
+                [self.redesign_boundary_layer],
+                np.ravel(self._redesign_gain),
+            ]
+        ).astype(float)
+        # Load the compiled command now (diagram construction), not in the run's first step.
+        two, two_by_two = np.zeros(2), np.eye(2)
+        NestedPathCommand(
+            two, 0.0, two, two_by_two, two, two_by_two, self._command_gains, 0.0, 0.0, 0.0
+        )
         self.ridge_slowdown = float(ridge_slowdown)
         self.ridge_speed_fraction = float(ridge_speed_fraction)
         self._samples = path.Sample()
@@ -309,27 +324,23 @@ class NestedPathFollowing(LeafSystem):
             Q = facet.tangent_basis
             nearest = self._samples[np.argmin(np.linalg.norm(self._samples @ Q.T - eta1, axis=1))]
             return -self.kp * (eta1 - Q @ nearest) - self.kd * eta2
-        transversal_rate = c.transversal_error_gradient @ eta2
-        arc_rate = c.arc_length_gradient @ eta2
-        w = np.array(
-            [
-                self.PathTransversalCommand(c.transversal_error, transversal_rate, integral),
-                self.SpeedCommand(
-                    arc_rate - self.SpeedSetpoint(piece, c.arc_length),
-                    speed_integral if self.ki_speed > 0 else 0.0,
-                ),
-            ]
+        # eq. (4.5) in one compiled call (the readable form: PathTransversalCommand,
+        # SpeedCommand and the Cramer solve of [drho; dvarpi] x = w - curvature).
+        command, determinant = NestedPathCommand(
+            np.ascontiguousarray(eta2, dtype=float),
+            float(c.transversal_error),
+            np.ascontiguousarray(c.transversal_error_gradient, dtype=float),
+            np.ascontiguousarray(c.transversal_error_hessian, dtype=float),
+            np.ascontiguousarray(c.arc_length_gradient, dtype=float),
+            np.ascontiguousarray(c.arc_length_hessian, dtype=float),
+            self._command_gains,
+            float(integral),
+            self.SpeedSetpoint(piece, c.arc_length),
+            float(speed_integral) if self.ki_speed > 0 else 0.0,
         )
-        curvature = np.array(
-            [eta2 @ c.transversal_error_hessian @ eta2, eta2 @ c.arc_length_hessian @ eta2]
-        )
-        # [drho; dvarpi] x = w - curvature, by Cramer's rule (np.linalg.solve: ~25 us).
-        (g0, g1), (a0, a1) = c.transversal_error_gradient, c.arc_length_gradient
-        r0, r1 = w - curvature
-        determinant = g0 * a1 - g1 * a0
         if determinant == 0.0:
             raise np.linalg.LinAlgError("Singular matrix")
-        return np.array([(r0 * a1 - g1 * r1) / determinant, (g0 * r1 - a0 * r0) / determinant])
+        return command
 
     def CalcPathState(self, tangential_state, facet_signal) -> np.ndarray:
         """(eps1, eps2, varpi, varpi_dot); NaN on a facet the path does not cross."""
@@ -372,17 +383,17 @@ class NestedPathFollowing(LeafSystem):
         return self._Rates(context, self._IntegralVector(context).CopyToVector())
 
     def _Rates(self, context: Context, integrals: np.ndarray) -> np.ndarray:
-        _, _, piece, c = self._coordinates_cache.Eval(context)
+        tangential_state, _, piece, c = self._coordinates_cache.Eval(context)
         rates = np.zeros(len(integrals))
         if c is None:  # off the path's facets: hold
             return rates
-        if self.has_integral():
+        if self.ki > 0:  # has_integral()
             rates[0] = self._ConditionalRate(
                 float(c.transversal_error), integrals[0], self.integral_limit
             )
-        if self.has_speed_integral():
-            tangential_state = self._coordinates_cache.Eval(context)[0]
-            arc_rate = float(c.arc_length_gradient @ tangential_state[2:])
+        if self.ki_speed > 0:  # has_speed_integral()
+            gradient = c.arc_length_gradient
+            arc_rate = float(gradient[0] * tangential_state[2] + gradient[1] * tangential_state[3])
             rates[self._speed_index] = self._ConditionalRate(
                 arc_rate - self.SpeedSetpoint(piece, c.arc_length),
                 integrals[self._speed_index],

@@ -2,7 +2,8 @@
 
 The plant is the facet's tangential double integrator w1 = (eta1, eta2), w1' = A1 w1 + B1 v
 (+ A3 w2); the exosystem w2' = A2 w2 generates the reference, and e = D1 w1 + D2 w2 is the
-tracking error. With (X, U) solving the regulator equations (SPEC's corrected thm. 4.3.1)
+tracking error. With (X, U) solving the regulator equations (thm. 4.3.1 as corrected in
+docs/thesis_corrections.md)
 
     A1 X - X A2 + A3 + B1 U = 0,    D1 X + D2 = 0,
 
@@ -242,14 +243,15 @@ class SurfaceReference:
 
     @staticmethod
     def _FacetsHolding(polytope, start, end, tolerance) -> list[int]:
-        normals, offsets = np.asarray(polytope.normals), np.asarray(polytope.offsets)
+        """The facets holding the segment start -> end: both ends within `tolerance` of the
+        facet's polygon (a convex polygon then holds the whole segment), from the facet index."""
         for point in (start, end):
-            if np.any(normals @ point + offsets > tolerance):
+            if not polytope.contains(point, tolerance):
                 raise SurfaceReferenceError(f"way-point {point.tolist()} is outside the polytope")
-        on_plane = (np.abs(normals @ start + offsets) <= tolerance) & (
-            np.abs(normals @ end + offsets) <= tolerance
+        on_both = np.intersect1d(
+            polytope.facets_within(start, tolerance), polytope.facets_within(end, tolerance)
         )
-        facets = np.flatnonzero(on_plane).tolist()
+        facets = on_both.tolist()
         if not facets:
             raise SurfaceReferenceError(
                 f"segment {start.tolist()} -> {end.tolist()} is on no facet: put a way-point "
