@@ -9,23 +9,28 @@ from __future__ import annotations
 
 import sys
 
+# The compiled functions a run calls first (the others are compiled with them), by module:
+# the feedback linearization's torque; with a switching selector, its near-facet choice and
+# the nearest-facet locator's query. Names not found (renamed kernels) are skipped.
+_FEEDBACK_KERNELS = ("FeedbackTorque",)
+_SWITCHING_KERNELS = ("NearFacetChoiceOnIndex", "NearFacetChoice")
+_LOCATOR_KERNELS = ("query_point",)
+
 
 def _EntryKernels(switching: bool) -> list:
-    """The compiled functions a run calls first (the others are compiled with them): the
-    feedback linearization's torque, and with a switching selector its kernels and the
-    nearest-facet locator's query."""
+    """The entry kernels of a run (`switching`: with the switching selector)."""
     from polystab_drake.geometry import _locator_kernels
     from polystab_drake.systems import _kernels
 
-    kernels = [_kernels.FeedbackTorque]
+    wanted = [(_kernels, _FEEDBACK_KERNELS)]
     if switching:
-        kernels += [
-            _kernels.GridCandidates,
-            _kernels.NearFacetChoice,
-            _kernels.PolygonDistances,
-            _locator_kernels.query_point,
-        ]
-    return kernels
+        wanted += [(_kernels, _SWITCHING_KERNELS), (_locator_kernels, _LOCATOR_KERNELS)]
+    return [
+        getattr(module, name)
+        for module, names in wanted
+        for name in names
+        if hasattr(getattr(module, name, None), "_cache")
+    ]
 
 
 def KernelsToCompile(switching: bool = True) -> list[str]:

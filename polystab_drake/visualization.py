@@ -14,6 +14,7 @@ clipped to a box around the arm, the artificial faces of that box left out.
 from __future__ import annotations
 
 import logging
+import weakref
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -43,6 +44,9 @@ WORK_MARGIN = 0.1
 # The camera frames the arm's bodies from this one on (0 is the pedestal's base, 2 the
 # shoulder, 3 the elbow) together with the part: the forearm and the tool at the part.
 FRAMED_BODIES_FROM = 3
+# The arm each Meshcat draws (set by `AddVisualization`), for `DrawTrail` to frame the run's
+# end: viewer-side bookkeeping, dropped with the Meshcat; the simulation never reads it.
+_ARM_PLANTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 # Meshcat's default camera: vertical field of view (degrees).
 CAMERA_FOV_DEGREES = 75.0
 
@@ -333,7 +337,9 @@ def AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output
     arm and the part."""
     meshcat.Delete(ROOT)
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-    arm_W = ArmPointsInWorld(builder.GetSubsystemByName("plant"))
+    plant = builder.GetSubsystemByName("plant")
+    _ARM_PLANTS[meshcat] = plant
+    arm_W = ArmPointsInWorld(plant)
     patches = DisplayPatches(polytope, _ToTask(X_WT, arm_W[FRAMED_BODIES_FROM:]))
     DrawPolytope(meshcat, polytope, X_WT, patches)
     FrameCamera(
@@ -393,12 +399,13 @@ def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segm
     """The end-effector's trail (red tubes that appear at their time in the recording), the
     path, reference or target it is asked to follow (green), and the camera framed on the
     arm, the drawn part and the trail."""
-    from polystab_drake.factory import MakeControllerPlant
-
     points = log.end_effector
-    # The run's arm (ours or another), as the controller models it: the same kinematics.
-    plant = MakeControllerPlant(getattr(log, "resolved_scenario", None) or log.scenario)
-    arm_start, arm_end = ArmPointsInWorld(plant, log.q[0]), ArmPointsInWorld(plant, log.q[-1])
+    plant = _ARM_PLANTS.get(meshcat)  # the run's arm (ours or another)
+    if plant is not None and plant.num_positions() == log.q.shape[1]:
+        arm_start = ArmPointsInWorld(plant, log.q[0])
+        arm_end = ArmPointsInWorld(plant, log.q[-1])
+    else:  # a Meshcat the factory did not draw in: frame the part and the trail
+        arm_start = arm_end = np.zeros((0, 3))
     patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))
     part_size = float(np.ptp(np.vstack(list(patches.values())), axis=0).max())
     radius = float(np.clip(0.008 * part_size, 1e-3, 3e-3))

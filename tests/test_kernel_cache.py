@@ -10,7 +10,8 @@ def test_an_empty_kernel_cache_is_announced(tmp_path):
         "import io\n"
         "from polystab_drake.kernel_cache import AnnounceCompilation, KernelsToCompile\n"
         "stream = io.StringIO()\n"
-        "assert 'FeedbackTorque' in KernelsToCompile(switching=False)\n"
+        "assert KernelsToCompile(switching=False)\n"
+        "assert len(KernelsToCompile(switching=True)) > len(KernelsToCompile(switching=False))\n"
         "assert AnnounceCompilation(stream=stream)\n"
         "print(stream.getvalue(), end='')\n"
     )
