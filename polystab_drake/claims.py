@@ -502,6 +502,7 @@ def _CubePathFriction(logs) -> list[Claim]:
 def _CubeDampedPush(logs) -> list[Claim]:
     log = logs["cube_damped_push"]
     force = log.scenario.external_force
+    epsilon = log.scenario.selection.epsilon
     after = metrics.SwitchesAfter(log, force.start)
     top = [s for s in after if log.polytope.normals[s[2]][2] > 0.9]
     late = log.time >= force.start
@@ -512,11 +513,15 @@ def _CubeDampedPush(logs) -> list[Claim]:
             "cube_damped_push",
             "Pushed across a ridge, it switches facet without losing the surface",
             "5.3.2, fig. 5.28",
-            "a switch to the top facet after the push; distance after the push < 5 mm, "
-            "final < 1 mm",
-            f"switches after the push: {listed}; distance after the push max "
-            f"{_Mm(distance[late].max())}, final {_Mm(distance[-1])}",
-            _Verdict(len(top) > 0 and distance[late].max() < 5e-3 and distance[-1] < 1e-3),
+            "a switch to the top facet after the push; distance after the push below the "
+            "selector's band epsilon (the surface kept); final < 1 mm",
+            f"{len(after)} switches after the push ({listed}); distance after the push max "
+            f"{_Mm(distance[late].max())} (epsilon {_Mm(epsilon)}), final {_Mm(distance[-1])}",
+            _Verdict(len(top) > 0 and distance[late].max() < epsilon and distance[-1] < 1e-3),
+            f"it then switches back and forth between the top and the side {len(after) - 1} "
+            "times on the way to rest"
+            if len(after) > 3
+            else "",
         )
     ]
 
