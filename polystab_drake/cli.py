@@ -33,7 +33,9 @@ class UsageError(ValueError):
 
 
 def _When(t: float) -> str:
-    return "never (not within the run)" if not math.isfinite(t) else f"at t = {t:.3f} s"
+    return (
+        "never (not within the run)" if not math.isfinite(t) else f"at t = {t:.3f} s (and stayed)"
+    )
 
 
 def _Summary(log) -> str:
@@ -43,7 +45,7 @@ def _Summary(log) -> str:
         f"simulated       {log.time[-1]:.3f} s in {log.wall_time:.2f} s wall "
         f"({log.realtime_rate:.1f}x real time)" + ("  [interrupted]" if log.interrupted else ""),
         f"final distance  {distance[-1] * 1e3:.4f} mm to the surface",
-        f"reached 1 mm    {_When(log.time_to_reach(1e-3))} (and stayed)",
+        f"reached 1 mm    {_When(log.time_to_reach(1e-3))}",
         f"facet switches  {len(log.switch_times)}; final facet {log.facet[-1]}",
         f"peak torque     {np.max(np.abs(log.torque)):.3f} N m",
     ]

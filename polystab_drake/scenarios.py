@@ -692,7 +692,10 @@ def ResolveScenarioPath(filename: str | os.PathLike) -> Path:
             f"scenario file {text} does not exist (nor is it a shipped scenario: "
             f"{', '.join(shipped_names)})"
         )
-    raise ScenarioError(f"scenario file {text} does not exist")
+    hint = ""
+    if (ShippedScenarioDirectory() / path.name).is_file():
+        hint = f" (the shipped scenario of that name runs by its bare name: {path.stem})"
+    raise ScenarioError(f"scenario file {text} does not exist{hint}")
 
 
 # --- validation -------------------------------------------------------------------------------
