@@ -301,6 +301,38 @@ class FacetSelection:
 
 
 @dc.dataclass
+class NormalToFacet:
+    """Hold the tool axis along the selected facet's inward normal (or at `tilt_degrees` to
+    it, towards the facet's first tangent direction): two more feedback-linearized outputs
+    with a PD of their own; needs >= 5 joints and the null-space redundancy (docs/arms.md)."""
+
+    axis: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
+    """The tool axis in the end-effector frame (normalized)."""
+    kp: float = 9.0
+    """PD stiffness on the two axis angles (1/s^2)."""
+    kd: float = 6.0
+    """PD damping on the two axis angles (1/s)."""
+    tilt_degrees: float = 0.0
+    """The held angle between the tool axis and the inward normal (degrees, |tilt| < 90)."""
+
+
+@dc.dataclass
+class FixedDirection:
+    """Hold the tool axis along a fixed task-frame direction (a vertical drill, a camera),
+    whatever the facet; as `NormalToFacet` otherwise."""
+
+    axis: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
+    """The tool axis in the end-effector frame (normalized)."""
+    direction: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, -1.0])
+    """The target direction in the task frame (normalized)."""
+    kp: float = 9.0
+    kd: float = 6.0
+
+
+ToolOrientationConfig = Union[NormalToFacet, FixedDirection]  # noqa: UP007
+
+
+@dc.dataclass
 class TaskFrame:
     """The task frame T (the polytope's frame) in the arm's world frame."""
 
@@ -514,6 +546,9 @@ class Scenario:
     """The transversal law on (xi1, xi2)."""
     tangential: TangentialConfig = dc.field(default_factory=DampedMotion)
     """The tangential task on the selected facet."""
+    tool_orientation: ToolOrientationConfig | None = None
+    """Hold the tool's axis too (``!NormalToFacet``, ``!FixedDirection``); None: the point
+    task only, the thesis's."""
     redundant: RedundancyConfig | None = None
     """How the joints the task leaves free are held: ``!SelectedJoints`` (the thesis's) or
     ``!NullSpace``; None: the wrist PD on our 4-joint arm, the null-space posture on others."""
@@ -826,6 +861,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateUncertainty(check, scenario)
     _ValidateSimulator(check, scenario.simulator)
     _ValidateRedundant(check, scenario.redundant)
+    _ValidateToolOrientation(check, scenario)
     _ValidateSampledData(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
@@ -999,6 +1035,31 @@ def _ValidateRedundant(check: _Checker, config) -> None:
     check.gains("redundant", config, ("kp", "kd"))
 
 
+def _ValidateToolOrientation(check: _Checker, scenario: Scenario) -> None:
+    config = scenario.tool_orientation
+    if config is None:
+        return
+    if not isinstance(config, (NormalToFacet, FixedDirection)):
+        check.fail("tool_orientation", f"unknown kind {type(config).__name__}")
+    if not np.linalg.norm(check.vector("tool_orientation.axis", config.axis, 3)) > 0:
+        check.fail("tool_orientation.axis", "must be a non-zero direction")
+    check.gains("tool_orientation", config, ("kp", "kd"))
+    if isinstance(config, NormalToFacet):
+        tilt = check.number("tool_orientation.tilt_degrees", config.tilt_degrees)
+        if not abs(tilt) < 90:
+            check.fail("tool_orientation.tilt_degrees", f"must be within (-90, 90), got {tilt:g}")
+    else:
+        direction = check.vector("tool_orientation.direction", config.direction, 3)
+        if not np.linalg.norm(direction) > 0:
+            check.fail("tool_orientation.direction", "must be a non-zero direction")
+    if isinstance(scenario.redundant, SelectedJoints):
+        check.fail(
+            "tool_orientation",
+            "needs the null-space redundancy (redundant: !NullSpace {...} or none): the "
+            "selected joints' PD would fight the tool axis",
+        )
+
+
 def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenario") -> None:
     """The checks that need the arm's joint count N: list lengths and joint indices.
 
@@ -1011,6 +1072,12 @@ def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenari
     check = _Checker(where)
     if num_joints < 3:
         check.fail("arm", f"needs at least 3 actuated joints for the 3D task, got {num_joints}")
+    if scenario.tool_orientation is not None and num_joints < 5:
+        check.fail(
+            "tool_orientation",
+            f"holding the tool axis needs an arm of at least 5 joints (3 for the point, 2 for "
+            f"the axis); this one has {num_joints}",
+        )
     if scenario.initial_positions is not None:
         check.vector("initial_positions", scenario.initial_positions, num_joints)
     if scenario.initial_velocities is not None:

@@ -49,6 +49,8 @@ class SimulationLog:
     path_state: np.ndarray | None = None  # (K, 4) (eps1, eps2, arc, arc rate), path following
     tracking_reference: np.ndarray | None = None  # (K, .) the tracking reference, if tracking
     tracking_error: np.ndarray | None = None  # (K, 4) the tangential tracking error
+    tool_axis: np.ndarray | None = None  # (K, 3) the tool axis (task frame), tool_orientation
+    orientation_state: np.ndarray | None = None  # (K, 4) the axis angles and their rates
     signals: dict = dc.field(default_factory=dict)  # every logged signal by name (SIGNALS)
     path: SurfacePath | None = None  # the surface path of path following
     reference: SurfaceReference | None = None  # the surface reference of cross-facet tracking
@@ -208,6 +210,8 @@ def _ReadLogs(built, context) -> dict:
         path_state=signals.get("path_state"),
         tracking_reference=signals.get("tracking_reference"),
         tracking_error=signals.get("tracking_error"),
+        tool_axis=signals.get("tool_axis"),
+        orientation_state=signals.get("orientation_state"),
         signals=signals,
     )
 

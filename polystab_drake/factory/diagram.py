@@ -30,6 +30,7 @@ from polystab_drake.arm_model import ArmModel
 from polystab_drake.geometry import Polytope
 from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, ValidateScenario
+from polystab_drake.systems.controllers import RedundantJointPD
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
@@ -76,6 +77,8 @@ SIGNALS = {
     "friction_torque": "the LuGre friction torques (with friction)",
     "switch_count": "the selector's number of facet switches (switching selector)",
     "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
+    "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
+    "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -195,6 +198,7 @@ def BuildPolytopeStabilization(
             null_space=null_space,
             # sampled-data control: the held torque from mid-period model terms
             sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
+            **ToolAxisArguments(scenario.tool_orientation),
         ),
     )
     # The state the controller computes for: the plant's, or as measured (noise, delay:
@@ -263,6 +267,22 @@ def BuildPolytopeStabilization(
     ):
         if tangential.HasOutputPort(port):
             signals[signal] = tangential.GetOutputPort(port)
+
+    if linearization.has_tool_axis():
+        config = scenario.tool_orientation
+        orientation = builder.AddNamedSystem(
+            "orientation_controller", RedundantJointPD([0.0, 0.0], config.kp, config.kd)
+        )
+        builder.Connect(
+            linearization.GetOutputPort("orientation_state"),
+            orientation.get_redundant_state_input_port(),
+        )
+        builder.Connect(
+            orientation.get_redundant_command_output_port(),
+            linearization.GetInputPort("orientation_command"),
+        )
+        signals["orientation_state"] = linearization.GetOutputPort("orientation_state")
+        signals["tool_axis"] = linearization.GetOutputPort("tool_axis")
 
     redundant = builder.AddNamedSystem("redundant_controller", MakeRedundantController(scenario))
     builder.Connect(
@@ -379,6 +399,15 @@ def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> Out
     )
     builder.Connect(state, measurement.get_arm_state_input_port())
     return measurement.get_measured_state_output_port()
+
+
+def ToolAxisArguments(config) -> dict:
+    """The feedback linearization's tool-axis arguments of a `tool_orientation` config."""
+    if config is None:
+        return {}
+    if isinstance(config, schema.NormalToFacet):
+        return {"tool_axis": config.axis, "tool_tilt": float(np.radians(config.tilt_degrees))}
+    return {"tool_axis": config.axis, "tool_direction": config.direction}
 
 
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):

@@ -41,6 +41,11 @@ from polystab_drake.systems._kernels import (
     MidPeriodTorque,
 )
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
+from polystab_drake.systems.tool_orientation import (
+    ORIENTATION_STATE_SIZE,
+    CalcToolAxisTerms,
+    FixedTarget,
+)
 
 
 class SingularConfigurationError(RuntimeError):
@@ -229,6 +234,9 @@ class TransverseFeedbackLinearization(LeafSystem):
         min_singular_value: float = 1e-3,
         null_space: bool = False,
         sampling_period: float = 0.0,
+        tool_axis=None,
+        tool_tilt: float = 0.0,
+        tool_direction=None,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -240,6 +248,17 @@ class TransverseFeedbackLinearization(LeafSystem):
         if num_v < 3:
             raise ValueError(f"the 3D point task needs at least 3 joints; the arm has {num_v}")
         self._null_space = bool(null_space)
+        self._tool_axis = None
+        if tool_axis is not None:
+            axis = np.asarray(tool_axis, dtype=float).reshape(3)
+            if not null_space or num_v < 5:
+                raise ValueError(
+                    "holding a tool axis (2 more outputs) needs the null-space redundancy and "
+                    f"at least 5 joints; the arm has {num_v}"
+                )
+            self._tool_axis = axis / np.linalg.norm(axis)
+            self._tool_tilt = float(tool_tilt)
+            self._tool_target = None if tool_direction is None else FixedTarget(tool_direction)
         self._redundant_joints = [] if null_space else [int(j) for j in redundant_joints]
         if not null_space and num_v - 3 != len(self._redundant_joints):
             raise ValueError(
@@ -319,6 +338,25 @@ class TransverseFeedbackLinearization(LeafSystem):
             num_v,
             self._CalcNullSpaceTorque if null_space else self._CalcTorque,
         )
+        if self._tool_axis is not None:
+            # The tool axis against the facet's target (systems/tool_orientation.py).
+            self._orientation_command_port = self.DeclareVectorInputPort("orientation_command", 2)
+            self._tool_axis_cache = self.DeclareCacheEntry(
+                description="tool axis terms",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make(None), calc=self._CalcToolAxisCache
+                ),
+                prerequisites_of_calc={self._kinematics_cache.ticket(), self._facet_port.ticket()},
+            )
+            self._orientation_state_port = self.DeclareVectorOutputPort(
+                "orientation_state",
+                ORIENTATION_STATE_SIZE,
+                self._CalcOrientationState,
+                {self._tool_axis_cache.ticket()},
+            )
+            self._tool_axis_port = self.DeclareVectorOutputPort(
+                "tool_axis", 3, self._CalcToolAxis, {self._tool_axis_cache.ticket()}
+            )
         # Compile (or load from numba's cache) the torque kernel now, not in the first step,
         # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
         # specializes on layout, and a load inside the run costs ~20 ms of its wall time).
@@ -474,6 +512,39 @@ class TransverseFeedbackLinearization(LeafSystem):
             )
         )
 
+    def _ToolAxisTerms(self, plant_context, facet_signal):
+        return CalcToolAxisTerms(
+            self._plant,
+            plant_context,
+            self._frame,
+            self._tool_axis,
+            self._R_TW.T,
+            facet_signal,
+            self._tool_tilt,
+            self._tool_target,
+        )
+
+    def _CalcToolAxisCache(self, context, abstract_value):
+        holder = self._kinematics_cache.Eval(context)  # holder[0] is at the arm state
+        abstract_value.set_value(self._ToolAxisTerms(holder[0], self._facet_port.Eval(context)))
+
+    def _CalcOrientationState(self, context, output):
+        terms = self._tool_axis_cache.Eval(context)
+        output.SetFromVector(np.concatenate([terms.angles, terms.rates]))
+
+    def _CalcToolAxis(self, context, output):
+        output.SetFromVector(self._R_TW @ self._tool_axis_cache.Eval(context).world_axis)
+
+    def _Task(self, jacobian, jacobian_dot_times_v, position_command, orientation):
+        """(A, A qdd target): J over the tool axis rows, when the axis is held."""
+        if orientation is None:
+            return jacobian, position_command - jacobian_dot_times_v
+        terms, command = orientation
+        return (
+            np.vstack([jacobian, terms.rows]),
+            np.concatenate([position_command - jacobian_dot_times_v, command - terms.bias]),
+        )
+
     def _CalcNullSpaceTorque(self, context, output):
         kin = self.EvalTaskKinematics(context)
         signal = self._facet_port.Eval(context)
@@ -484,18 +555,23 @@ class TransverseFeedbackLinearization(LeafSystem):
                 self._tangential_command_port.Eval(context),
             ]
         )
-        smallest = np.linalg.svd(kin.jacobian, compute_uv=False)[-1]
+        task_acceleration = rotation.T @ commands  # yddot* in the task frame
+        posture = self._redundant_command_port.Eval(context)
+        orientation = None
+        if self._tool_axis is not None:
+            orientation_command = self._orientation_command_port.Eval(context)
+            orientation = (self._tool_axis_cache.Eval(context), orientation_command)
+        task, target = self._Task(
+            kin.jacobian, kin.jacobian_dot_times_v, task_acceleration, orientation
+        )
+        smallest = np.linalg.svd(task, compute_uv=False)[-1]
         if smallest < self._min_singular_value:
             raise SingularConfigurationError(
-                f"at t = {context.get_time():.4f} s the Jacobian J is singular: smallest "
+                f"at t = {context.get_time():.4f} s the task Jacobian is singular: smallest "
                 f"singular value {smallest:.3e} < {self._min_singular_value:.1e} at "
                 f"q = {np.round(kin.positions, 4).tolist()}"
             )
-        task_acceleration = rotation.T @ commands  # yddot* in the task frame
-        posture = self._redundant_command_port.Eval(context)
-        accelerations = NullSpaceAccelerations(
-            kin.jacobian, kin.mass_matrix, task_acceleration - kin.jacobian_dot_times_v, posture
-        )
+        accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
         if self._sampling_period == 0:
             output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
             return
@@ -506,12 +582,15 @@ class TransverseFeedbackLinearization(LeafSystem):
         jacobian_W, jacobian_dot_times_v_W, mass, bias, gravity = (
             self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
         )
-        accelerations = NullSpaceAccelerations(
+        if orientation is not None:
+            orientation = (self._ToolAxisTerms(holder[2], signal), orientation[1])
+        task, target = self._Task(
             self._R_TW @ jacobian_W,
-            mass,
-            task_acceleration - self._R_TW @ jacobian_dot_times_v_W[:, 0],
-            posture,
+            self._R_TW @ jacobian_dot_times_v_W[:, 0],
+            task_acceleration,
+            orientation,
         )
+        accelerations = NullSpaceAccelerations(task, mass, target, posture)
         output.SetFromVector(mass @ accelerations + bias - gravity)
 
     def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
@@ -558,3 +637,7 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def get_torque_output_port(self):
         return self._torque_port
+
+    def has_tool_axis(self) -> bool:
+        """Whether the tool axis is held (the orientation ports exist)."""
+        return self._tool_axis is not None
