@@ -94,6 +94,23 @@ def SolveInitialPositions(
     )
 
 
+def ArmReach(task: ArmTask, context) -> tuple[np.ndarray, float]:
+    """(shoulder position in world, reach) at the context's positions: the chain length from
+    the second joint (the first one's axis passes through it on a yaw base) over the joint
+    origins to the end-effector point."""
+    plant = task.plant
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
+    joints = [joint for joint in joints if joint.num_velocities() == 1]
+    points = [joint.frame_on_child().CalcPoseInWorld(context).translation() for joint in joints]
+    points = points[1:] + [
+        plant.CalcPointsPositions(
+            context, task.frame, task.end_effector_offset.reshape(3, 1), plant.world_frame()
+        )[:, 0]
+    ]
+    reach = sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True))
+    return points[0], float(reach)
+
+
 def _EndEffector(task: ArmTask, context, q) -> np.ndarray:
     task.plant.SetPositions(context, q)
     return task.plant.CalcPointsPositions(
@@ -201,15 +218,7 @@ def PlacePart(
     points_T = np.asarray(points_T, dtype=float)
     center_T = points_T.mean(axis=0)
     plant.SetPositions(context, posture)
-    joints = [
-        plant.get_joint(i)
-        for i in plant.GetJointIndices()
-        if plant.get_joint(i).num_velocities() == 1
-    ]
-    origins = [joint.frame_on_child().CalcPoseInWorld(context).translation() for joint in joints]
-    origins.append(_EndEffector(task, context, posture))
-    shoulder = origins[1] if len(origins) > 2 else origins[0]
-    reach = sum(np.linalg.norm(b - a) for a, b in zip(origins[1:-1], origins[2:], strict=True))
+    shoulder, reach = ArmReach(task, context)
     reach = max(reach, 1e-3)
     size = float(np.max(np.linalg.norm(points_T - center_T, axis=1)))
     candidates = []

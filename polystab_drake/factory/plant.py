@@ -21,7 +21,13 @@ from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation
 from polystab_drake import scenarios as schema
 from polystab_drake.arm_model import AddArmFromFile, ArmModel, ArmModelError, CheckMassMatrix
 from polystab_drake.geometry import Polytope
-from polystab_drake.placement import ArmTask, PlacementError, PlacePart, SolveInitialPositions
+from polystab_drake.placement import (
+    ArmReach,
+    ArmTask,
+    PlacementError,
+    PlacePart,
+    SolveInitialPositions,
+)
 from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateForArm
 from polystab_drake.systems.disturbance import EndEffectorForce
 from polystab_drake.systems.feedback_linearization import CalcTaskKinematics, DecouplingMatrix
@@ -318,24 +324,6 @@ def CheckDecouplingRank(scenario, plant, arm, plant_context, X_WT, what: str) ->
     return smallest
 
 
-def _ArmReach(plant, plant_context, arm: ArmModel):
-    """(shoulder position in world, reach): the chain length from the second joint (the
-    first one's axis passes through it on a yaw base) to the end-effector point."""
-    world = plant.world_frame()
-    joints = [plant.get_joint(index) for index in plant.GetJointIndices(arm.model_instance)]
-    joints = [joint for joint in joints if joint.num_velocities() == 1]
-    points = [
-        joint.frame_on_child().CalcPoseInWorld(plant_context).translation() for joint in joints[1:]
-    ]
-    points.append(
-        plant.CalcPointsPositions(
-            plant_context, arm.end_effector_frame, arm.end_effector_offset.reshape(3, 1), world
-        )[:, 0]
-    )
-    reach = sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True))
-    return points[0], reach
-
-
 def CheckScenarioFeasible(
     scenario: Scenario,
     plant: MultibodyPlant,
@@ -350,7 +338,9 @@ def CheckScenarioFeasible(
         ScenarioError: with the distance or singular value that fails.
     """
     context = plant.CreateDefaultContext()
-    shoulder_W, reach = _ArmReach(plant, context, arm)
+    q0 = np.asarray(scenario.initial_positions, dtype=float)
+    task = _ArmTask(plant, arm, scenario.redundant, q0)
+    shoulder_W, reach = ArmReach(task, context)
     shoulder_T = X_WT.inverse().multiply(shoulder_W)
     gap = 0.0 if polytope.contains(shoulder_T) else float(polytope.distance_to_surface(shoulder_T))
     if gap > reach:
@@ -367,8 +357,6 @@ def CheckScenarioFeasible(
                 f"is {np.linalg.norm(target_W - shoulder_W):.3f} m from the shoulder; the arm "
                 f"reaches {reach:.3f} m"
             )
-        q0 = np.asarray(scenario.initial_positions, dtype=float)
-        task = _ArmTask(plant, arm, scenario.redundant, q0)
         try:
             q_target = SolveInitialPositions(task, context, target_W, q0)
         except PlacementError as error:
