@@ -205,7 +205,9 @@ def BuildPolytopeStabilization(
     # `uncertainty`), and with a one-sample computation delay and its compensation the state
     # predicted one period ahead (docs/sampled_data.md).
     measured_state = _AddMeasurement(builder, scenario, plant, initial_velocities, log_period)
-    if measured_state is not plant.get_state_output_port():
+    if measured_state is None:
+        measured_state = plant.get_state_output_port()
+    else:
         signals["measured_state"] = measured_state
     predictor = None
     if scenario.computation_delay and scenario.delay_compensation:
@@ -373,15 +375,16 @@ def BuildPolytopeStabilization(
     )
 
 
-def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> OutputPort:
-    """The arm state the controller reads: the plant's, or with measurement noise or delay
-    (`uncertainty`) a `MeasuredState` (``measurement``) sampling it every `period`."""
+def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> OutputPort | None:
+    """With measurement noise or delay (`uncertainty`), a `MeasuredState` (``measurement``)
+    sampling the plant's state every `period`, and its output port; else None (the
+    controller reads the plant's state)."""
     uncertainty = scenario.uncertainty
     state = plant.get_state_output_port()
     if uncertainty is None or not (
         uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0 or uncertainty.delay > 0
     ):
-        return state
+        return None
     delay_steps = 0
     if uncertainty.delay > 0:
         delay_steps = max(1, int(round(uncertainty.delay / period)))
@@ -433,9 +436,12 @@ def _ConnectTransversal(builder, scenario, linearization, transversal, tangentia
             tangential.GetOutputPort("transversal_feedforward"), feedforward.get_input_port(1)
         )
         command = feedforward.get_output_port()
+        error = state
+    else:
+        error = None
     builder.Connect(state, transversal.GetInputPort("transversal_state"))
     builder.Connect(command, linearization.get_transversal_command_input_port())
-    return state if state is not linearization.get_transversal_state_output_port() else None
+    return error
 
 
 def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagram:
