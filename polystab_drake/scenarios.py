@@ -650,23 +650,16 @@ def _ReadTopLevel(path: Path) -> dict:
     return top
 
 
-def TemplateNamesInFile(filename: str | os.PathLike) -> list[str]:
-    """The keys a multi-scenario file lists under ``templates:`` (bases, not runnable)."""
-    path = ResolveScenarioPath(filename)
-    templates = _ReadTopLevel(path).get("templates", [])
+def _Templates(path: Path, top: dict) -> list[str]:
+    templates = top.get("templates", [])
     if not isinstance(templates, list) or not all(isinstance(t, str) for t in templates):
         raise ScenarioError(f"{path}: templates: must be a list of top-level keys")
     return list(templates)
 
 
-def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
-    """[None] for a one-scenario file; the runnable top-level keys of a multi-scenario file
-    (one whose top-level mapping has no `name` but holds mappings), templates left out."""
-    path = ResolveScenarioPath(filename)
-    top = _ReadTopLevel(path)
+def _Runnable(top: dict, templates: list[str]) -> list[str | None]:
     if "name" in top or not any(isinstance(value, dict) for value in top.values()):
         return [None]
-    templates = set(TemplateNamesInFile(path))
     return [
         key
         for key, value in top.items()
@@ -674,9 +667,25 @@ def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
     ]
 
 
+def TemplateNamesInFile(filename: str | os.PathLike) -> list[str]:
+    """The keys a multi-scenario file lists under ``templates:`` (bases, not runnable)."""
+    path = ResolveScenarioPath(filename)
+    return _Templates(path, _ReadTopLevel(path))
+
+
+def ScenarioNamesInFile(filename: str | os.PathLike) -> list[str | None]:
+    """[None] for a one-scenario file; the runnable top-level keys of a multi-scenario file
+    (one whose top-level mapping has no `name` but holds mappings), templates left out."""
+    path = ResolveScenarioPath(filename)
+    top = _ReadTopLevel(path)
+    return _Runnable(top, _Templates(path, top))
+
+
 def _CheckRunnable(path: Path, scenario_name: str) -> None:
-    names = ScenarioNamesInFile(path)
-    if scenario_name in TemplateNamesInFile(path):
+    top = _ReadTopLevel(path)  # read once for both lists
+    templates = _Templates(path, top)
+    names = _Runnable(top, templates)
+    if scenario_name in templates:
         raise ScenarioError(
             f"{path}: {scenario_name!r} is a template, not a runnable scenario; runnable: "
             f"{', '.join(str(name) for name in names)}"
