@@ -27,6 +27,7 @@ import resource
 import time
 
 import numpy as np
+from bench_nearest_facet import CoalQuery  # coal's BVH, built as that table builds it
 
 from polystab_drake.geometry import Polytope
 
@@ -64,30 +65,6 @@ def PerPoint(function, points, passes: int = 5) -> float:
         function(points)
         times.append(time.perf_counter_ns() - start)
     return float(np.median(times)) / 1e3 / len(points)
-
-
-def CoalQuery(polytope: Polytope):
-    import coal
-
-    from polystab_drake.visualization import FacetTriangles
-
-    triangles = FacetTriangles(polytope).astype(np.int64)
-    model = coal.BVHModelOBBRSS()
-    model.beginModel(len(triangles), len(polytope.vertices))
-    model.addVertices(np.asarray(polytope.vertices, dtype=np.float64))
-    model.addTriangles(triangles)
-    model.endModel()
-    sphere = coal.Sphere(0.0)
-    request, result = coal.DistanceRequest(), coal.DistanceResult()
-    identity = coal.Transform3s()
-
-    def distance(y):
-        result.clear()
-        placement = coal.Transform3s()
-        placement.setTranslation(y)
-        return coal.distance(model, identity, sphere, placement, request, result)
-
-    return distance
 
 
 def MaxResidentGiB() -> float:
