@@ -20,6 +20,8 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import Solve
 
+from polystab_drake.systems.feedback_linearization import DecouplingMatrix
+
 
 class PlacementError(ValueError):
     """No start or placement satisfies the request; the message has the distance or margin."""
@@ -132,11 +134,8 @@ def _Jacobian(task: ArmTask, context) -> np.ndarray:
 
 def Margin(task: ArmTask, J: np.ndarray) -> float:
     """The smallest singular value of the decoupling matrix: [J; S] with held joints S."""
-    if task.held_joints:
-        selector = np.zeros((len(task.held_joints), J.shape[1]))
-        selector[np.arange(len(task.held_joints)), task.held_joints] = 1.0
-        J = np.vstack([J, selector])
-    return float(np.linalg.svd(J, compute_uv=False)[-1])
+    decoupling = DecouplingMatrix(J, task.held_joints)
+    return float(np.linalg.svd(decoupling, compute_uv=False)[-1])
 
 
 def _ReachWithin(
