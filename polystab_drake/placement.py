@@ -53,10 +53,16 @@ class ArmTask:
 
 
 def SolveInitialPositions(
-    task: ArmTask, context, target_W: np.ndarray, posture: np.ndarray, tolerance: float = 1e-6
+    task: ArmTask,
+    context,
+    target_W: np.ndarray,
+    posture: np.ndarray,
+    tolerance: float = 1e-6,
+    axis=None,
 ) -> np.ndarray:
     """q with the end-effector at `target_W` (world), within joint limits, held joints at
-    their positions, nearest `posture`.
+    their positions, nearest `posture`; with `axis` = (axis in the end-effector frame,
+    direction in world), that axis along that direction too (within 1e-4 rad).
 
     Raises:
         PlacementError: IK fails; the message gives the distance it got within.
@@ -71,6 +77,11 @@ def SolveInitialPositions(
         target_W - tolerance,
         target_W + tolerance,
     )
+    if axis is not None:
+        axis_E, direction_W = (np.asarray(x, dtype=float).reshape(3) for x in axis)
+        ik.AddAngleBetweenVectorsConstraint(
+            plant.world_frame(), direction_W, task.frame, axis_E, 0.0, 1e-4
+        )
     q = ik.q()
     program = ik.prog()
     program.AddQuadraticErrorCost(np.eye(len(posture)), posture, q)
@@ -87,13 +98,25 @@ def SolveInitialPositions(
         result = Solve(program)
         solution = result.GetSolution(q)
         gap = float(np.linalg.norm(_EndEffector(task, context, solution) - target_W))
+        if axis is not None:
+            turn = _AxisAngle(task, context, axis_E, direction_W)
+            gap = gap if turn <= 1e-3 else np.inf
         if result.is_success() and gap <= 10 * tolerance:
             return solution
         best_gap = min(best_gap, gap)
+    held = " with the tool axis along the target" if axis is not None else ""
     raise PlacementError(
-        f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world): the best "
-        f"start found is {best_gap:.4f} m from it within the joint limits"
+        f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world){held}: the "
+        f"best start found is {best_gap:.4f} m from it within the joint limits"
     )
+
+
+def _AxisAngle(task: ArmTask, context, axis_E, direction_W) -> float:
+    """The angle (rad) between the end-effector's `axis_E` and `direction_W` at the context."""
+    R_WE = task.frame.CalcRotationMatrixInWorld(context).matrix()
+    u = R_WE @ axis_E
+    cosine = u @ direction_W / (np.linalg.norm(u) * np.linalg.norm(direction_W))
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
 
 
 def ArmReach(task: ArmTask, context) -> tuple[np.ndarray, float]:

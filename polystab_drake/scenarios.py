@@ -302,9 +302,14 @@ class FacetSelection:
 
 @dc.dataclass
 class NormalToFacet:
-    """Hold the tool axis along the selected facet's inward normal (or at `tilt_degrees` to
-    it, towards the facet's first tangent direction): two more feedback-linearized outputs
-    with a PD of their own; needs >= 5 joints and the null-space redundancy (docs/arms.md)."""
+    """Hold the tool axis along the part's inward normal (or at `tilt_degrees` to it, leaning
+    towards `tilt_towards`): two more feedback-linearized outputs with a PD of their own;
+    needs >= 5 joints and the null-space redundancy (docs/arms.md, "The tool axis").
+
+    The target is the normal smoothed over `smoothing` metres (the soft maximum of the facet
+    planes): a facet's normal on the facet, turning to the next across a band about
+    4 x `smoothing` wide around a ridge, and the local average normal on a finely faceted
+    part. 0: the selected facet's normal, which jumps at every switch."""
 
     axis: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     """The tool axis in the end-effector frame (normalized)."""
@@ -314,6 +319,13 @@ class NormalToFacet:
     """PD damping on the two axis angles (1/s)."""
     tilt_degrees: float = 0.0
     """The held angle between the tool axis and the inward normal (degrees, |tilt| < 90)."""
+    smoothing: float = 0.005
+    """The normal's smoothing length L (m); at s from a ridge the target is within about
+    exp(-s / L) rad of the facet's normal; 0: the selected facet's normal (jumps)."""
+    tilt_towards: list[float] | None = None
+    """A task-frame direction; the tilt leans towards its projection onto the tangent plane,
+    and it fixes the frame of the two angles (it must stay more than 15 degrees from the
+    normal). None: the task-frame axis least aligned with the start's target (z on ties)."""
 
 
 @dc.dataclass
@@ -1057,6 +1069,11 @@ def _ValidateToolOrientation(check: _Checker, scenario: Scenario) -> None:
         tilt = check.number("tool_orientation.tilt_degrees", config.tilt_degrees)
         if not abs(tilt) < 90:
             check.fail("tool_orientation.tilt_degrees", f"must be within (-90, 90), got {tilt:g}")
+        check.nonnegative("tool_orientation.smoothing", config.smoothing)
+        if config.tilt_towards is not None:
+            towards = check.vector("tool_orientation.tilt_towards", config.tilt_towards, 3)
+            if not np.linalg.norm(towards) > 0:
+                check.fail("tool_orientation.tilt_towards", "must be a non-zero direction")
     else:
         direction = check.vector("tool_orientation.direction", config.direction, 3)
         if not np.linalg.norm(direction) > 0:

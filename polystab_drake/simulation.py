@@ -51,12 +51,23 @@ class SimulationLog:
     tracking_error: np.ndarray | None = None  # (K, 4) the tangential tracking error
     tool_axis: np.ndarray | None = None  # (K, 3) the tool axis (task frame), tool_orientation
     orientation_state: np.ndarray | None = None  # (K, 4) the axis angles and their rates
+    tool_target: np.ndarray | None = None  # (K, 3) the axis's target (task frame)
+
     signals: dict = dc.field(default_factory=dict)  # every logged signal by name (SIGNALS)
     path: SurfacePath | None = None  # the surface path of path following
     reference: SurfaceReference | None = None  # the surface reference of cross-facet tracking
     interrupted: bool = False  # the run was stopped (Ctrl-C) before its end
     resolved_scenario: Scenario | None = None  # with the placement, start and redundancy
     placement_margin: float | None = None  # task_frame: !Auto's margin (m/rad)
+
+    @property
+    def tool_angle_error(self) -> np.ndarray | None:
+        """(K,) the angle (rad) between the tool axis and its target, tool_orientation."""
+        if self.tool_axis is None or self.tool_target is None:
+            return None
+        cosine = np.einsum("ij,ij->i", self.tool_axis, self.tool_target)
+        sine = np.linalg.norm(np.cross(self.tool_axis, self.tool_target), axis=1)
+        return np.arctan2(sine, cosine)
 
     @property
     def realtime_rate(self) -> float:
@@ -212,6 +223,7 @@ def _ReadLogs(built, context) -> dict:
         tracking_error=signals.get("tracking_error"),
         tool_axis=signals.get("tool_axis"),
         orientation_state=signals.get("orientation_state"),
+        tool_target=signals.get("tool_target"),
         signals=signals,
     )
 

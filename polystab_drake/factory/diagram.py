@@ -49,6 +49,7 @@ from .parts import (
     MakePolytope,
     MakeSimulatorConfig,
     MakeSurfacePath,
+    MakeToolTarget,
     PerturbedFriction,
     TaskFrameTransform,
 )
@@ -79,6 +80,7 @@ SIGNALS = {
     "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
     "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
     "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
+    "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -198,7 +200,7 @@ def BuildPolytopeStabilization(
             null_space=null_space,
             # sampled-data control: the held torque from mid-period model terms
             sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
-            **ToolAxisArguments(scenario.tool_orientation),
+            **ToolAxisArguments(scenario.tool_orientation, polytope),
         ),
     )
     # The state the controller computes for: the plant's, or as measured (noise, delay:
@@ -285,6 +287,7 @@ def BuildPolytopeStabilization(
         )
         signals["orientation_state"] = linearization.GetOutputPort("orientation_state")
         signals["tool_axis"] = linearization.GetOutputPort("tool_axis")
+        signals["tool_target"] = linearization.GetOutputPort("tool_target")
 
     redundant = builder.AddNamedSystem("redundant_controller", MakeRedundantController(scenario))
     builder.Connect(
@@ -404,13 +407,12 @@ def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> Out
     return measurement.get_measured_state_output_port()
 
 
-def ToolAxisArguments(config) -> dict:
-    """The feedback linearization's tool-axis arguments of a `tool_orientation` config."""
+def ToolAxisArguments(config, polytope) -> dict:
+    """The feedback linearization's tool-axis arguments of a (resolved) `tool_orientation`
+    config."""
     if config is None:
         return {}
-    if isinstance(config, schema.NormalToFacet):
-        return {"tool_axis": config.axis, "tool_tilt": float(np.radians(config.tilt_degrees))}
-    return {"tool_axis": config.axis, "tool_direction": config.direction}
+    return {"tool_axis": config.axis, "tool_target": MakeToolTarget(config, polytope)}
 
 
 def _ConnectTransversal(builder, scenario, linearization, transversal, tangential):

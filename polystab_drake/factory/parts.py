@@ -21,6 +21,12 @@ from polystab_drake.geometry import Polytope, PolytopeError
 from polystab_drake.paths import CirclePath, PathError, PolylinePath, SurfacePath
 from polystab_drake.scenarios import Scenario, ScenarioError
 from polystab_drake.systems.friction import LuGreParameters
+from polystab_drake.systems.tool_orientation import (
+    FacetNormalTarget,
+    FixedDirectionTarget,
+    SmoothedNormalTarget,
+    ToolTarget,
+)
 
 _POLYTOPE_CACHE: OrderedDict[bytes, Polytope] = OrderedDict()
 _POLYTOPE_CACHE_SIZE = 4
@@ -168,3 +174,25 @@ def PerturbedFriction(
             )
         )
     return dc.replace(friction, joints=scaled)
+
+
+def MakeToolTarget(config, polytope: Polytope) -> ToolTarget:
+    """The target of a `tool_orientation` config (``!NormalToFacet``: the smoothed normal, or
+    the selected facet's with ``smoothing: 0``; ``!FixedDirection``). Its helper direction is
+    ``tilt_towards`` (None until `ToolTarget.StartDirection` picks it)."""
+    if isinstance(config, schema.FixedDirection):
+        return FixedDirectionTarget(config.direction)
+    tilt = float(np.radians(config.tilt_degrees))
+    if config.smoothing > 0:
+        return SmoothedNormalTarget(
+            polytope.normals, polytope.offsets, config.smoothing, tilt, config.tilt_towards
+        )
+    return FacetNormalTarget(tilt, config.tilt_towards)
+
+
+def StartToolDirection(target: ToolTarget, polytope: Polytope, y) -> np.ndarray:
+    """The target direction at the start y (task frame): the facet nearest y's for a
+    per-facet target."""
+    facet = polytope.nearest_facet(np.asarray(y, dtype=float))[0]
+    signal = np.concatenate([[float(facet)], polytope.normals[facet]])
+    return target.StartDirection(y, signal)

@@ -37,7 +37,13 @@ from polystab_drake.systems.friction import (
     MakeVelocitySelector,
 )
 
-from .parts import FixedFacetIndex, LuGreJointParameters, TaskFrameTransform
+from .parts import (
+    FixedFacetIndex,
+    LuGreJointParameters,
+    MakeToolTarget,
+    StartToolDirection,
+    TaskFrameTransform,
+)
 
 
 def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
@@ -163,12 +169,19 @@ def ResolveStart(
             rpy_degrees=list(frame.rpy_degrees),
         )
     X_WT = TaskFrameTransform(dc.replace(scenario, task_frame=frame))
+    orientation = scenario.tool_orientation
+    tool_target = None if orientation is None else MakeToolTarget(orientation, polytope)
     if scenario.initial_positions is not None:
         q0 = np.asarray(scenario.initial_positions, dtype=float)
     elif scenario.initial_end_effector_position is not None:
-        target_W = X_WT.multiply(np.asarray(scenario.initial_end_effector_position, float))
+        start = np.asarray(scenario.initial_end_effector_position, float)
+        target_W = X_WT.multiply(start)
+        axis = None
+        if tool_target is not None:  # the tool axis starts on its target too
+            direction = StartToolDirection(tool_target, polytope, start)
+            axis = (orientation.axis, X_WT.rotation().matrix() @ direction)
         try:
-            q0 = SolveInitialPositions(task, context, target_W, posture)
+            q0 = SolveInitialPositions(task, context, target_W, posture, axis=axis)
         except PlacementError as error:
             raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
     elif schema.IsOurArm(scenario.arm):
@@ -183,8 +196,21 @@ def ResolveStart(
         CheckMassMatrix(plant, plant.CreateDefaultContext(), arm.model_instance)
     except ArmModelError as error:
         raise ScenarioError(f"{name}: arm: {error}") from error
+    if isinstance(orientation, schema.NormalToFacet) and orientation.tilt_towards is None:
+        # the helper direction picked at the start, recorded in the resolved scenario
+        plant.SetPositions(context, q0)
+        y0 = X_WT.inverse().multiply(
+            plant.CalcPointsPositions(
+                context, arm.end_effector_frame, arm.end_effector_offset.reshape(3, 1),
+                plant.world_frame(),
+            )[:, 0]
+        )
+        if tool_target.helper is None:
+            StartToolDirection(tool_target, polytope, y0)
+        orientation = dc.replace(orientation, tilt_towards=[float(x) for x in tool_target.helper])
     resolved = dc.replace(
         scenario,
+        tool_orientation=orientation,
         task_frame=frame,
         initial_positions=[float(x) for x in q0],
         initial_end_effector_position=None,

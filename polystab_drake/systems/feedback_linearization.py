@@ -44,7 +44,7 @@ from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 from polystab_drake.systems.tool_orientation import (
     ORIENTATION_STATE_SIZE,
     CalcToolAxisTerms,
-    FixedTarget,
+    FacetNormalTarget,
 )
 
 
@@ -235,8 +235,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         null_space: bool = False,
         sampling_period: float = 0.0,
         tool_axis=None,
-        tool_tilt: float = 0.0,
-        tool_direction=None,
+        tool_target=None,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -257,8 +256,9 @@ class TransverseFeedbackLinearization(LeafSystem):
                     f"at least 5 joints; the arm has {num_v}"
                 )
             self._tool_axis = axis / np.linalg.norm(axis)
-            self._tool_tilt = float(tool_tilt)
-            self._tool_target = None if tool_direction is None else FixedTarget(tool_direction)
+            self._tool_target = FacetNormalTarget() if tool_target is None else tool_target
+            if self._tool_target.helper is None:
+                self._tool_target.helper = np.array([0.0, 0.0, 1.0])
         self._redundant_joints = [] if null_space else [int(j) for j in redundant_joints]
         if not null_space and num_v - 3 != len(self._redundant_joints):
             raise ValueError(
@@ -356,6 +356,9 @@ class TransverseFeedbackLinearization(LeafSystem):
             )
             self._tool_axis_port = self.DeclareVectorOutputPort(
                 "tool_axis", 3, self._CalcToolAxis, {self._tool_axis_cache.ticket()}
+            )
+            self._tool_target_port = self.DeclareVectorOutputPort(
+                "tool_target", 3, self._CalcToolTarget, {self._tool_axis_cache.ticket()}
             )
         # Compile (or load from numba's cache) the torque kernel now, not in the first step,
         # with the argument types of a run (the plant's mass matrix is Fortran-ordered; numba
@@ -517,10 +520,10 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._plant,
             plant_context,
             self._frame,
+            self._p_FE[:, 0],
             self._tool_axis,
-            self._R_TW.T,
+            self._X_TW,
             facet_signal,
-            self._tool_tilt,
             self._tool_target,
         )
 
@@ -533,7 +536,10 @@ class TransverseFeedbackLinearization(LeafSystem):
         output.SetFromVector(np.concatenate([terms.angles, terms.rates]))
 
     def _CalcToolAxis(self, context, output):
-        output.SetFromVector(self._R_TW @ self._tool_axis_cache.Eval(context).world_axis)
+        output.SetFromVector(self._tool_axis_cache.Eval(context).axis)
+
+    def _CalcToolTarget(self, context, output):
+        output.SetFromVector(self._tool_axis_cache.Eval(context).target)
 
     def _Task(self, jacobian, jacobian_dot_times_v, position_command, orientation):
         """(A, A qdd target): J over the tool axis rows, when the axis is held."""

@@ -1,22 +1,48 @@
-"""The tool axis held normal to the selected facet: two more feedback-linearized outputs.
+"""The tool axis held along a target direction: two more feedback-linearized outputs.
 
-A tool axis `axis` (a unit vector in the end-effector frame E) is held along the target
-direction d of the selected facet: its inward normal -a, or tilted by `tilt` (rad) towards
-the facet's first tangent direction Q_1 (spray guns, milling leads):
+A tool axis `axis` (a unit vector in the end-effector frame E) is held along a target
+direction d (task frame). Three targets (`ToolTarget`):
 
-    d = cos(tilt) (-a) + sin(tilt) Q_1,   b_1 = cos(tilt) Q_1 + sin(tilt) a,   b_2 = Q_2,
+* `FacetNormalTarget`: the selected facet's inward normal -a (it jumps at a switch);
+* `SmoothedNormalTarget`: the inward normal of the polytope smoothed over a length L: the
+  normalized gradient of the soft maximum of the facet planes
 
-with (b_1, b_2) an orthonormal basis of the plane normal to d. With u = R_WE axis the tool
-axis in world and c_k = d x b_k, the two outputs are
+      phi(y) = L log sum_i exp((a_i . y - b_i) / L),   d_0 = -grad phi / |grad phi|,
 
-    theta_k = c_k . u             (zero iff u is along d, for u . d > 0; the spin about the
-                                   axis is left free, for the null space),
-    theta_k'  = (u x c_k) . omega,
-    theta_k'' = (u x c_k) . (J_w qdd + Jdot_w v) + ((omega x u) x c_k) . omega,
+  a C-infinity field; on a facet, farther than s from its ridges, it is that facet's normal to
+  within ~exp(-s / L) rad, so it turns from one normal to the next across a band ~ 4 L wide
+  around a ridge, and on a finely faceted part (the 12000-facet sphere) it is the normal
+  averaged over the nearby facets (the weights are a von Mises-Fisher kernel on a sphere);
+* `FixedDirectionTarget`: a constant direction (a vertical drill, a camera).
 
-so on a facet (d, b_k constant) theta'' = G J_w qdd + beta, with G = [u x c_1; u x c_2], the
-rows the feedback linearization stacks under the position task's J: the closed loop is then
-theta'' = v_orientation exactly, decoupled from (xi, eta) (docs/arms.md).
+Facet and smoothed targets may lean by `tilt` (rad) towards `h`, a task-frame direction
+projected onto the plane normal to d_0 (spray guns, milling leads). With
+
+    b_1 = (h x d_0) / |h x d_0|,   e = d_0 x b_1,   d = cos(tilt) d_0 + sin(tilt) e,
+    b_2 = d x b_1,
+
+(b_1, b_2) is an orthonormal basis of the plane normal to d (h also fixes the angles' frame;
+it must not come near d_0: `ToolTargetError`). The two outputs are the tangential parts of
+the tool axis u (world: u = R_WE axis):
+
+    theta_1 = c_1 . u,  theta_2 = c_2 . u,   c_1 = d x b_1 = b_2,  c_2 = d x b_2 = -b_1
+
+(zero iff u = d, for u . d > 0; the spin about the axis is left free for the null space),
+
+    theta_k'  = c_k' . u + (u x c_k) . omega,
+    theta_k'' = c_k'' . u + 2 c_k' . (omega x u) + (u x c_k) . (J_w qdd + Jdot_w v)
+                + ((omega x u) x c_k) . omega.
+
+A moving target's c_k'' is affine in the end-effector acceleration, c_k'' = M_k yddot + c_k0
+with yddot = J qdd + Jdot v, so theta'' = rows qdd + bias with
+
+    rows_k = (u x c_k)^T J_w + u^T M_k J,
+    bias_k = (u x c_k) . alpha_bias + ((omega x u) x c_k) . omega + u . (M_k Jdot v + c_k0)
+             + 2 c_k' . (omega x u),
+
+the rows the feedback linearization stacks under the position task's J: the closed loop is
+theta'' = v_orientation exactly, on a facet and across ridges alike, decoupled from (xi, eta)
+(docs/arms.md, "The tool axis"). Everything here is in the task frame.
 """
 
 from __future__ import annotations
@@ -29,65 +55,247 @@ from pydrake.multibody.tree import JacobianWrtVariable
 ORIENTATION_STATE_SIZE = 4
 """(theta_1, theta_2, theta_1', theta_2')."""
 
+MIN_HELPER_SINE = np.sin(np.radians(15.0))
+"""|h x d_0| below this: the angles' frame is too close to singular (`ToolTargetError`)."""
+
+_SOFTMAX_CUTOFF = 40.0
+"""Planes more than 40 L below the maximum get weight < 4e-18 and are left out."""
+
+
+class ToolTargetError(RuntimeError):
+    """The tool target cannot be formed (a helper direction along the target, a smoothed
+    normal that vanishes)."""
+
+
+class TargetDirection(NamedTuple):
+    """d_0 (task frame, unit) and its time derivatives: d_0' = `rate`, d_0'' = `linear` yddot
+    + `constant` (a moving target depends on the end-effector acceleration)."""
+
+    direction: np.ndarray  # (3,)
+    rate: np.ndarray  # (3,)
+    linear: np.ndarray  # (3, 3)
+    constant: np.ndarray  # (3,)
+
+
+def _Skew(a: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def _Normalized(m, m_dot, m_ddot):
+    """b = m / |m| and its derivatives; m_ddot (3, K) columns, b'' (3, K) likewise."""
+    r = float(np.linalg.norm(m))
+    b = m / r
+    b_dot = (m_dot - b * (b @ m_dot)) / r
+    b_ddot = (
+        m_ddot - np.outer(b, b @ m_ddot) - (2.0 * (b @ m_dot) * b_dot + r * b * (b_dot @ b_dot))[
+            :, None
+        ]
+    ) / r
+    return b, b_dot, b_ddot
+
+
+def HelperDirection(direction) -> np.ndarray:
+    """The task-frame axis least aligned with `direction` (z, then y, then x on ties)."""
+    direction = np.abs(np.asarray(direction, dtype=float))
+    order = [2, 1, 0]
+    return np.eye(3)[order[int(np.argmin(direction[order]))]]
+
+
+class ToolTarget:
+    """A target direction for the tool axis, with the tilt and the helper direction h."""
+
+    moving = False
+    """Whether the target moves with the end-effector (its derivatives are not zero)."""
+
+    def __init__(self, tilt: float = 0.0, helper=None):
+        self.tilt = float(tilt)
+        self.helper = None if helper is None else _Unit(helper, "the helper direction")
+
+    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+        raise NotImplementedError
+
+    def StartDirection(self, y, facet_signal=None) -> np.ndarray:
+        """d at y at rest (task frame); h, if not given, is first set to the axis least
+        aligned with d_0 there. `facet_signal`: the facet's (for `FacetNormalTarget`)."""
+        direction = self.Direction(np.asarray(y, dtype=float), np.zeros(3), facet_signal)
+        if self.helper is None:
+            self.helper = HelperDirection(direction.direction)
+        return self.Frame(direction)[0]
+
+    def Frame(self, target: TargetDirection):
+        """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, 4): c''[k][:, 0]
+        at yddot = 0 and c''[k][:, 1 + j] at yddot = e_j (c'' is affine in yddot)."""
+        d0, d0_dot = target.direction, target.rate
+        d0_ddot = np.column_stack([target.constant, target.constant[:, None] + target.linear])
+        h = _Skew(self.helper)
+        m = h @ d0
+        sine = float(np.linalg.norm(m))
+        if sine < MIN_HELPER_SINE:
+            raise ToolTargetError(
+                f"the tool target {np.round(d0, 4).tolist()} came within "
+                f"{np.degrees(np.arcsin(min(sine, 1.0))):.1f} degrees of the helper direction "
+                f"{self.helper.tolist()} that fixes the angles' frame (tilt_towards): give "
+                f"tool_orientation.tilt_towards a direction far from the targets"
+            )
+        b1, b1_dot, b1_ddot = _Normalized(m, h @ d0_dot, h @ d0_ddot)
+        e = np.cross(d0, b1)
+        e_dot = np.cross(d0_dot, b1) + np.cross(d0, b1_dot)
+        e_ddot = (
+            -_Skew(b1) @ d0_ddot
+            + 2.0 * np.cross(d0_dot, b1_dot)[:, None]
+            + _Skew(d0) @ b1_ddot
+        )
+        cos, sin = np.cos(self.tilt), np.sin(self.tilt)
+        d, d_dot, d_ddot = cos * d0 + sin * e, cos * d0_dot + sin * e_dot, cos * d0_ddot + sin * e_ddot
+        b2 = np.cross(d, b1)
+        b2_dot = np.cross(d_dot, b1) + np.cross(d, b1_dot)
+        b2_ddot = (
+            -_Skew(b1) @ d_ddot + 2.0 * np.cross(d_dot, b1_dot)[:, None] + _Skew(d) @ b1_ddot
+        )
+        return (
+            d,
+            np.array([b2, -b1]),
+            np.array([b2_dot, -b1_dot]),
+            np.array([b2_ddot, -b1_ddot]),
+        )
+
+
+def _Unit(vector, what: str) -> np.ndarray:
+    vector = np.asarray(vector, dtype=float).reshape(3)
+    norm = float(np.linalg.norm(vector))
+    if not np.isfinite(norm) or norm < 1e-9:
+        raise ValueError(f"{what} must be a non-zero finite 3-vector, got {vector.tolist()}")
+    return vector / norm
+
+
+_STILL = (np.zeros(3), np.zeros((3, 3)), np.zeros(3))
+
+
+class FacetNormalTarget(ToolTarget):
+    """The selected facet's inward normal (the facet signal's a, negated)."""
+
+    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+        return TargetDirection(-np.asarray(facet_signal[1:4], dtype=float), *_STILL)
+
+
+class FixedDirectionTarget(ToolTarget):
+    """A constant task-frame direction."""
+
+    def __init__(self, direction, helper=None):
+        self.direction = _Unit(direction, "the target direction")
+        super().__init__(0.0, HelperDirection(self.direction) if helper is None else helper)
+
+    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+        return TargetDirection(self.direction, *_STILL)
+
+
+class SmoothedNormalTarget(ToolTarget):
+    """The polytope's inward normal smoothed over `length` (m): -grad phi / |grad phi| of the
+    soft maximum phi of the facet planes a_i . y <= b_i (the module docstring)."""
+
+    moving = True
+
+    def __init__(self, normals, offsets, length: float, tilt: float = 0.0, helper=None):
+        if not (np.isfinite(length) and length > 0):
+            raise ValueError(f"the smoothing length must be > 0 m, got {length}")
+        self.normals = np.ascontiguousarray(normals, dtype=float)
+        self.offsets = np.ascontiguousarray(offsets, dtype=float)
+        self.length = float(length)
+        super().__init__(tilt, helper)
+
+    def Weights(self, y) -> tuple[np.ndarray, np.ndarray]:
+        """(indices, weights) of the planes that count at y (the soft-max weights, sum 1)."""
+        z = (self.normals @ y - self.offsets) / self.length
+        z -= z.max()
+        keep = np.flatnonzero(z > -_SOFTMAX_CUTOFF)
+        w = np.exp(z[keep])
+        return keep, w / w.sum()
+
+    def Normal(self, y) -> np.ndarray:
+        """The smoothed outward normal at y (task frame, unit)."""
+        keep, w = self.Weights(np.asarray(y, dtype=float))
+        g = w @ self.normals[keep]
+        return g / np.linalg.norm(g)
+
+    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+        keep, w = self.Weights(y)
+        A = self.normals[keep]
+        L = self.length
+        g = w @ A  # grad phi
+        a_v, g_v = A @ y_dot, g @ y_dot
+        H = ((A.T * w) @ A - np.outer(g, g)) / L  # Hessian of phi
+        g_dot = H @ y_dot
+        w_dot = w * (a_v - g_v) / L
+        H_dot_v = (A.T @ (w_dot * a_v) - g_dot * g_v - g * (g_dot @ y_dot)) / L
+        # m = -g; m'' = -(H yddot + H_dot_v)
+        r = float(np.linalg.norm(g))
+        if r < 0.1:
+            raise ToolTargetError(
+                f"the smoothed normal vanishes at y = {np.round(y, 4).tolist()} (|grad phi| = "
+                f"{r:.3f}): opposite facets weigh alike; the end-effector is deep inside a thin "
+                f"part or the smoothing length is too large"
+            )
+        d0 = -g / r
+        m_dot = -g_dot
+        d0_dot = (m_dot - d0 * (d0 @ m_dot)) / r
+        projector = np.eye(3) - np.outer(d0, d0)
+        linear = -(projector @ H) / r
+        constant = (-(projector @ H_dot_v) - 2.0 * (d0 @ m_dot) * d0_dot) / r - d0 * (
+            d0_dot @ d0_dot
+        )
+        return TargetDirection(d0, d0_dot, linear, constant)
+
 
 class ToolAxisTerms(NamedTuple):
-    """The orientation outputs and their model terms at one state (world frame)."""
+    """The orientation outputs and their model terms at one state (task frame)."""
 
     angles: np.ndarray  # theta (2,)
     rates: np.ndarray  # theta' (2,)
-    rows: np.ndarray  # G J_w (2, N): theta'' = rows qdd + bias
+    rows: np.ndarray  # (2, N): theta'' = rows qdd + bias
     bias: np.ndarray  # beta (2,)
-    world_axis: np.ndarray  # u (3,)
-
-
-def TargetDirection(normal, tangent_basis, tilt: float):
-    """(d, b_1, b_2) of a facet (task frame): the target axis and the basis normal to it."""
-    normal = np.asarray(normal, dtype=float)
-    q1, q2 = np.asarray(tangent_basis, dtype=float).reshape(2, 3)
-    d = -np.cos(tilt) * normal + np.sin(tilt) * q1
-    b1 = np.cos(tilt) * q1 + np.sin(tilt) * normal
-    return d, b1, q2
-
-
-def FixedTarget(direction):
-    """(d, b_1, b_2) for a fixed target direction (task frame)."""
-    d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d)
-    helper = np.eye(3)[int(np.argmin(np.abs(d)))]
-    b1 = np.cross(d, helper)
-    b1 /= np.linalg.norm(b1)
-    return d, b1, np.cross(d, b1)
+    axis: np.ndarray  # u (3,)
+    target: np.ndarray  # d (3,)
 
 
 def CalcToolAxisTerms(
     plant,
     plant_context,
     frame,
+    p_FE,
     axis_E,
-    R_WT: np.ndarray,
+    X_TW,
     facet_signal,
-    tilt: float,
-    fixed_target=None,
+    target: ToolTarget,
 ) -> ToolAxisTerms:
-    """The orientation outputs of the tool axis `axis_E` (end-effector frame) against the
-    target of the facet in `facet_signal` (task frame; R_WT rotates it into world), or the
-    fixed `(d, b_1, b_2)` of `FixedTarget`, at the plant context's state."""
+    """The orientation outputs of the tool axis `axis_E` (end-effector frame) against
+    `target`, at the plant context's state; X_TW maps world into the task frame, p_FE is the
+    end-effector point in `frame`."""
     world = plant.world_frame()
     kV = JacobianWrtVariable.kV
     v = plant.GetVelocities(plant_context)
-    u = frame.CalcRotationMatrixInWorld(plant_context).matrix() @ axis_E
-    J_w = plant.CalcJacobianAngularVelocity(plant_context, kV, frame, world, world)
-    omega = J_w @ v
-    bias_spatial = plant.CalcBiasSpatialAcceleration(
-        plant_context, kV, frame, np.zeros(3), world, world
+    R_TW = X_TW.rotation().matrix()
+    X_WF = frame.CalcPoseInWorld(plant_context)
+    u = R_TW @ (X_WF.rotation().matrix() @ axis_E)
+    J_W = plant.CalcJacobianSpatialVelocity(plant_context, kV, frame, p_FE, world, world)
+    J = R_TW @ J_W.reshape(2, 3, -1)  # (angular, translational) rows, task frame
+    bias_spatial = plant.CalcBiasSpatialAcceleration(plant_context, kV, frame, p_FE, world, world)
+    alpha_bias = R_TW @ np.asarray(bias_spatial.rotational()).reshape(3)
+    omega = J[0] @ v
+    d, c, c_dot, c_ddot = target.Frame(
+        target.Direction(X_TW.multiply(X_WF.multiply(p_FE)), J[1] @ v, facet_signal)
+        if target.moving
+        else target.Direction(None, None, facet_signal)
     )
-    alpha_bias = np.asarray(bias_spatial.rotational()).reshape(3)
-    if fixed_target is None:
-        d, b1, b2 = TargetDirection(facet_signal[1:4], facet_signal[5:11], tilt)
-    else:
-        d, b1, b2 = fixed_target
-    c = np.array([np.cross(R_WT @ d, R_WT @ b) for b in (b1, b2)])  # c_k = d x b_k (world)
     g = np.cross(u, c)  # rows u x c_k
     omega_cross_u = np.cross(omega, u)
-    bias = g @ alpha_bias + np.cross(omega_cross_u, c) @ omega
-    return ToolAxisTerms(angles=c @ u, rates=g @ omega, rows=g @ J_w, bias=bias, world_axis=u)
+    rows = g @ J[0]
+    bias = g @ alpha_bias + np.cross(omega_cross_u, c) @ omega + 2.0 * c_dot @ omega_cross_u
+    bias += c_ddot[:, :, 0] @ u
+    if target.moving:
+        acceleration_bias = R_TW @ np.asarray(bias_spatial.translational()).reshape(3)
+        M_u = np.einsum("i,kij->kj", u, c_ddot[:, :, 1:] - c_ddot[:, :, :1])  # u^T M_k
+        rows = rows + M_u @ J[1]
+        bias = bias + M_u @ acceleration_bias
+    return ToolAxisTerms(
+        angles=c @ u, rates=c_dot @ u + g @ omega, rows=rows, bias=bias, axis=u, target=d
+    )
