@@ -36,6 +36,7 @@ class ArmTask:
     end_effector_offset: np.ndarray  # the point in `frame`
     held_joints: list[int]  # joints held by the thesis's PD (SelectedJoints), else []
     held_positions: np.ndarray  # their positions
+    tool_axis: np.ndarray | None = None  # the held tool axis in `frame` (tool_orientation)
 
     def Limits(self):
         lower = np.array(self.plant.GetPositionLowerLimits(), dtype=float)
@@ -155,16 +156,41 @@ def _Jacobian(task: ArmTask, context) -> np.ndarray:
     )
 
 
-def Margin(task: ArmTask, J: np.ndarray) -> float:
-    """The smallest singular value of the decoupling matrix: [J; S] with held joints S."""
+def Margin(task: ArmTask, J: np.ndarray, axis_rows: np.ndarray | None = None) -> float:
+    """The smallest singular value of the decoupling matrix: [J; S] with held joints S, or
+    [J; G] with the tool axis's rows G (`_AxisRows`)."""
     decoupling = DecouplingMatrix(J, task.held_joints)
+    if axis_rows is not None:
+        decoupling = np.vstack([J, axis_rows])
     return float(np.linalg.svd(decoupling, compute_uv=False)[-1])
 
 
+def _ToolAxis(task: ArmTask, context) -> tuple[np.ndarray, np.ndarray]:
+    """(u, J_w): the tool axis in world and the end-effector frame's angular Jacobian."""
+    plant = task.plant
+    u = task.frame.CalcRotationMatrixInWorld(context).matrix() @ task.tool_axis
+    J_w = plant.CalcJacobianAngularVelocity(
+        context, JacobianWrtVariable.kV, task.frame, plant.world_frame(), plant.world_frame()
+    )
+    return u, J_w
+
+
+def _AxisRows(task: ArmTask, context) -> np.ndarray | None:
+    """G = B^T J_w with B an orthonormal basis normal to the tool axis u: the rates of the
+    axis's two angles (their rank does not depend on B); None without a tool axis."""
+    if task.tool_axis is None:
+        return None
+    u, J_w = _ToolAxis(task, context)
+    basis = np.linalg.svd(u.reshape(1, 3))[2][1:]  # (2, 3), rows normal to u
+    return basis @ J_w
+
+
 def _ReachWithin(
-    task: ArmTask, context, target_W, q_start, iterations: int = 60
+    task: ArmTask, context, target_W, q_start, iterations: int = 60, direction_W=None
 ) -> tuple[np.ndarray, float]:
-    """(q, distance) of a damped least-squares walk to `target_W` within joint limits."""
+    """(q, distance) of a damped least-squares walk to `target_W` within joint limits; with
+    `direction_W`, the tool axis along it too (distance: the larger of metres and the axis
+    error's norm)."""
     lower, upper = task.Limits()
     free = np.ones(len(q_start), dtype=bool)
     free[task.held_joints] = False
@@ -173,11 +199,19 @@ def _ReachWithin(
     for _ in range(iterations):
         y = _EndEffector(task, context, q)
         residual = target_W - y
-        error = float(np.linalg.norm(residual))
+        J = _Jacobian(task, context)[:, free]
+        if direction_W is not None:
+            u, J_w = _ToolAxis(task, context)
+            # u' = omega x u = -[u]x J_w v
+            skew = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+            residual = np.concatenate([residual, direction_W - u])
+            J = np.vstack([J, -skew @ J_w[:, free]])
+        error = float(
+            np.max(np.abs(residual)) if direction_W is not None else np.linalg.norm(residual)
+        )
         if error < 1e-5:
             break
-        J = _Jacobian(task, context)[:, free]
-        step = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(3), residual)
+        step = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(len(residual)), residual)
         q[free] = np.clip(q[free] + np.clip(step, -0.3, 0.3), lower[free], upper[free])
     return q, error
 
@@ -197,24 +231,37 @@ def _Seeds(task: ArmTask, q_previous, posture, count: int = 4) -> list[np.ndarra
     return seeds
 
 
-def _PlacementMargin(task, context, R_WT, p_WT, points_T, q_seed, posture=None, limit_margin=0.05):
+def _PlacementMargin(
+    task,
+    context,
+    R_WT,
+    p_WT,
+    points_T,
+    q_seed,
+    posture=None,
+    limit_margin=0.05,
+    directions_T=None,
+):
     """The worst margin over the points at task-frame translation p_WT (0 if one is not
-    reached within 1 mm away from the joint limits by `limit_margin` rad), and the last q."""
+    reached within 1 mm, and its tool axis within 1e-3 along `directions_T`, away from the
+    joint limits by `limit_margin` rad), and the last q."""
     lower, upper = task.Limits()
     worst = np.inf
     q = q_seed
     posture = q_seed if posture is None else posture
-    for point in points_T:
+    for k, point in enumerate(points_T):
         target = R_WT @ point + p_WT
+        direction = None if directions_T is None else R_WT @ directions_T[k]
         for seed in _Seeds(task, q, posture):
-            candidate, error = _ReachWithin(task, context, target, seed)
+            candidate, error = _ReachWithin(task, context, target, seed, direction_W=direction)
             near_limit = np.minimum(candidate - lower, upper - candidate)
             if error <= 1e-3 and np.all(near_limit >= limit_margin):
                 break
         else:
             return 0.0, q_seed
         q = candidate
-        worst = min(worst, Margin(task, _Jacobian(task, context)))
+        _EndEffector(task, context, q)
+        worst = min(worst, Margin(task, _Jacobian(task, context), _AxisRows(task, context)))
     return worst, q
 
 
@@ -225,9 +272,11 @@ def PlacePart(
     R_WT: RotationMatrix,
     posture: np.ndarray,
     min_margin: float,
+    directions_T: np.ndarray | None = None,
 ) -> tuple[RigidTransform, float]:
     """X_WT maximizing the worst margin over `points_T` (task frame); returns it and the
-    margin.
+    margin. With a tool axis (`ArmTask.tool_axis`), each point's axis is held along its
+    `directions_T` row too, and the margin is that of [J; G].
 
     Raises:
         PlacementError: no candidate reaches the part with `min_margin`; the message gives
@@ -252,25 +301,41 @@ def PlacePart(
                 )
                 candidates.append(center_W - R @ center_T)
     # Coarse: a few points each (the centre and the farthest), the full set on the best.
-    coarse_points = points_T[np.argsort(-np.linalg.norm(points_T - center_T, axis=1))[:4]]
-    coarse_points = np.vstack([center_T, coarse_points])
+    farthest = np.argsort(-np.linalg.norm(points_T - center_T, axis=1))[:4]
+    coarse_points = points_T[farthest]
+    coarse_directions = None if directions_T is None else directions_T[farthest]
+    if directions_T is None:  # the centre too (a point inside the part has no normal)
+        coarse_points = np.vstack([center_T, coarse_points])
     scored = []
     for p_WT in candidates:
-        margin, q = _PlacementMargin(task, context, R, p_WT, coarse_points, posture, posture)
+        margin, q = _PlacementMargin(
+            task,
+            context,
+            R,
+            p_WT,
+            coarse_points,
+            posture,
+            posture,
+            directions_T=coarse_directions,
+        )
         scored.append((margin, tuple(p_WT), q))
     scored.sort(key=lambda item: -item[0])
     best_margin, best_p, best_q = 0.0, None, posture
     for margin, p_WT, q in scored[:3]:
         if margin <= 0:
             continue
-        full, q_full = _PlacementMargin(task, context, R, np.array(p_WT), points_T, q, posture)
+        full, q_full = _PlacementMargin(
+            task, context, R, np.array(p_WT), points_T, q, posture, directions_T=directions_T
+        )
         if full > best_margin:
             best_margin, best_p, best_q = full, np.array(p_WT), q_full
     if best_p is not None:
         seed_q = best_q
 
         def negative_margin(p):
-            return -_PlacementMargin(task, context, R, p, points_T, seed_q, posture)[0]
+            return -_PlacementMargin(
+                task, context, R, p, points_T, seed_q, posture, directions_T=directions_T
+            )[0]
 
         refined = minimize(
             negative_margin,

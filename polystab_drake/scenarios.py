@@ -306,10 +306,11 @@ class NormalToFacet:
     towards `tilt_towards`): two more feedback-linearized outputs with a PD of their own;
     needs >= 5 joints and the null-space redundancy (docs/arms.md, "The tool axis").
 
-    The target is the normal smoothed over `smoothing` metres (the soft maximum of the facet
-    planes): a facet's normal on the facet, turning to the next across a band about
-    4 x `smoothing` wide around a ridge, and the local average normal on a finely faceted
-    part. 0: the selected facet's normal, which jumps at every switch."""
+    The target is the selected facet's normal; after each switch it turns from where it was
+    to the new facet's normal over `blend_time` seconds (a quintic: no jump in rate or
+    acceleration). On a finely faceted part (a tessellated sphere), `smoothing` > 0 instead
+    makes it the normal smoothed over that length (the soft maximum of the facet planes),
+    which follows the end-effector across facets without a staircase."""
 
     axis: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     """The tool axis in the end-effector frame (normalized)."""
@@ -319,13 +320,16 @@ class NormalToFacet:
     """PD damping on the two axis angles (1/s)."""
     tilt_degrees: float = 0.0
     """The held angle between the tool axis and the inward normal (degrees, |tilt| < 90)."""
-    smoothing: float = 0.005
-    """The normal's smoothing length L (m); at s from a ridge the target is within about
-    exp(-s / L) rad of the facet's normal; 0: the selected facet's normal (jumps)."""
+    blend_time: float = 0.5
+    """Seconds the target takes to turn to the new facet's normal after a switch (peak rate
+    1.875 x angle / blend_time); 0: it jumps."""
+    smoothing: float = 0.0
+    """The normal's smoothing length L (m), instead of the per-facet blend; at s from a
+    ridge the target is within about exp(-s / L) rad of the facet's normal. 0: off."""
     tilt_towards: list[float] | None = None
     """A task-frame direction; the tilt leans towards its projection onto the tangent plane,
     and it fixes the frame of the two angles (it must stay more than 15 degrees from the
-    normal). None: the task-frame axis least aligned with the start's target (z on ties)."""
+    normal). None: z, or y if the start's target is within 45 degrees of z (then x)."""
 
 
 @dc.dataclass
@@ -1070,6 +1074,7 @@ def _ValidateToolOrientation(check: _Checker, scenario: Scenario) -> None:
         if not abs(tilt) < 90:
             check.fail("tool_orientation.tilt_degrees", f"must be within (-90, 90), got {tilt:g}")
         check.nonnegative("tool_orientation.smoothing", config.smoothing)
+        check.nonnegative("tool_orientation.blend_time", config.blend_time)
         if config.tilt_towards is not None:
             towards = check.vector("tool_orientation.tilt_towards", config.tilt_towards, 3)
             if not np.linalg.norm(towards) > 0:

@@ -42,8 +42,7 @@ def _OffTarget(scenario, turn=0.25):
     "orientation",
     [
         "tool_orientation: !NormalToFacet {axis: [0, 0, 1], kp: 16.0, kd: 8.0, smoothing: 0}",
-        "tool_orientation: !NormalToFacet {axis: [0, 0, 1], kp: 16.0, kd: 8.0,"
-        " smoothing: 0.01}",
+        "tool_orientation: !NormalToFacet {axis: [0, 0, 1], kp: 16.0, kd: 8.0, smoothing: 0.01}",
         "tool_orientation: !FixedDirection {axis: [0, 0, 1], direction: [0.1, 0, -1],"
         " kp: 16.0, kd: 8.0}",
     ],

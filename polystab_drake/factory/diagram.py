@@ -29,12 +29,13 @@ from polystab_drake import scenarios as schema
 from polystab_drake.arm_model import ArmModel
 from polystab_drake.geometry import Polytope
 from polystab_drake.paths import SurfacePath
-from polystab_drake.scenarios import Scenario, ValidateScenario
+from polystab_drake.scenarios import Scenario, SelectorPeriod, ValidateScenario
 from polystab_drake.systems.controllers import RedundantJointPD
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
 from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
+from polystab_drake.systems.tool_orientation import FacetNormalBlend
 from polystab_drake.systems.tracking import SurfaceReference
 
 from .controllers import (
@@ -182,7 +183,7 @@ def BuildPolytopeStabilization(
     if model is not plant:
         plant.SetDefaultPositions(np.asarray(scenario.initial_positions, dtype=float))
     CheckScenarioFeasible(scenario, model, model_arm, polytope, X_WT)
-    initial_velocities = InitialVelocities(scenario, model, model_arm, X_WT)
+    initial_velocities = InitialVelocities(scenario, model, model_arm, X_WT, polytope)
     null_space = isinstance(scenario.redundant, schema.NullSpace)
     control_period = scenario.control_period
     log_period = control_period if control_period > 0 else scenario.log_period
@@ -285,6 +286,14 @@ def BuildPolytopeStabilization(
             orientation.get_redundant_command_output_port(),
             linearization.GetInputPort("orientation_command"),
         )
+        if linearization.get_tool_target_signal_input_port() is not None:
+            blend = builder.AddNamedSystem(
+                "tool_target_blend", FacetNormalBlend(SelectorPeriod(scenario), config.blend_time)
+            )
+            builder.Connect(facet_output, blend.get_facet_input_port())
+            builder.Connect(
+                blend.get_blend_output_port(), linearization.get_tool_target_signal_input_port()
+            )
         signals["orientation_state"] = linearization.GetOutputPort("orientation_state")
         signals["tool_axis"] = linearization.GetOutputPort("tool_axis")
         signals["tool_target"] = linearization.GetOutputPort("tool_target")

@@ -22,6 +22,7 @@ from polystab_drake.paths import CirclePath, PathError, PolylinePath, SurfacePat
 from polystab_drake.scenarios import Scenario, ScenarioError
 from polystab_drake.systems.friction import LuGreParameters
 from polystab_drake.systems.tool_orientation import (
+    BlendedNormalTarget,
     FacetNormalTarget,
     FixedDirectionTarget,
     SmoothedNormalTarget,
@@ -177,8 +178,9 @@ def PerturbedFriction(
 
 
 def MakeToolTarget(config, polytope: Polytope) -> ToolTarget:
-    """The target of a `tool_orientation` config (``!NormalToFacet``: the smoothed normal, or
-    the selected facet's with ``smoothing: 0``; ``!FixedDirection``). Its helper direction is
+    """The target of a `tool_orientation` config (``!NormalToFacet``: the smoothed normal
+    with ``smoothing``, else the selected facet's, blended after a switch with
+    ``blend_time``, else jumping; ``!FixedDirection``). Its helper direction is
     ``tilt_towards`` (None until `ToolTarget.StartDirection` picks it)."""
     if isinstance(config, schema.FixedDirection):
         return FixedDirectionTarget(config.direction)
@@ -187,12 +189,15 @@ def MakeToolTarget(config, polytope: Polytope) -> ToolTarget:
         return SmoothedNormalTarget(
             polytope.normals, polytope.offsets, config.smoothing, tilt, config.tilt_towards
         )
+    if config.blend_time > 0:
+        return BlendedNormalTarget(tilt, config.tilt_towards)
     return FacetNormalTarget(tilt, config.tilt_towards)
 
 
-def StartToolDirection(target: ToolTarget, polytope: Polytope, y) -> np.ndarray:
-    """The target direction at the start y (task frame): the facet nearest y's for a
-    per-facet target."""
-    facet = polytope.nearest_facet(np.asarray(y, dtype=float))[0]
+def StartToolDirection(target: ToolTarget, polytope: Polytope, y, facet=None) -> np.ndarray:
+    """The target direction at y at rest (task frame); a per-facet target's is that of
+    `facet`, or of the facet nearest y."""
+    if facet is None:
+        facet = polytope.nearest_facet(np.asarray(y, dtype=float))[0]
     signal = np.concatenate([[float(facet)], polytope.normals[facet]])
     return target.StartDirection(y, signal)

@@ -36,6 +36,7 @@ from polystab_drake.systems.friction import (
     MakeLuGreFrictionSymbolic,
     MakeVelocitySelector,
 )
+from polystab_drake.systems.tool_orientation import ToolAxisRateRows, ToolTargetError
 
 from .parts import (
     FixedFacetIndex,
@@ -155,13 +156,34 @@ def ResolveStart(
         posture = np.asarray(scenario.initial_positions, dtype=float)
     frame = scenario.task_frame
     margin = None
+    orientation = scenario.tool_orientation
+    tool_target = None if orientation is None else MakeToolTarget(orientation, polytope)
+    fixed_facet = FixedFacetIndex(scenario, polytope)
+
+    def StartDirection(y):
+        try:
+            return StartToolDirection(tool_target, polytope, y, fixed_facet)
+        except ToolTargetError as error:
+            raise ScenarioError(f"{name}: tool_orientation: {error}") from error
+
+    if tool_target is not None and scenario.initial_end_effector_position is not None:
+        StartDirection(scenario.initial_end_effector_position)
     if isinstance(frame, schema.Auto):
         R_WT = RotationMatrix(RollPitchYaw(np.radians(frame.rpy_degrees)))
-        points = PartSamplePoints(
-            polytope, frame.samples, path, FixedFacetIndex(scenario, polytope)
-        )
+        points = PartSamplePoints(polytope, frame.samples, path, fixed_facet)
+        directions = None
+        if tool_target is not None:
+            # The axis held along each point's target too: on the path's points only when
+            # there is a path (the rest of the part is never touched).
+            task.tool_axis = np.asarray(orientation.axis, float) / np.linalg.norm(orientation.axis)
+            if path is not None:
+                samples = path.Sample()
+                points = samples[:: max(1, len(samples) // frame.samples)]
+            directions = np.array([StartDirection(p) for p in points])
         try:
-            X_WT, margin = PlacePart(task, context, points, R_WT, posture, frame.min_margin)
+            X_WT, margin = PlacePart(
+                task, context, points, R_WT, posture, frame.min_margin, directions
+            )
         except PlacementError as error:
             raise ScenarioError(f"{name}: task_frame: !Auto: {error}") from error
         frame = schema.TaskFrame(
@@ -169,8 +191,6 @@ def ResolveStart(
             rpy_degrees=list(frame.rpy_degrees),
         )
     X_WT = TaskFrameTransform(dc.replace(scenario, task_frame=frame))
-    orientation = scenario.tool_orientation
-    tool_target = None if orientation is None else MakeToolTarget(orientation, polytope)
     if scenario.initial_positions is not None:
         q0 = np.asarray(scenario.initial_positions, dtype=float)
     elif scenario.initial_end_effector_position is not None:
@@ -178,7 +198,7 @@ def ResolveStart(
         target_W = X_WT.multiply(start)
         axis = None
         if tool_target is not None:  # the tool axis starts on its target too
-            direction = StartToolDirection(tool_target, polytope, start)
+            direction = StartDirection(start)
             axis = (orientation.axis, X_WT.rotation().matrix() @ direction)
         try:
             q0 = SolveInitialPositions(task, context, target_W, posture, axis=axis)
@@ -201,12 +221,14 @@ def ResolveStart(
         plant.SetPositions(context, q0)
         y0 = X_WT.inverse().multiply(
             plant.CalcPointsPositions(
-                context, arm.end_effector_frame, arm.end_effector_offset.reshape(3, 1),
+                context,
+                arm.end_effector_frame,
+                arm.end_effector_offset.reshape(3, 1),
                 plant.world_frame(),
             )[:, 0]
         )
         if tool_target.helper is None:
-            StartToolDirection(tool_target, polytope, y0)
+            StartDirection(y0)
         orientation = dc.replace(orientation, tilt_towards=[float(x) for x in tool_target.helper])
     resolved = dc.replace(
         scenario,
@@ -296,11 +318,16 @@ def MakeControllerPlant(scenario: Scenario) -> MultibodyPlant:
 
 
 def InitialVelocities(
-    scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, X_WT: RigidTransform
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    arm: ArmModel,
+    X_WT: RigidTransform,
+    polytope: Polytope | None = None,
 ) -> np.ndarray:
     """The joint velocities at t = 0: `initial_velocities`, or the ones that give the
     end-effector `initial_end_effector_velocity` (task frame): with selected joints at rest
-    (D v = (ydot, 0), D = [J; S]), or the least-norm ones (null space)."""
+    (D v = (ydot, 0), D = [J; S]), or the least-norm ones (null space), with a held tool
+    axis (and the `polytope`) also turning with its target."""
     if scenario.initial_end_effector_velocity is None:
         if scenario.initial_velocities is None:
             return np.zeros(plant.num_velocities())
@@ -309,10 +336,42 @@ def InitialVelocities(
     ydot = np.asarray(scenario.initial_end_effector_velocity, dtype=float)
     if isinstance(scenario.redundant, schema.NullSpace):
         jacobian = _Kinematics(plant, arm, context, X_WT).jacobian
+        if polytope is not None and scenario.tool_orientation is not None:
+            # the tool axis starts moving with its target: theta' = R v = 0
+            jacobian = np.vstack(
+                [jacobian, _ToolAxisRates(scenario, plant, arm, context, X_WT, polytope)]
+            )
+            ydot = np.concatenate([ydot, np.zeros(2)])
         return np.linalg.lstsq(jacobian, ydot, rcond=None)[0]
     decoupling = _Decoupling(scenario, plant, arm, context, X_WT)
     rhs = np.concatenate([ydot, np.zeros(len(scenario.redundant.joints))])
     return np.linalg.solve(decoupling, rhs)
+
+
+def _ToolAxisRates(scenario, plant, arm: ArmModel, plant_context, X_WT, polytope) -> np.ndarray:
+    """`ToolAxisRateRows` at the start, on the facet nearest the start (or the fixed one)."""
+    target = MakeToolTarget(scenario.tool_orientation, polytope)
+    p_FE = np.asarray(arm.end_effector_offset, dtype=float).reshape(3)
+    y0 = X_WT.inverse().multiply(
+        plant.CalcPointsPositions(
+            plant_context, arm.end_effector_frame, p_FE.reshape(3, 1), plant.world_frame()
+        )[:, 0]
+    )
+    facet = FixedFacetIndex(scenario, polytope)
+    if facet is None:
+        facet = polytope.nearest_facet(y0)[0]
+    signal = np.concatenate([[float(facet)], polytope.normals[facet]])
+    return ToolAxisRateRows(
+        plant,
+        plant_context,
+        arm.end_effector_frame,
+        p_FE,
+        np.asarray(scenario.tool_orientation.axis, float)
+        / np.linalg.norm(scenario.tool_orientation.axis),
+        X_WT.inverse(),
+        target.RestSignal(signal),
+        target,
+    )
 
 
 def _Kinematics(plant, arm: ArmModel, plant_context, X_WT):

@@ -341,12 +341,19 @@ class TransverseFeedbackLinearization(LeafSystem):
         if self._tool_axis is not None:
             # The tool axis against the facet's target (systems/tool_orientation.py).
             self._orientation_command_port = self.DeclareVectorInputPort("orientation_command", 2)
+            prerequisites = {self._kinematics_cache.ticket(), self._facet_port.ticket()}
+            self._tool_target_signal_port = None
+            if self._tool_target.signal_size > 0:  # a target with its own signal (a blend)
+                self._tool_target_signal_port = self.DeclareVectorInputPort(
+                    "tool_target_signal", self._tool_target.signal_size
+                )
+                prerequisites |= {self._tool_target_signal_port.ticket(), self.time_ticket()}
             self._tool_axis_cache = self.DeclareCacheEntry(
                 description="tool axis terms",
                 value_producer=ValueProducer(
                     allocate=lambda: AbstractValue.Make(None), calc=self._CalcToolAxisCache
                 ),
-                prerequisites_of_calc={self._kinematics_cache.ticket(), self._facet_port.ticket()},
+                prerequisites_of_calc=prerequisites,
             )
             self._orientation_state_port = self.DeclareVectorOutputPort(
                 "orientation_state",
@@ -515,7 +522,12 @@ class TransverseFeedbackLinearization(LeafSystem):
             )
         )
 
-    def _ToolAxisTerms(self, plant_context, facet_signal):
+    def _ToolAxisTerms(self, context, plant_context, delay: float = 0.0):
+        """The tool axis terms at the plant context's state and the context's time + delay."""
+        if self._tool_target_signal_port is None:
+            signal = self._facet_port.Eval(context)
+        else:
+            signal = self._tool_target_signal_port.Eval(context)
         return CalcToolAxisTerms(
             self._plant,
             plant_context,
@@ -523,13 +535,14 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._p_FE[:, 0],
             self._tool_axis,
             self._X_TW,
-            facet_signal,
+            signal,
             self._tool_target,
+            context.get_time() + delay,
         )
 
     def _CalcToolAxisCache(self, context, abstract_value):
         holder = self._kinematics_cache.Eval(context)  # holder[0] is at the arm state
-        abstract_value.set_value(self._ToolAxisTerms(holder[0], self._facet_port.Eval(context)))
+        abstract_value.set_value(self._ToolAxisTerms(context, holder[0]))
 
     def _CalcOrientationState(self, context, output):
         terms = self._tool_axis_cache.Eval(context)
@@ -589,7 +602,10 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
         )
         if orientation is not None:
-            orientation = (self._ToolAxisTerms(holder[2], signal), orientation[1])
+            orientation = (
+                self._ToolAxisTerms(context, holder[2], 0.5 * self._sampling_period),
+                orientation[1],
+            )
         task, target = self._Task(
             self._R_TW @ jacobian_W,
             self._R_TW @ jacobian_dot_times_v_W[:, 0],
@@ -643,6 +659,10 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def get_torque_output_port(self):
         return self._torque_port
+
+    def get_tool_target_signal_input_port(self):
+        """The tool target's own signal (a `FacetNormalBlend`'s), or None."""
+        return self._tool_target_signal_port
 
     def has_tool_axis(self) -> bool:
         """Whether the tool axis is held (the orientation ports exist)."""

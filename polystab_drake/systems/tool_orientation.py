@@ -7,7 +7,7 @@ direction d (task frame). Three targets (`ToolTarget`):
 * `SmoothedNormalTarget`: the inward normal of the polytope smoothed over a length L: the
   normalized gradient of the soft maximum of the facet planes
 
-      phi(y) = L log sum_i exp((a_i . y - b_i) / L),   d_0 = -grad phi / |grad phi|,
+      phi(y) = L log sum_i exp((a_i . y + b_i) / L),   d_0 = -grad phi / |grad phi|,
 
   a C-infinity field; on a facet, farther than s from its ridges, it is that facet's normal to
   within ~exp(-s / L) rad, so it turns from one normal to the next across a band ~ 4 L wide
@@ -51,12 +51,18 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 ORIENTATION_STATE_SIZE = 4
 """(theta_1, theta_2, theta_1', theta_2')."""
 
 MIN_HELPER_SINE = np.sin(np.radians(15.0))
 """|h x d_0| below this: the angles' frame is too close to singular (`ToolTargetError`)."""
+
+_NOT_STARTED = -1e300
+"""t_s of a blend that has not started (or has long finished)."""
 
 _SOFTMAX_CUTOFF = 40.0
 """Planes more than 40 L below the maximum get weight < 4e-18 and are left out."""
@@ -87,18 +93,21 @@ def _Normalized(m, m_dot, m_ddot):
     b = m / r
     b_dot = (m_dot - b * (b @ m_dot)) / r
     b_ddot = (
-        m_ddot - np.outer(b, b @ m_ddot) - (2.0 * (b @ m_dot) * b_dot + r * b * (b_dot @ b_dot))[
-            :, None
-        ]
+        m_ddot
+        - np.outer(b, b @ m_ddot)
+        - (2.0 * (b @ m_dot) * b_dot + r * b * (b_dot @ b_dot))[:, None]
     ) / r
     return b, b_dot, b_ddot
 
 
 def HelperDirection(direction) -> np.ndarray:
-    """The task-frame axis least aligned with `direction` (z, then y, then x on ties)."""
+    """The task-frame axis to fix the angles' frame for a target `direction`: z if the target
+    is more than 45 degrees from it (most parts' sides and fronts), else y, else x."""
     direction = np.abs(np.asarray(direction, dtype=float))
-    order = [2, 1, 0]
-    return np.eye(3)[order[int(np.argmin(direction[order]))]]
+    for axis in (2, 1, 0):
+        if direction[axis] < np.cos(np.pi / 4):
+            return np.eye(3)[axis]
+    return np.eye(3)[int(np.argmin(direction))]  # unreachable for a unit direction
 
 
 class ToolTarget:
@@ -111,16 +120,26 @@ class ToolTarget:
         self.tilt = float(tilt)
         self.helper = None if helper is None else _Unit(helper, "the helper direction")
 
-    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
         raise NotImplementedError
 
+    signal_size = 0
+    """The size of the target's own input signal (0: it reads the facet signal)."""
+
     def StartDirection(self, y, facet_signal=None) -> np.ndarray:
-        """d at y at rest (task frame); h, if not given, is first set to the axis least
-        aligned with d_0 there. `facet_signal`: the facet's (for `FacetNormalTarget`)."""
-        direction = self.Direction(np.asarray(y, dtype=float), np.zeros(3), facet_signal)
+        """d at y at rest (task frame), on the facet of `facet_signal` (for the per-facet
+        targets); h, if not given, is first set by `HelperDirection` from d_0 there."""
+        direction = self.StartTargetDirection(np.asarray(y, dtype=float), facet_signal)
         if self.helper is None:
             self.helper = HelperDirection(direction.direction)
         return self.Frame(direction)[0]
+
+    def StartTargetDirection(self, y, facet_signal) -> TargetDirection:
+        return self.Direction(y, np.zeros(3), self.RestSignal(facet_signal))
+
+    def RestSignal(self, facet_signal) -> np.ndarray:
+        """The target's input signal when it rests on the facet of `facet_signal`."""
+        return facet_signal
 
     def Frame(self, target: TargetDirection):
         """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, 4): c''[k][:, 0]
@@ -141,17 +160,17 @@ class ToolTarget:
         e = np.cross(d0, b1)
         e_dot = np.cross(d0_dot, b1) + np.cross(d0, b1_dot)
         e_ddot = (
-            -_Skew(b1) @ d0_ddot
-            + 2.0 * np.cross(d0_dot, b1_dot)[:, None]
-            + _Skew(d0) @ b1_ddot
+            -_Skew(b1) @ d0_ddot + 2.0 * np.cross(d0_dot, b1_dot)[:, None] + _Skew(d0) @ b1_ddot
         )
         cos, sin = np.cos(self.tilt), np.sin(self.tilt)
-        d, d_dot, d_ddot = cos * d0 + sin * e, cos * d0_dot + sin * e_dot, cos * d0_ddot + sin * e_ddot
+        d, d_dot, d_ddot = (
+            cos * d0 + sin * e,
+            cos * d0_dot + sin * e_dot,
+            cos * d0_ddot + sin * e_ddot,
+        )
         b2 = np.cross(d, b1)
         b2_dot = np.cross(d_dot, b1) + np.cross(d, b1_dot)
-        b2_ddot = (
-            -_Skew(b1) @ d_ddot + 2.0 * np.cross(d_dot, b1_dot)[:, None] + _Skew(d) @ b1_ddot
-        )
+        b2_ddot = -_Skew(b1) @ d_ddot + 2.0 * np.cross(d_dot, b1_dot)[:, None] + _Skew(d) @ b1_ddot
         return (
             d,
             np.array([b2, -b1]),
@@ -174,8 +193,8 @@ _STILL = (np.zeros(3), np.zeros((3, 3)), np.zeros(3))
 class FacetNormalTarget(ToolTarget):
     """The selected facet's inward normal (the facet signal's a, negated)."""
 
-    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
-        return TargetDirection(-np.asarray(facet_signal[1:4], dtype=float), *_STILL)
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
+        return TargetDirection(-np.asarray(signal[1:4], dtype=float), *_STILL)
 
 
 class FixedDirectionTarget(ToolTarget):
@@ -185,13 +204,125 @@ class FixedDirectionTarget(ToolTarget):
         self.direction = _Unit(direction, "the target direction")
         super().__init__(0.0, HelperDirection(self.direction) if helper is None else helper)
 
-    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
         return TargetDirection(self.direction, *_STILL)
+
+
+BLEND_SIGNAL_SIZE = 8
+"""(d_s, d_j, t_s, T_b): a blend from d_s to d_j starting at t_s over T_b seconds."""
+
+
+def _Quintic(tau: float) -> tuple[float, float, float]:
+    """sigma(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 and its first two derivatives: 0 to 1 with
+    zero rate and acceleration at both ends."""
+    return (
+        tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2),
+        30.0 * tau**2 * (1.0 - tau) ** 2,
+        60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+    )
+
+
+def BlendDirection(signal, t: float) -> TargetDirection:
+    """The blended target at time t: the great-circle turn from d_s to d_j by the angle
+    phi sigma((t - t_s) / T_b) (`_Quintic`), so d_0' and d_0'' are continuous and bounded:
+    peak rate 1.875 phi / T_b, peak acceleration 5.77 phi / T_b^2."""
+    d_s, d_j = np.asarray(signal[:3], dtype=float), np.asarray(signal[3:6], dtype=float)
+    t_s, duration = float(signal[6]), float(signal[7])
+    tau = (t - t_s) / duration if duration > 0 else 1.0
+    cosine = float(np.clip(d_s @ d_j, -1.0, 1.0))
+    if tau >= 1.0 or cosine > 1.0 - 1e-15:
+        return TargetDirection(d_j, *_STILL)
+    if tau <= 0.0:
+        return TargetDirection(d_s, *_STILL)
+    w = d_j - cosine * d_s
+    norm = float(np.linalg.norm(w))
+    if norm < 1e-9:
+        raise ToolTargetError(
+            f"cannot blend the tool target between opposite directions {d_s.tolist()} and "
+            f"{d_j.tolist()}"
+        )
+    w /= norm
+    phi = float(np.arccos(cosine))
+    sigma, sigma_dot, sigma_ddot = _Quintic(tau)
+    angle, rate, acceleration = (
+        phi * sigma,
+        phi * sigma_dot / duration,
+        phi * sigma_ddot / duration**2,
+    )
+    d = np.cos(angle) * d_s + np.sin(angle) * w
+    e = -np.sin(angle) * d_s + np.cos(angle) * w
+    return TargetDirection(d, rate * e, np.zeros((3, 3)), acceleration * e - rate**2 * d)
+
+
+class BlendedNormalTarget(ToolTarget):
+    """The selected facet's inward normal, reached after each switch by a smooth turn of
+    `FacetNormalBlend`'s (its signal is this target's input)."""
+
+    signal_size = BLEND_SIGNAL_SIZE
+
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
+        return BlendDirection(signal, t)
+
+    def RestSignal(self, facet_signal) -> np.ndarray:
+        normal = -np.asarray(facet_signal[1:4], dtype=float)
+        return np.concatenate([normal, normal, [_NOT_STARTED, 1.0]])
+
+
+class FacetNormalBlend(LeafSystem):
+    """Input ``facet`` (the facet signal), output ``blend`` (`BLEND_SIGNAL_SIZE`): every
+    `period` seconds, if the facet changed, a new blend from the current target to the new
+    facet's inward normal over `blend_time` seconds starts (a switch during a blend starts
+    from where that blend is, so the target never jumps).
+
+    State (d_s, d_j, t_s, T_b, facet); until its first update it passes the input facet's
+    normal through (so it needs no initialization order against the selector)."""
+
+    def __init__(self, period: float, blend_time: float):
+        super().__init__()
+        if not (np.isfinite(period) and period > 0):
+            raise ValueError(f"the blend's update period must be > 0 s, got {period}")
+        if not (np.isfinite(blend_time) and blend_time >= 0):
+            raise ValueError(f"the blend time must be >= 0 s, got {blend_time}")
+        self.blend_time = float(blend_time)
+        self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
+        initial = np.concatenate([np.zeros(6), [_NOT_STARTED, self.blend_time, -1.0]])
+        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(float(period), 0.0, self._Update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
+        self._blend_port = self.DeclareVectorOutputPort("blend", BLEND_SIGNAL_SIZE, self._Calc)
+
+    def _Passing(self, context) -> np.ndarray:
+        normal = -np.asarray(self._facet_port.Eval(context)[1:4], dtype=float)
+        return np.concatenate([normal, normal, [_NOT_STARTED, self.blend_time]])
+
+    def _Calc(self, context, output):
+        x = context.get_discrete_state(self._state_index).value()
+        output.SetFromVector(self._Passing(context) if x[8] < 0 else x[:8])
+
+    def _Update(self, context, state):
+        x = context.get_discrete_state(self._state_index).value()
+        facet = self._facet_port.Eval(context)
+        if x[8] >= 0 and int(facet[0]) == int(x[8]):
+            return EventStatus.DidNothing()
+        normal = -np.asarray(facet[1:4], dtype=float)
+        if x[8] < 0:
+            new = np.concatenate([self._Passing(context), [facet[0]]])
+        else:
+            now = BlendDirection(x[:8], context.get_time()).direction
+            new = np.concatenate([now, normal, [context.get_time(), self.blend_time, facet[0]]])
+        state.get_mutable_discrete_state(self._state_index).SetFromVector(new)
+        return EventStatus.Succeeded()
+
+    def get_facet_input_port(self):
+        return self._facet_port
+
+    def get_blend_output_port(self):
+        return self._blend_port
 
 
 class SmoothedNormalTarget(ToolTarget):
     """The polytope's inward normal smoothed over `length` (m): -grad phi / |grad phi| of the
-    soft maximum phi of the facet planes a_i . y <= b_i (the module docstring)."""
+    soft maximum phi of the facet planes a_i . y + b_i <= 0 (the module docstring)."""
 
     moving = True
 
@@ -205,7 +336,7 @@ class SmoothedNormalTarget(ToolTarget):
 
     def Weights(self, y) -> tuple[np.ndarray, np.ndarray]:
         """(indices, weights) of the planes that count at y (the soft-max weights, sum 1)."""
-        z = (self.normals @ y - self.offsets) / self.length
+        z = (self.normals @ y + self.offsets) / self.length
         z -= z.max()
         keep = np.flatnonzero(z > -_SOFTMAX_CUTOFF)
         w = np.exp(z[keep])
@@ -217,7 +348,7 @@ class SmoothedNormalTarget(ToolTarget):
         g = w @ self.normals[keep]
         return g / np.linalg.norm(g)
 
-    def Direction(self, y, y_dot, facet_signal) -> TargetDirection:
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
         keep, w = self.Weights(y)
         A = self.normals[keep]
         L = self.length
@@ -264,12 +395,14 @@ def CalcToolAxisTerms(
     p_FE,
     axis_E,
     X_TW,
-    facet_signal,
+    signal,
     target: ToolTarget,
+    t: float = 0.0,
 ) -> ToolAxisTerms:
     """The orientation outputs of the tool axis `axis_E` (end-effector frame) against
-    `target`, at the plant context's state; X_TW maps world into the task frame, p_FE is the
-    end-effector point in `frame`."""
+    `target` (with its `signal`: the facet signal, or its own), at the plant context's state
+    and time t; X_TW maps world into the task frame, p_FE is the end-effector point in
+    `frame`."""
     world = plant.world_frame()
     kV = JacobianWrtVariable.kV
     v = plant.GetVelocities(plant_context)
@@ -282,9 +415,9 @@ def CalcToolAxisTerms(
     alpha_bias = R_TW @ np.asarray(bias_spatial.rotational()).reshape(3)
     omega = J[0] @ v
     d, c, c_dot, c_ddot = target.Frame(
-        target.Direction(X_TW.multiply(X_WF.multiply(p_FE)), J[1] @ v, facet_signal)
+        target.Direction(X_TW.multiply(X_WF.multiply(p_FE)), J[1] @ v, signal, t)
         if target.moving
-        else target.Direction(None, None, facet_signal)
+        else target.Direction(None, None, signal, t)
     )
     g = np.cross(u, c)  # rows u x c_k
     omega_cross_u = np.cross(omega, u)
@@ -299,3 +432,20 @@ def CalcToolAxisTerms(
     return ToolAxisTerms(
         angles=c @ u, rates=c_dot @ u + g @ omega, rows=rows, bias=bias, axis=u, target=d
     )
+
+
+def ToolAxisRateRows(
+    plant, plant_context, frame, p_FE, axis_E, X_TW, signal, target: ToolTarget
+) -> np.ndarray:
+    """R (2, N) with theta' = R v at the context's positions (theta' is linear in v: the
+    target's rate is linear in the end-effector velocity); the plant context's velocities
+    are left at zero."""
+    num_v = plant.num_velocities()
+    rows = np.zeros((2, num_v))
+    for j in range(num_v):
+        plant.SetVelocities(plant_context, np.eye(num_v)[j])
+        rows[:, j] = CalcToolAxisTerms(
+            plant, plant_context, frame, p_FE, axis_E, X_TW, signal, target
+        ).rates
+    plant.SetVelocities(plant_context, np.zeros(num_v))
+    return rows
