@@ -106,7 +106,8 @@ def _TangentialTarget(log):
 
 def PlotRun(log, path: str | Path | None = None):
     """Distance to the surface, transversal states, tangential states, the path or tracking
-    error, the friction torque (friction runs) and the torques vs time.
+    error, the friction torque (friction runs), the tool axis's angle (tool_orientation) and
+    the torques vs time.
 
     Returns the matplotlib figure; with `path`, also writes it (PNG, PDF, ...).
     """
@@ -120,8 +121,9 @@ def PlotRun(log, path: str | Path | None = None):
     following = log.path_state is not None
     tracking = log.tracking_error is not None
     friction = log.friction_torque is not None
+    tool = log.tool_angle_error is not None
     extra = following or tracking
-    rows = 4 + int(extra) + int(friction)
+    rows = 4 + int(extra) + int(friction) + int(tool)
     fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True)
     if following:
         # Across facets (fig. 5.7): the distance to the selected facet's plane, xi1.
@@ -172,6 +174,22 @@ def PlotRun(log, path: str | Path | None = None):
         for j in range(log.friction_torque.shape[1]):
             axes[row].plot(t, log.friction_torque[:, j], label=f"joint {j + 1}")
         axes[row].set_ylabel("friction\ntorque [N m]")
+        row += 1
+    if tool:  # tool_orientation: the axis's angle to its target, and to the facet's normal
+        to_target = np.degrees(log.tool_angle_error)
+        axes[row].semilogy(t, np.maximum(to_target, 1e-6), label="axis to its target")
+        normals = -log.polytope.normals[np.asarray(log.facet, dtype=int)]
+        cosine = np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1.0, 1.0)
+        axes[row].semilogy(
+            t,
+            np.maximum(np.degrees(np.arccos(cosine)), 1e-6),
+            "--",
+            label="axis to the selected facet's normal",
+        )
+        axes[row].axhline(0.5, **TARGET_STYLE, label="0.5 deg")
+        axes[row].set_ylim(bottom=max(1e-4, axes[row].get_ylim()[0]))
+        _LogAxis(axes[row])
+        axes[row].set_ylabel("tool axis\nangle [deg]")
         row += 1
     effort = axes[-1]
     for j in range(log.torque.shape[1]):

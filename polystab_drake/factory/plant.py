@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+from pydrake.geometry import Cylinder, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
@@ -68,6 +69,8 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
         model, model_arm = MakeControllerModel(scenario)
         perturbation = InertiaPerturbation(scenario.uncertainty, MovingLinkNames(model, model_arm))
     arm = _LoadArm(plant, scenario, perturbation)
+    if scenario.tool_orientation is not None:
+        AddToolAxisGeometry(plant, arm, scenario.tool_orientation.axis)
     plant.Finalize()
     if plant.num_actuators() != plant.num_velocities():
         raise ScenarioError(
@@ -78,6 +81,29 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
     if model is None:
         model, model_arm = plant, arm
     return plant, scene_graph, arm, model, model_arm
+
+
+TOOL_AXIS_LENGTH = 0.08
+"""The drawn tool's length (m), from the end-effector point back along the axis."""
+
+
+def AddToolAxisGeometry(plant: MultibodyPlant, arm: ArmModel, axis) -> None:
+    """Draws the held tool axis (visual only, before Finalize): an orange rod ending at the
+    end-effector point along `axis` (end-effector frame), with a ball at the tip."""
+    frame = arm.end_effector_frame
+    body = frame.body()
+    X_BF = frame.GetFixedPoseInBodyFrame()
+    axis_F = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    tip_F = np.asarray(arm.end_effector_offset, dtype=float).reshape(3)
+    R_FG = RotationMatrix.MakeFromOneVector(axis_F, 2)  # the rod's z along the axis
+    orange = np.array([1.0, 0.45, 0.0, 1.0])
+    rod = RigidTransform(R_FG, tip_F - 0.5 * TOOL_AXIS_LENGTH * axis_F)
+    plant.RegisterVisualGeometry(
+        body, X_BF.multiply(rod), Cylinder(0.004, TOOL_AXIS_LENGTH), "tool_axis", orange
+    )
+    plant.RegisterVisualGeometry(
+        body, X_BF.multiply(RigidTransform(tip_F)), Sphere(0.007), "tool_tip", orange
+    )
 
 
 def ResolveRedundancy(scenario: Scenario, num_joints: int):
