@@ -586,6 +586,49 @@ def _OtherArms(logs) -> list[Claim]:
     return claims
 
 
+def _ToolNormal(logs) -> list[Claim]:
+    """The tool axis held normal to the surface (ours, beyond the thesis: docs/arms.md)."""
+    claims = []
+    log = logs.get("panda_cube_path_normal")
+    if log is not None:
+        normals = -log.polytope.normals[np.asarray(log.facet, dtype=int)]
+        angle = np.degrees(
+            np.arccos(np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1, 1))
+        )
+        settled = log.time > (log.switch_times[0] + 1.0 if len(log.switch_times) else 1.0)
+        for switch in log.switch_times:
+            settled &= ~((log.time >= switch) & (log.time < switch + 1.0))
+        worst = float(angle[settled].max()) if settled.any() else np.inf
+        claims.append(
+            Claim(
+                "panda_cube_path_normal",
+                "The tool axis normal to each side of the cube, turning after each switch",
+                "(beyond the thesis)",
+                ">= 2 switches; within 0.5 deg of the side's normal from 1 s after each "
+                "switch; no torque saturation",
+                f"{len(log.switch_times)} switches; at most {worst:.3f} deg off; saturated "
+                f"{log.saturated_time:g} s",
+                _Verdict(len(log.switch_times) >= 2 and worst < 0.5 and log.saturated_time == 0),
+            )
+        )
+    log = logs.get("ur5_sphere_normal")
+    if log is not None:
+        error = np.degrees(log.tool_angle_error)
+        claims.append(
+            Claim(
+                "ur5_sphere_normal",
+                "The tool axis along the smoothed normal of the 12000-facet sphere",
+                "(beyond the thesis)",
+                "within 0.5 deg of the smoothed normal throughout, across the switches",
+                f"{len(log.switch_times)} switches; at most {error.max():.3f} deg off",
+                _Verdict(error.max() < 0.5),
+            )
+        )
+    return claims
+
+
+TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
+
 # Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
 ARM_SCENARIOS = (
     "three_joint_plane_point",
@@ -692,6 +735,13 @@ EXPERIMENTS = (
         "(beyond the thesis)",
         "the thesis's experiments on a 3-joint arm, a Franka Panda and a UR5",
         ARM_SCENARIOS, _OtherArms,
+    ),
+    Experiment(
+        "tool_normal", "The tool held normal to the surface (ours)", "ch. 3",
+        "(beyond the thesis)",
+        "the tool axis along each side's normal on the cube (a Panda) and along the "
+        "smoothed normal of the 12000-facet sphere (a UR5)",
+        TOOL_SCENARIOS, _ToolNormal,
     ),
 )  # fmt: skip
 

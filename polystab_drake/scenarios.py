@@ -637,9 +637,29 @@ def LoadScenario(
     except ScenarioError:
         raise
     except (RuntimeError, ValueError, TypeError, KeyError) as error:
-        raise ScenarioError(f"{where}: {_FirstLine(error)}") from error
+        key = _YamlKeyPath(error)
+        raise ScenarioError(f"{where}: {key}{_FirstLine(error)}") from error
     ValidateScenario(scenario, where=where)
     return scenario
+
+
+def _YamlKeyPath(error: Exception) -> str:
+    """ "a.b.c: " of the field Drake's YAML loader was reading when `error` was raised (from
+    its frames' ``name``s, outermost first), or "" if there is none."""
+    names = []
+    traceback = error.__traceback__
+    while traceback is not None:
+        frame = traceback.tb_frame
+        if frame.f_code.co_name == "_merge_yaml_dict_into_target" and "yaml" in (
+            frame.f_code.co_filename
+        ):
+            name = frame.f_locals.get("name")
+            if isinstance(name, str):
+                names.append(name)
+        traceback = traceback.tb_next
+    if not names or any(name in str(error) for name in names[-1:]):
+        return ""
+    return ".".join(names) + ": "
 
 
 def _FirstLine(error: Exception) -> str:

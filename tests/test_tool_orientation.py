@@ -290,6 +290,8 @@ def test_ur5_sphere_normal_follows_the_smoothed_normal_without_chattering():
         ("tool_orientation: !NormalToFacet {blend_time: -1}", "tool_orientation.blend_time"),
         ("tool_orientation: !NormalToFacet {smoothing: -0.1}", "tool_orientation.smoothing"),
         ("tool_orientation: !NormalToFacet {tilt_towards: [0, 0, 0]}", "tool_orientation.tilt"),
+        # a value Drake's YAML loader cannot convert: the key is named too
+        ("tool_orientation: !NormalToFacet {blend_time: fast}", "tool_orientation.blend_time: "),
     ],
 )
 def test_bad_blend_values_are_named(data, key):

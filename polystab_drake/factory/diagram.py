@@ -202,6 +202,13 @@ def BuildPolytopeStabilization(
             # sampled-data control: the held torque from mid-period model terms
             sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
             **ToolAxisArguments(scenario.tool_orientation, polytope),
+            **(
+                {"tool_time_offset": control_period}
+                if scenario.tool_orientation is not None
+                and scenario.computation_delay
+                and scenario.delay_compensation
+                else {}
+            ),
         ),
     )
     # The state the controller computes for: the plant's, or as measured (noise, delay:

@@ -331,3 +331,53 @@ def NearFacetChoiceOnIndex(
         y, ydot, current, near, hysteresis, hysteresis_speed, printed_score, normals, offsets,
         tangent_bases,
     )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _Cross3(a, b):
+    out = np.empty(3)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
+
+
+@numba.njit(cache=True)
+def ToolFrame(d0, d0_dot, d0_ddot, helper, tilt):
+    """The tool target's frame and its derivatives (systems/tool_orientation.py,
+    `ToolTarget.Frame`): from d_0, d_0' and the columns of d_0'' (3, K), with
+    b_1 = (h x d_0)/|h x d_0|, e = d_0 x b_1, d = cos(tilt) d_0 + sin(tilt) e, b_2 = d x b_1;
+    returns (d, c, c', c'') with c = (b_2, -b_1) (2, 3) and c'' (2, 3, K)."""
+    count = d0_ddot.shape[1]
+    m = _Cross3(helper, d0)
+    m_dot = _Cross3(helper, d0_dot)
+    r = np.sqrt(m @ m)
+    b1 = m / r
+    b_m = b1 @ m_dot
+    b1_dot = (m_dot - b1 * b_m) / r
+    b1_rate2 = b1_dot @ b1_dot
+    b1_ddot = np.empty((3, count))
+    e_ddot = np.empty((3, count))
+    e_term = 2.0 * _Cross3(d0_dot, b1_dot)
+    for k in range(count):
+        m_ddot = _Cross3(helper, d0_ddot[:, k])
+        b1_ddot[:, k] = (m_ddot - b1 * (b1 @ m_ddot) - 2.0 * b_m * b1_dot - r * b1 * b1_rate2) / r
+        e_ddot[:, k] = _Cross3(d0_ddot[:, k], b1) + e_term + _Cross3(d0, b1_ddot[:, k])
+    e = _Cross3(d0, b1)
+    e_dot = _Cross3(d0_dot, b1) + _Cross3(d0, b1_dot)
+    cos, sin = np.cos(tilt), np.sin(tilt)
+    d = cos * d0 + sin * e
+    d_dot = cos * d0_dot + sin * e_dot
+    b2 = _Cross3(d, b1)
+    b2_dot = _Cross3(d_dot, b1) + _Cross3(d, b1_dot)
+    b2_term = 2.0 * _Cross3(d_dot, b1_dot)
+    c = np.empty((2, 3))
+    c_dot = np.empty((2, 3))
+    c_ddot = np.empty((2, 3, count))
+    c[0], c[1] = b2, -b1
+    c_dot[0], c_dot[1] = b2_dot, -b1_dot
+    for k in range(count):
+        d_ddot = cos * d0_ddot[:, k] + sin * e_ddot[:, k]
+        c_ddot[0, :, k] = _Cross3(d_ddot, b1) + b2_term + _Cross3(d, b1_ddot[:, k])
+        c_ddot[1, :, k] = -b1_ddot[:, k]
+    return d, c, c_dot, c_ddot

@@ -222,6 +222,12 @@ class TransverseFeedbackLinearization(LeafSystem):
             > 0 computes the held torque from the model terms at the predicted mid-period
             state (see the module docstring); 0 (continuous control, or the plain sampled
             law) at the sample's state.
+        tool_axis: a tool axis (end-effector frame) to hold along `tool_target`'s direction
+            (`systems/tool_orientation.py`): two more outputs, with the ``orientation_*``
+            and ``tool_*`` ports; needs `null_space` and N >= 5.
+        tool_target: a `ToolTarget` (default: the selected facet's inward normal).
+        tool_time_offset: added to the time a time-dependent target is evaluated at (the
+            period T when the state is predicted one period ahead).
     """
 
     def __init__(
@@ -236,6 +242,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         sampling_period: float = 0.0,
         tool_axis=None,
         tool_target=None,
+        tool_time_offset: float = 0.0,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -257,6 +264,7 @@ class TransverseFeedbackLinearization(LeafSystem):
                 )
             self._tool_axis = axis / np.linalg.norm(axis)
             self._tool_target = FacetNormalTarget() if tool_target is None else tool_target
+            self._tool_time_offset = float(tool_time_offset)
             if self._tool_target.helper is None:
                 self._tool_target.helper = np.array([0.0, 0.0, 1.0])
         self._redundant_joints = [] if null_space else [int(j) for j in redundant_joints]
@@ -537,7 +545,7 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._X_TW,
             signal,
             self._tool_target,
-            context.get_time() + delay,
+            context.get_time() + self._tool_time_offset + delay,
         )
 
     def _CalcToolAxisCache(self, context, abstract_value):

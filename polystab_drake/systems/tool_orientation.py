@@ -47,12 +47,14 @@ theta'' = v_orientation exactly, on a facet and across ridges alike, decoupled f
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from polystab_drake.systems._kernels import ToolFrame
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 ORIENTATION_STATE_SIZE = 4
@@ -83,21 +85,16 @@ class TargetDirection(NamedTuple):
     constant: np.ndarray  # (3,)
 
 
-def _Skew(a: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+def _Cross(a, b) -> np.ndarray:
+    """a x b of two 3-vectors (np.cross costs ~30 us a call; this ~2 us)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
-def _Normalized(m, m_dot, m_ddot):
-    """b = m / |m| and its derivatives; m_ddot (3, K) columns, b'' (3, K) likewise."""
-    r = float(np.linalg.norm(m))
-    b = m / r
-    b_dot = (m_dot - b * (b @ m_dot)) / r
-    b_ddot = (
-        m_ddot
-        - np.outer(b, b @ m_ddot)
-        - (2.0 * (b @ m_dot) * b_dot + r * b * (b_dot @ b_dot))[:, None]
-    ) / r
-    return b, b_dot, b_ddot
+def _CrossRows(a, rows) -> np.ndarray:
+    """a x r_k for each row r_k of `rows` (K, 3)."""
+    return np.array([_Cross(a, row) for row in rows])
 
 
 def HelperDirection(direction) -> np.ndarray:
@@ -145,10 +142,11 @@ class ToolTarget:
         """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, 4): c''[k][:, 0]
         at yddot = 0 and c''[k][:, 1 + j] at yddot = e_j (c'' is affine in yddot)."""
         d0, d0_dot = target.direction, target.rate
-        d0_ddot = np.column_stack([target.constant, target.constant[:, None] + target.linear])
-        h = _Skew(self.helper)
-        m = h @ d0
-        sine = float(np.linalg.norm(m))
+        if target.linear.any():
+            d0_ddot = np.column_stack([target.constant, target.constant[:, None] + target.linear])
+        else:  # c'' does not depend on yddot: the four columns are equal
+            d0_ddot = np.repeat(target.constant[:, None], 4, axis=1)
+        sine = float(np.linalg.norm(_Cross(self.helper, d0)))
         if sine < MIN_HELPER_SINE:
             raise ToolTargetError(
                 f"the tool target {np.round(d0, 4).tolist()} came within "
@@ -156,27 +154,7 @@ class ToolTarget:
                 f"{self.helper.tolist()} that fixes the angles' frame (tilt_towards): give "
                 f"tool_orientation.tilt_towards a direction far from the targets"
             )
-        b1, b1_dot, b1_ddot = _Normalized(m, h @ d0_dot, h @ d0_ddot)
-        e = np.cross(d0, b1)
-        e_dot = np.cross(d0_dot, b1) + np.cross(d0, b1_dot)
-        e_ddot = (
-            -_Skew(b1) @ d0_ddot + 2.0 * np.cross(d0_dot, b1_dot)[:, None] + _Skew(d0) @ b1_ddot
-        )
-        cos, sin = np.cos(self.tilt), np.sin(self.tilt)
-        d, d_dot, d_ddot = (
-            cos * d0 + sin * e,
-            cos * d0_dot + sin * e_dot,
-            cos * d0_ddot + sin * e_ddot,
-        )
-        b2 = np.cross(d, b1)
-        b2_dot = np.cross(d_dot, b1) + np.cross(d, b1_dot)
-        b2_ddot = -_Skew(b1) @ d_ddot + 2.0 * np.cross(d_dot, b1_dot)[:, None] + _Skew(d) @ b1_ddot
-        return (
-            d,
-            np.array([b2, -b1]),
-            np.array([b2_dot, -b1_dot]),
-            np.array([b2_ddot, -b1_ddot]),
-        )
+        return ToolFrame(d0, d0_dot, d0_ddot, self.helper, self.tilt)
 
 
 def _Unit(vector, what: str) -> np.ndarray:
@@ -187,7 +165,8 @@ def _Unit(vector, what: str) -> np.ndarray:
     return vector / norm
 
 
-_STILL = (np.zeros(3), np.zeros((3, 3)), np.zeros(3))
+_ZERO_3x3 = np.zeros((3, 3))
+_STILL = (np.zeros(3), _ZERO_3x3, np.zeros(3))
 
 
 class FacetNormalTarget(ToolTarget):
@@ -226,32 +205,34 @@ def BlendDirection(signal, t: float) -> TargetDirection:
     """The blended target at time t: the great-circle turn from d_s to d_j by the angle
     phi sigma((t - t_s) / T_b) (`_Quintic`), so d_0' and d_0'' are continuous and bounded:
     peak rate 1.875 phi / T_b, peak acceleration 5.77 phi / T_b^2."""
-    d_s, d_j = np.asarray(signal[:3], dtype=float), np.asarray(signal[3:6], dtype=float)
+    signal = np.asarray(signal, dtype=float)
+    d_s, d_j = signal[:3], signal[3:6]
     t_s, duration = float(signal[6]), float(signal[7])
     tau = (t - t_s) / duration if duration > 0 else 1.0
-    cosine = float(np.clip(d_s @ d_j, -1.0, 1.0))
+    cosine = min(1.0, max(-1.0, float(d_s @ d_j)))
     if tau >= 1.0 or cosine > 1.0 - 1e-15:
-        return TargetDirection(d_j, *_STILL)
+        return TargetDirection(d_j.copy(), *_STILL)
     if tau <= 0.0:
-        return TargetDirection(d_s, *_STILL)
+        return TargetDirection(d_s.copy(), *_STILL)
     w = d_j - cosine * d_s
-    norm = float(np.linalg.norm(w))
+    norm = math.sqrt(float(w @ w))
     if norm < 1e-9:
         raise ToolTargetError(
             f"cannot blend the tool target between opposite directions {d_s.tolist()} and "
             f"{d_j.tolist()}"
         )
     w /= norm
-    phi = float(np.arccos(cosine))
+    phi = math.acos(cosine)
     sigma, sigma_dot, sigma_ddot = _Quintic(tau)
     angle, rate, acceleration = (
         phi * sigma,
         phi * sigma_dot / duration,
         phi * sigma_ddot / duration**2,
     )
-    d = np.cos(angle) * d_s + np.sin(angle) * w
-    e = -np.sin(angle) * d_s + np.cos(angle) * w
-    return TargetDirection(d, rate * e, np.zeros((3, 3)), acceleration * e - rate**2 * d)
+    cos, sin = math.cos(angle), math.sin(angle)
+    d = cos * d_s + sin * w
+    e = cos * w - sin * d_s
+    return TargetDirection(d, rate * e, _ZERO_3x3, acceleration * e - rate**2 * d)
 
 
 class BlendedNormalTarget(ToolTarget):
@@ -419,10 +400,10 @@ def CalcToolAxisTerms(
         if target.moving
         else target.Direction(None, None, signal, t)
     )
-    g = np.cross(u, c)  # rows u x c_k
-    omega_cross_u = np.cross(omega, u)
+    g = _CrossRows(u, c)  # rows u x c_k
+    omega_cross_u = _Cross(omega, u)
     rows = g @ J[0]
-    bias = g @ alpha_bias + np.cross(omega_cross_u, c) @ omega + 2.0 * c_dot @ omega_cross_u
+    bias = g @ alpha_bias + _CrossRows(omega_cross_u, c) @ omega + 2.0 * c_dot @ omega_cross_u
     bias += c_ddot[:, :, 0] @ u
     if target.moving:
         acceleration_bias = R_TW @ np.asarray(bias_spatial.translational()).reshape(3)
