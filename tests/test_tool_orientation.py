@@ -45,8 +45,10 @@ def _OffTarget(scenario, turn=0.25):
         "tool_orientation: !NormalToFacet {axis: [0, 0, 1], kp: 16.0, kd: 8.0, smoothing: 0.01}",
         "tool_orientation: !FixedDirection {axis: [0, 0, 1], direction: [0.1, 0, -1],"
         " kp: 16.0, kd: 8.0}",
+        "tool_orientation: !NormalToFacet {axis: [0, 0, 1], kp: 16.0, kd: 8.0,"
+        " tilt_degrees: 20, tilt_towards: [1, 0, 0]}",
     ],
-    ids=["facet_normal", "smoothed_normal", "fixed"],
+    ids=["facet_normal", "smoothed_normal", "fixed", "tilted"],
 )
 def test_axis_and_distance_follow_their_own_closed_forms(orientation):
     """Continuous control on a fixed facet: both axis angles follow theta'' = -16 theta -
@@ -67,6 +69,11 @@ def test_axis_and_distance_follow_their_own_closed_forms(orientation):
     assert log.tool_angle_error[-1] < 1e-6
     if "Fixed" in orientation:
         np.testing.assert_allclose(log.tool_target[-1], np.array([0.1, 0, -1]) / np.hypot(0.1, 1))
+    elif "tilt" in orientation:  # 20 degrees from the normal, leaning towards +x
+        tilt = np.radians(20.0)
+        np.testing.assert_allclose(
+            log.tool_target[-1], [np.sin(tilt), 0.0, -np.cos(tilt)], atol=1e-15
+        )
     elif "smoothing: 0}" in orientation:
         np.testing.assert_allclose(log.tool_target[-1], [0.0, 0.0, -1.0], atol=1e-15)
     else:  # the smoothed normal moved with y (the side planes' weights): a moving target

@@ -381,3 +381,45 @@ def ToolFrame(d0, d0_dot, d0_ddot, helper, tilt):
         c_ddot[0, :, k] = _Cross3(d_ddot, b1) + b2_term + _Cross3(d, b1_ddot[:, k])
         c_ddot[1, :, k] = -b1_ddot[:, k]
     return d, c, c_dot, c_ddot
+
+
+@numba.njit(cache=True)
+def SoftMaxPlaneMoments(normals, offsets, y, y_dot, length, cutoff):
+    """The soft maximum of the planes a_i . y + b_i over `length` L (systems/tool_orientation.py,
+    `SmoothedNormalTarget`): with w_i = exp((a_i . y + b_i) / L) / sum (planes more than
+    `cutoff` L below the top one left out), returns (g, S, T, count): g = sum w_i a_i,
+    S = sum w_i a_i a_i^T, T = sum w_i a_i (a_i . ydot)^2, and the planes counted."""
+    count = normals.shape[0]
+    top = -np.inf
+    for i in range(count):
+        value = normals[i, 0] * y[0] + normals[i, 1] * y[1] + normals[i, 2] * y[2] + offsets[i]
+        if value > top:
+            top = value
+    total = 0.0
+    g = np.zeros(3)
+    S = np.zeros((3, 3))
+    T = np.zeros(3)
+    kept = 0
+    for i in range(count):
+        a0, a1, a2 = normals[i, 0], normals[i, 1], normals[i, 2]
+        z = (a0 * y[0] + a1 * y[1] + a2 * y[2] + offsets[i] - top) / length
+        if z <= -cutoff:
+            continue
+        kept += 1
+        w = np.exp(z)
+        total += w
+        rate = a0 * y_dot[0] + a1 * y_dot[1] + a2 * y_dot[2]
+        g[0] += w * a0
+        g[1] += w * a1
+        g[2] += w * a2
+        S[0, 0] += w * a0 * a0
+        S[0, 1] += w * a0 * a1
+        S[0, 2] += w * a0 * a2
+        S[1, 1] += w * a1 * a1
+        S[1, 2] += w * a1 * a2
+        S[2, 2] += w * a2 * a2
+        T[0] += w * a0 * rate * rate
+        T[1] += w * a1 * rate * rate
+        T[2] += w * a2 * rate * rate
+    S[1, 0], S[2, 0], S[2, 1] = S[0, 1], S[0, 2], S[1, 2]
+    return g / total, S / total, T / total, kept

@@ -54,7 +54,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from polystab_drake.systems._kernels import ToolFrame
+from polystab_drake.systems._kernels import SoftMaxPlaneMoments, ToolFrame
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 ORIENTATION_STATE_SIZE = 4
@@ -325,20 +325,22 @@ class SmoothedNormalTarget(ToolTarget):
 
     def Normal(self, y) -> np.ndarray:
         """The smoothed outward normal at y (task frame, unit)."""
-        keep, w = self.Weights(np.asarray(y, dtype=float))
-        g = w @ self.normals[keep]
+        y = np.ascontiguousarray(y, dtype=float)
+        g = SoftMaxPlaneMoments(self.normals, self.offsets, y, y, self.length, _SOFTMAX_CUTOFF)[0]
         return g / np.linalg.norm(g)
 
     def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
-        keep, w = self.Weights(y)
-        A = self.normals[keep]
         L = self.length
-        g = w @ A  # grad phi
-        a_v, g_v = A @ y_dot, g @ y_dot
-        H = ((A.T * w) @ A - np.outer(g, g)) / L  # Hessian of phi
+        y = np.ascontiguousarray(y, dtype=float)
+        y_dot = np.ascontiguousarray(y_dot, dtype=float)
+        # one compiled pass: g = sum w a, S = sum w a a^T, T = sum w a (a . ydot)^2
+        g, S, T, _ = SoftMaxPlaneMoments(self.normals, self.offsets, y, y_dot, L, _SOFTMAX_CUTOFF)
+        g_v = g @ y_dot
+        H = (S - np.outer(g, g)) / L  # Hessian of phi
         g_dot = H @ y_dot
-        w_dot = w * (a_v - g_v) / L
-        H_dot_v = (A.T @ (w_dot * a_v) - g_dot * g_v - g * (g_dot @ y_dot)) / L
+        # sum w_i' a_i (a_i . ydot), w_i' = w_i (a_i . ydot - g . ydot) / L
+        weighted = (T - g_v * (S @ y_dot)) / L
+        H_dot_v = (weighted - g_dot * g_v - g * (g_dot @ y_dot)) / L
         # m = -g; m'' = -(H yddot + H_dot_v)
         r = float(np.linalg.norm(g))
         if r < 0.1:
