@@ -591,10 +591,7 @@ def _ToolNormal(logs) -> list[Claim]:
     claims = []
     log = logs.get("panda_cube_path_normal")
     if log is not None:
-        normals = -log.polytope.normals[np.asarray(log.facet, dtype=int)]
-        angle = np.degrees(
-            np.arccos(np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1, 1))
-        )
+        angle = np.degrees(log.tool_angle_to_facet_normal)
         settled = log.time > (log.switch_times[0] + 1.0 if len(log.switch_times) else 1.0)
         for switch in log.switch_times:
             settled &= ~((log.time >= switch) & (log.time < switch + 1.0))

@@ -178,11 +178,9 @@ def PlotRun(log, path: str | Path | None = None):
     if tool:  # tool_orientation: the axis's angle to its target, and to the facet's normal
         to_target = np.degrees(log.tool_angle_error)
         axes[row].semilogy(t, np.maximum(to_target, 1e-6), label="axis to its target")
-        normals = -log.polytope.normals[np.asarray(log.facet, dtype=int)]
-        cosine = np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1.0, 1.0)
         axes[row].semilogy(
             t,
-            np.maximum(np.degrees(np.arccos(cosine)), 1e-6),
+            np.maximum(np.degrees(log.tool_angle_to_facet_normal), 1e-6),
             "--",
             label="axis to the selected facet's normal",
         )

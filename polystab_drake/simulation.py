@@ -70,6 +70,16 @@ class SimulationLog:
         return np.arctan2(sine, cosine)
 
     @property
+    def tool_angle_to_facet_normal(self) -> np.ndarray | None:
+        """(K,) the angle (rad) between the tool axis and the selected facet's inward normal,
+        tool_orientation (during a blend, the target is between two facets' normals)."""
+        if self.tool_axis is None:
+            return None
+        normals = -self.polytope.normals[np.asarray(self.facet, dtype=int)]
+        cosine = np.clip(np.einsum("ij,ij->i", normals, self.tool_axis), -1.0, 1.0)
+        return np.arccos(cosine)
+
+    @property
     def realtime_rate(self) -> float:
         """Simulated seconds per wall-clock second."""
         return float(self.time[-1] / self.wall_time) if self.wall_time > 0 else float("inf")

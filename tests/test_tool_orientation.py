@@ -203,11 +203,6 @@ def test_blend_is_a_quintic_great_circle_turn():
 # -- across switches: the shipped scenarios ----------------------------------------------------
 
 
-def _AngleToFacetNormal(log):
-    normals = -log.polytope.normals[np.asarray(log.facet, dtype=int)]
-    return np.arccos(np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1.0, 1.0))
-
-
 @needs_arms
 def test_axis_follows_its_closed_form_through_a_switch_and_its_blend():
     """Continuous control on the cube's meridian: the facet switches at ~0.97 s and the
@@ -226,8 +221,8 @@ def test_axis_follows_its_closed_form_through_a_switch_and_its_blend():
         expected = _CriticallyDamped(angles[0, k], angles[0, 2 + k], 4.0, t)
         assert np.max(np.abs(angles[:, k] - expected)) < 1e-6
     turning = (t > log.switch_times[0]) & (t < log.switch_times[0] + 0.5)
-    assert np.degrees(_AngleToFacetNormal(log)[turning]).max() > 80  # it did turn
-    assert np.degrees(_AngleToFacetNormal(log)[t > log.switch_times[0] + 0.5]).max() < 1e-3
+    assert np.degrees(log.tool_angle_to_facet_normal[turning]).max() > 80  # it did turn
+    assert np.degrees(log.tool_angle_to_facet_normal[t > log.switch_times[0] + 0.5]).max() < 1e-3
 
 
 @needs_arms
@@ -244,7 +239,7 @@ def test_panda_cube_path_normal_holds_the_tool_normal_to_each_side():
     for switch in log.switch_times:
         settled &= ~((t >= switch) & (t < switch + 1.0))
     assert settled.sum() > 150
-    assert np.degrees(_AngleToFacetNormal(log)[settled]).max() < 0.05
+    assert np.degrees(log.tool_angle_to_facet_normal[settled]).max() < 0.05
     assert np.degrees(log.tool_angle_error).max() < 0.1
     assert log.saturated_time == 0.0
     rate = np.linalg.norm(np.gradient(log.tool_axis, t, axis=0), axis=1)
