@@ -49,6 +49,12 @@ def _Summary(log) -> str:
         f"facet switches  {len(log.switch_times)}; final facet {log.facet[-1]}",
         f"peak torque     {np.max(np.abs(log.torque)):.3f} N m",
     ]
+    if log.tool_angle_error is not None:
+        error = np.degrees(log.tool_angle_error)
+        lines.append(
+            f"tool axis       {error.max():.4f} deg from its target at most, "
+            f"{error[-1]:.4f} at the end"
+        )
     return "\n".join(lines)
 
 

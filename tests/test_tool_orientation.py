@@ -318,3 +318,12 @@ def test_the_tool_axis_is_drawn_on_the_end_effector():
     names = [inspector.GetName(g) for g in inspector.GetAllGeometryIds()]
     assert any(name.endswith("tool_axis") for name in names)
     assert any(name.endswith("tool_tip") for name in names)
+
+
+@needs_arms
+def test_the_command_line_reports_the_tool_axis(capsys):
+    from polystab_drake.cli import main
+
+    assert main(["run", "panda_cube_path_normal", "--duration", "0.2"]) == 0
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("tool axis")]
+    assert len(line) == 1 and "deg from its target at most" in line[0]
