@@ -473,7 +473,9 @@ def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagra
     ``facet_selector``, ``transversal_controller``, ``tangential_controller``,
     ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0),
     ``computation_delay_hold`` and ``state_predictor`` (with ``computation_delay`` 1 and its
-    compensation) and the loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
+    compensation), ``orientation_controller`` and ``tool_target_blend`` (with
+    ``tool_orientation``; the blend for a per-facet target with ``blend_time`` > 0) and the
+    loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
     ``end_effector_state``, ``facet``, ``arm_state``.
     """
     return BuildPolytopeStabilization(scenario, meshcat).diagram
