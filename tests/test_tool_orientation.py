@@ -8,7 +8,11 @@ import pytest
 from test_arms import PANDA, needs_arms
 
 import polystab_drake as ps
-from polystab_drake.systems.tool_orientation import BlendDirection, SmoothedNormalTarget
+from polystab_drake.systems.tool_orientation import (
+    BlendDirection,
+    FacetNormalBlend,
+    SmoothedNormalTarget,
+)
 
 ON_TOP = """
 name: tool_on_top
@@ -327,3 +331,32 @@ def test_the_command_line_reports_the_tool_axis(capsys):
     assert main(["run", "panda_cube_path_normal", "--duration", "0.2"]) == 0
     line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("tool axis")]
     assert len(line) == 1 and "deg from its target at most" in line[0]
+
+
+def test_a_switch_during_a_blend_starts_the_next_one_where_the_target_is():
+    """FacetNormalBlend: passes the facet's normal through before its first update; a switch
+    starts a blend at its update time; a second switch mid-blend starts from the current
+    direction (no jump), and the target ends on the last facet's normal."""
+    from polystab_drake.systems.facet_signal import PackPolytopeFacet
+
+    cube = ps.Polytope.box(np.full(3, 0.1), np.full(3, 0.2))
+    facet = {tuple(n): i for i, n in enumerate(np.round(cube.normals).astype(int).tolist())}
+    blend = FacetNormalBlend(0.01, 0.5)
+    context = blend.CreateDefaultContext()
+    port = blend.get_facet_input_port()
+
+    def Show(normal, t):
+        context.SetTime(t)
+        port.FixValue(context, PackPolytopeFacet(cube, facet[normal]))
+        blend.ExecuteForcedEvents(context)
+        return BlendDirection(blend.get_blend_output_port().Eval(context), t).direction
+
+    port.FixValue(context, PackPolytopeFacet(cube, facet[(1, 0, 0)]))
+    signal = blend.get_blend_output_port().Eval(context)
+    np.testing.assert_allclose(BlendDirection(signal, 0.0).direction, [-1, 0, 0])  # passes
+    np.testing.assert_allclose(Show((1, 0, 0), 0.0), [-1, 0, 0])
+    np.testing.assert_allclose(Show((0, -1, 0), 1.0), [-1, 0, 0], atol=1e-15)  # starts
+    middle = BlendDirection(blend.get_blend_output_port().Eval(context), 1.2).direction
+    assert 10 < np.degrees(np.arccos(-middle[0])) < 80
+    np.testing.assert_allclose(Show((0, 0, 1), 1.2), middle, atol=1e-15)  # no jump
+    np.testing.assert_allclose(Show((0, 0, 1), 1.7), [0, 0, -1], atol=1e-15)
