@@ -228,6 +228,10 @@ def _Run(args) -> int:
             print(f"plot            {plot}")
     except OSError as error:
         return fail(error)
+    except KeyboardInterrupt:  # while drawing the figure: the recording is written
+        Path(plot).unlink(missing_ok=True)  # a half-written figure is no figure
+        print(f"polystab: interrupted while writing {plot} (not written)", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if log.interrupted:
         print(f"polystab: interrupted at t = {log.time[-1]:.3f} s", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -307,3 +307,35 @@ def test_ctrl_c_keeps_what_was_simulated(monkeypatch, tmp_path, capsys):
     assert status == 130
     assert "[interrupted]" in out and "interrupted at t = 0.200 s" in err  # the last step reached
     assert html.stat().st_size > 100_000 and plot.stat().st_size > 10_000
+
+
+def test_ctrl_c_while_drawing_the_plot_is_one_line(monkeypatch, tmp_path, capsys):
+    """A KeyboardInterrupt after the run, while the figure is drawn: the recording stays,
+    the half-written figure is removed, one line on stderr, exit 130 (no traceback)."""
+    import polystab_drake.plotting as plotting
+
+    def InterruptedPlot(log, path=None):
+        Path(path).write_bytes(b"half a png")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plotting, "PlotRun", InterruptedPlot)
+    html, plot = tmp_path / "run.html", tmp_path / "run.png"
+    status = cli.main(
+        [
+            "run",
+            "plane_point",
+            "--duration",
+            "0.2",
+            "--html",
+            str(html),
+            "--plot",
+            str(plot),
+            "--no-progress",
+        ]
+    )
+    out, err = capsys.readouterr()
+    assert status == 130
+    assert err.strip().splitlines() == [
+        f"polystab: interrupted while writing {plot} (not written)"
+    ]
+    assert html.stat().st_size > 100_000 and not plot.exists()
