@@ -88,7 +88,7 @@ def SolveInitialPositions(
     program.AddQuadraticErrorCost(np.eye(len(posture)), posture, q)
     for j, value in zip(task.held_joints, task.held_positions, strict=True):
         program.AddBoundingBoxConstraint(value, value, q[j])
-    best_gap = np.inf
+    best_gap, best_turn = np.inf, np.inf
     lower, upper = task.Limits()
     rng = np.random.default_rng(0)
     guesses = [posture] + [
@@ -99,16 +99,20 @@ def SolveInitialPositions(
         result = Solve(program)
         solution = result.GetSolution(q)
         gap = float(np.linalg.norm(_EndEffector(task, context, solution) - target_W))
-        if axis is not None:
-            turn = _AxisAngle(task, context, axis_E, direction_W)
-            gap = gap if turn <= 1e-3 else np.inf
-        if result.is_success() and gap <= 10 * tolerance:
+        turn = 0.0 if axis is None else _AxisAngle(task, context, axis_E, direction_W)
+        if result.is_success() and gap <= 10 * tolerance and turn <= 1e-3:
             return solution
-        best_gap = min(best_gap, gap)
-    held = " with the tool axis along the target" if axis is not None else ""
+        if (gap, turn) < (best_gap, best_turn):
+            best_gap, best_turn = gap, turn
+    if axis is None:
+        raise PlacementError(
+            f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world): the "
+            f"best start found is {best_gap:.4f} m from it within the joint limits"
+        )
     raise PlacementError(
-        f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world){held}: the "
-        f"best start found is {best_gap:.4f} m from it within the joint limits"
+        f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world) with the "
+        f"tool axis along its target: the best start found is {best_gap:.4f} m from it with "
+        f"the axis {np.degrees(best_turn):.1f} degrees off, within the joint limits"
     )
 
 

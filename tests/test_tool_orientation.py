@@ -360,3 +360,20 @@ def test_a_switch_during_a_blend_starts_the_next_one_where_the_target_is():
     assert 10 < np.degrees(np.arccos(-middle[0])) < 80
     np.testing.assert_allclose(Show((0, 0, 1), 1.2), middle, atol=1e-15)  # no jump
     np.testing.assert_allclose(Show((0, 0, 1), 1.7), [0, 0, -1], atol=1e-15)
+
+
+@needs_arms
+def test_a_start_out_of_reach_with_the_axis_names_both_gaps():
+    scenario = ps.LoadScenario(
+        data=PANDA + "polytope: !Box {lower: [0.1, 0.1, 0.1], upper: [0.2, 0.2, 0.2]}\n"
+        "task_frame: {translation: [0.5, 0.0, -0.3]}\n"
+        "initial_end_effector_position: [0.15, 0.15, 0.05]\n"
+        "tangential: !DampedMotion {damping: 1.0}\n"
+        "tool_orientation: !NormalToFacet {}\n"
+    )
+    with pytest.raises(
+        ps.ScenarioError,
+        match=r"initial_end_effector_position: .* with the tool axis along its target: the best "
+        r"start found is [0-9.]+ m from it with the axis [0-9.]+ degrees off",
+    ):
+        ps.BuildPolytopeStabilization(scenario)
