@@ -52,7 +52,7 @@ def Targets() -> None:
     for facets in (1200, 12000, 100000):
         part = ps.Polytope.sphere(np.full(3, 0.15), 0.05, facets)
         target = SmoothedNormalTarget(part.normals, part.offsets, 0.0005, 0.0, [0, 0, 1])
-        kept = len(target.Weights(y)[0])
+        kept = target.PlanesCounted(y)
         cost = _Median(lambda target=target: target.Frame(target.Direction(y, v, None)))
         print(f"| smoothed normal + frame | {facets} | {kept} | {cost:.0f} |")
     signal = np.array([1.0, 0, 0, 0, 1.0, 0, 2.0, 0.5])

@@ -163,8 +163,9 @@ def _Jacobian(task: ArmTask, context) -> np.ndarray:
 def Margin(task: ArmTask, J: np.ndarray, axis_rows: np.ndarray | None = None) -> float:
     """The smallest singular value of the decoupling matrix: [J; S] with held joints S, or
     [J; G] with the tool axis's rows G (`_AxisRows`)."""
-    decoupling = DecouplingMatrix(J, task.held_joints)
-    if axis_rows is not None:
+    if axis_rows is None:
+        decoupling = DecouplingMatrix(J, task.held_joints)
+    else:
         decoupling = np.vstack([J, axis_rows])
     return float(np.linalg.svd(decoupling, compute_uv=False)[-1])
 

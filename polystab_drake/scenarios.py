@@ -657,7 +657,7 @@ def _YamlKeyPath(error: Exception) -> str:
             if isinstance(name, str):
                 names.append(name)
         traceback = traceback.tb_next
-    if not names or any(name in str(error) for name in names[-1:]):
+    if not names or names[-1] in str(error):  # none, or the message names it already
         return ""
     return ".".join(names) + ": "
 

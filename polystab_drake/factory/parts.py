@@ -194,10 +194,15 @@ def MakeToolTarget(config, polytope: Polytope) -> ToolTarget:
     return FacetNormalTarget(tilt, config.tilt_towards)
 
 
+def RestFacetSignal(polytope: Polytope, y, facet=None) -> np.ndarray:
+    """(index, a): the head of the facet signal of `facet`, or of the facet nearest y, all a
+    tool target at rest there reads."""
+    if facet is None:
+        facet = polytope.nearest_facet(np.asarray(y, dtype=float))[0]
+    return np.concatenate([[float(facet)], polytope.normals[facet]])
+
+
 def StartToolDirection(target: ToolTarget, polytope: Polytope, y, facet=None) -> np.ndarray:
     """The target direction at y at rest (task frame); a per-facet target's is that of
     `facet`, or of the facet nearest y."""
-    if facet is None:
-        facet = polytope.nearest_facet(np.asarray(y, dtype=float))[0]
-    signal = np.concatenate([[float(facet)], polytope.normals[facet]])
-    return target.StartDirection(y, signal)
+    return target.StartDirection(y, RestFacetSignal(polytope, y, facet))

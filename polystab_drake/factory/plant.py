@@ -43,6 +43,7 @@ from .parts import (
     FixedFacetIndex,
     LuGreJointParameters,
     MakeToolTarget,
+    RestFacetSignal,
     StartToolDirection,
     TaskFrameTransform,
 )
@@ -244,17 +245,9 @@ def ResolveStart(
         raise ScenarioError(f"{name}: arm: {error}") from error
     if isinstance(orientation, schema.NormalToFacet) and orientation.tilt_towards is None:
         # the helper direction picked at the start, recorded in the resolved scenario
-        plant.SetPositions(context, q0)
-        y0 = X_WT.inverse().multiply(
-            plant.CalcPointsPositions(
-                context,
-                arm.end_effector_frame,
-                arm.end_effector_offset.reshape(3, 1),
-                plant.world_frame(),
-            )[:, 0]
-        )
         if tool_target.helper is None:
-            StartDirection(y0)
+            plant.SetPositions(context, q0)
+            StartDirection(_EndEffectorInTask(plant, arm, context, X_WT))
         orientation = dc.replace(orientation, tilt_towards=[float(x) for x in tool_target.helper])
     resolved = dc.replace(
         scenario,
@@ -377,27 +370,28 @@ def InitialVelocities(
 def _ToolAxisRates(scenario, plant, arm: ArmModel, plant_context, X_WT, polytope) -> np.ndarray:
     """`ToolAxisRateRows` at the start, on the facet nearest the start (or the fixed one)."""
     target = MakeToolTarget(scenario.tool_orientation, polytope)
-    p_FE = np.asarray(arm.end_effector_offset, dtype=float).reshape(3)
-    y0 = X_WT.inverse().multiply(
-        plant.CalcPointsPositions(
-            plant_context, arm.end_effector_frame, p_FE.reshape(3, 1), plant.world_frame()
-        )[:, 0]
-    )
-    facet = FixedFacetIndex(scenario, polytope)
-    if facet is None:
-        facet = polytope.nearest_facet(y0)[0]
-    signal = np.concatenate([[float(facet)], polytope.normals[facet]])
+    y0 = _EndEffectorInTask(plant, arm, plant_context, X_WT)
+    signal = RestFacetSignal(polytope, y0, FixedFacetIndex(scenario, polytope))
     return ToolAxisRateRows(
         plant,
         plant_context,
         arm.end_effector_frame,
-        p_FE,
+        np.asarray(arm.end_effector_offset, dtype=float).reshape(3),
         np.asarray(scenario.tool_orientation.axis, float)
         / np.linalg.norm(scenario.tool_orientation.axis),
         X_WT.inverse(),
         target.RestSignal(signal),
         target,
     )
+
+
+def _EndEffectorInTask(plant, arm: ArmModel, plant_context, X_WT) -> np.ndarray:
+    """y (task frame) at the plant context's positions."""
+    p_FE = np.asarray(arm.end_effector_offset, dtype=float).reshape(3, 1)
+    y_W = plant.CalcPointsPositions(
+        plant_context, arm.end_effector_frame, p_FE, plant.world_frame()
+    )
+    return X_WT.inverse().multiply(y_W[:, 0])
 
 
 def _Kinematics(plant, arm: ArmModel, plant_context, X_WT):

@@ -139,13 +139,13 @@ class ToolTarget:
         return facet_signal
 
     def Frame(self, target: TargetDirection):
-        """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, 4): c''[k][:, 0]
-        at yddot = 0 and c''[k][:, 1 + j] at yddot = e_j (c'' is affine in yddot)."""
+        """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, K): c''[k][:, 0]
+        at yddot = 0 and, for a target moving with the end-effector (`moving`, K = 4),
+        c''[k][:, 1 + j] at yddot = e_j (c'' is affine in yddot); K = 1 otherwise."""
         d0, d0_dot = target.direction, target.rate
-        if target.linear.any():
+        d0_ddot = target.constant.reshape(3, 1)
+        if self.moving:
             d0_ddot = np.column_stack([target.constant, target.constant[:, None] + target.linear])
-        else:  # c'' does not depend on yddot: the four columns are equal
-            d0_ddot = np.repeat(target.constant[:, None], 4, axis=1)
         sine = float(np.linalg.norm(_Cross(self.helper, d0)))
         if sine < MIN_HELPER_SINE:
             raise ToolTargetError(
@@ -235,6 +235,13 @@ def BlendDirection(signal, t: float) -> TargetDirection:
     return TargetDirection(d, rate * e, _ZERO_3x3, acceleration * e - rate**2 * d)
 
 
+def RestingBlend(facet_signal, duration: float = 1.0) -> np.ndarray:
+    """The blend signal of a target at rest on the facet of `facet_signal` (no blend
+    started: d_s = d_j = its inward normal)."""
+    normal = -np.asarray(facet_signal[1:4], dtype=float)
+    return np.concatenate([normal, normal, [_NOT_STARTED, duration]])
+
+
 class BlendedNormalTarget(ToolTarget):
     """The selected facet's inward normal, reached after each switch by a smooth turn of
     `FacetNormalBlend`'s (its signal is this target's input)."""
@@ -245,8 +252,7 @@ class BlendedNormalTarget(ToolTarget):
         return BlendDirection(signal, t)
 
     def RestSignal(self, facet_signal) -> np.ndarray:
-        normal = -np.asarray(facet_signal[1:4], dtype=float)
-        return np.concatenate([normal, normal, [_NOT_STARTED, 1.0]])
+        return RestingBlend(facet_signal)
 
 
 class FacetNormalBlend(LeafSystem):
@@ -272,25 +278,25 @@ class FacetNormalBlend(LeafSystem):
         self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
         self._blend_port = self.DeclareVectorOutputPort("blend", BLEND_SIGNAL_SIZE, self._Calc)
 
-    def _Passing(self, context) -> np.ndarray:
-        normal = -np.asarray(self._facet_port.Eval(context)[1:4], dtype=float)
-        return np.concatenate([normal, normal, [_NOT_STARTED, self.blend_time]])
-
     def _Calc(self, context, output):
         x = context.get_discrete_state(self._state_index).value()
-        output.SetFromVector(self._Passing(context) if x[8] < 0 else x[:8])
+        if x[8] < 0:  # before the first update: the input facet's normal, at rest
+            output.SetFromVector(RestingBlend(self._facet_port.Eval(context), self.blend_time))
+        else:
+            output.SetFromVector(x[:8])
 
     def _Update(self, context, state):
         x = context.get_discrete_state(self._state_index).value()
         facet = self._facet_port.Eval(context)
         if x[8] >= 0 and int(facet[0]) == int(x[8]):
             return EventStatus.DidNothing()
-        normal = -np.asarray(facet[1:4], dtype=float)
         if x[8] < 0:
-            new = np.concatenate([self._Passing(context), [facet[0]]])
+            new = np.concatenate([RestingBlend(facet, self.blend_time), [facet[0]]])
         else:
-            now = BlendDirection(x[:8], context.get_time()).direction
-            new = np.concatenate([now, normal, [context.get_time(), self.blend_time, facet[0]]])
+            t = context.get_time()
+            now = BlendDirection(x[:8], t).direction
+            normal = -np.asarray(facet[1:4], dtype=float)
+            new = np.concatenate([now, normal, [t, self.blend_time, facet[0]]])
         state.get_mutable_discrete_state(self._state_index).SetFromVector(new)
         return EventStatus.Succeeded()
 
@@ -315,26 +321,31 @@ class SmoothedNormalTarget(ToolTarget):
         self.length = float(length)
         super().__init__(tilt, helper)
 
-    def Weights(self, y) -> tuple[np.ndarray, np.ndarray]:
-        """(indices, weights) of the planes that count at y (the soft-max weights, sum 1)."""
-        z = (self.normals @ y + self.offsets) / self.length
-        z -= z.max()
-        keep = np.flatnonzero(z > -_SOFTMAX_CUTOFF)
-        w = np.exp(z[keep])
-        return keep, w / w.sum()
+    def _Moments(self, y, y_dot):
+        """`SoftMaxPlaneMoments` at (y, ydot): (g, S, T, planes counted)."""
+        return SoftMaxPlaneMoments(
+            self.normals,
+            self.offsets,
+            np.ascontiguousarray(y, dtype=float),
+            np.ascontiguousarray(y_dot, dtype=float),
+            self.length,
+            _SOFTMAX_CUTOFF,
+        )
+
+    def PlanesCounted(self, y) -> int:
+        """How many planes the soft maximum counts at y (within 40 L of the top one)."""
+        return int(self._Moments(y, np.zeros(3))[3])
 
     def Normal(self, y) -> np.ndarray:
         """The smoothed outward normal at y (task frame, unit)."""
-        y = np.ascontiguousarray(y, dtype=float)
-        g = SoftMaxPlaneMoments(self.normals, self.offsets, y, y, self.length, _SOFTMAX_CUTOFF)[0]
+        g = self._Moments(y, np.zeros(3))[0]
         return g / np.linalg.norm(g)
 
     def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
         L = self.length
-        y = np.ascontiguousarray(y, dtype=float)
-        y_dot = np.ascontiguousarray(y_dot, dtype=float)
+        y_dot = np.asarray(y_dot, dtype=float)
         # one compiled pass: g = sum w a, S = sum w a a^T, T = sum w a (a . ydot)^2
-        g, S, T, _ = SoftMaxPlaneMoments(self.normals, self.offsets, y, y_dot, L, _SOFTMAX_CUTOFF)
+        g, S, T, _ = self._Moments(y, y_dot)
         g_v = g @ y_dot
         H = (S - np.outer(g, g)) / L  # Hessian of phi
         g_dot = H @ y_dot
