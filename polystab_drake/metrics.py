@@ -175,6 +175,21 @@ def TimeToStayBelow(time: np.ndarray, distance: np.ndarray, tolerance: float) ->
     return float(time[outside[-1] + 1])
 
 
+def TrueEndEffector(log) -> np.ndarray:
+    """(K, 3) where the plant's end-effector was (task frame): the factory's
+    ``true_end_effector_position`` signal when the controller's state was not the plant's
+    (measurement noise or delay, a state predictor), else the log's end-effector (then the
+    same point)."""
+    signal = log.signals.get("true_end_effector_position")
+    return log.end_effector if signal is None else signal
+
+
+def TrueDistances(log) -> np.ndarray:
+    """(K,) the true end-effector's distance to the surface (`TrueEndEffector`): with
+    measurement noise or delay the log's end-effector is what the controller saw."""
+    return np.asarray(log.polytope.distance_to_surface(TrueEndEffector(log)))
+
+
 def RunMetrics(
     log,
     distance: np.ndarray | None = None,
@@ -188,8 +203,8 @@ def RunMetrics(
 
     Args:
         log: a `SimulationLog`.
-        distance: the end-effector's true distance to the surface per sample (default: the
-            log's; with measurement noise the log's end-effector is the measured one).
+        distance: the end-effector's distance to the surface per sample (default: the
+            true end-effector's, `TrueDistances`).
         epsilon: the surface tolerance (m) of `surface_losses`, and the distance below which
             the point counts as having reached the surface.
         window: seconds after a switch (and after first reaching the surface) left out of
@@ -205,7 +220,7 @@ def RunMetrics(
     """
     time = log.time
     if distance is None:
-        distance = log.distance_to_surface()
+        distance = TrueDistances(log)
     distance = np.asarray(distance, dtype=float)
     reached = np.flatnonzero(distance <= epsilon)
     after_settling = np.nan

@@ -31,6 +31,7 @@ from polystab_drake.geometry import Polytope
 from polystab_drake.paths import SurfacePath
 from polystab_drake.scenarios import Scenario, SelectorPeriod, ValidateScenario
 from polystab_drake.systems.controllers import RedundantJointPD
+from polystab_drake.systems.end_effector_position import EndEffectorPosition
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
@@ -79,6 +80,8 @@ SIGNALS = {
     "friction_torque": "the LuGre friction torques (with friction)",
     "switch_count": "the selector's number of facet switches (switching selector)",
     "measured_state": "(q, v) as the controller measures it (uncertainty noise or delay)",
+    "true_end_effector_position": "the plant's end-effector y (task frame), when the "
+    "controller's state is not the plant's (measured_state, or the state predictor)",
     "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
     "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
     "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
@@ -231,6 +234,9 @@ def BuildPolytopeStabilization(
         )
     else:
         builder.Connect(measured_state, linearization.get_arm_state_input_port())
+    if "measured_state" in signals or predictor is not None:
+        # end_effector_state is then the controller's; log where the plant's really is.
+        signals["true_end_effector_position"] = _AddTrueEndEffector(builder, plant, arm, X_WT)
     end_effector_state = linearization.get_end_effector_state_output_port()
 
     fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -423,6 +429,17 @@ def _AddMeasurement(builder, scenario, plant, initial_velocities, period) -> Out
     return measurement.get_measured_state_output_port()
 
 
+def _AddTrueEndEffector(builder, plant, arm, X_WT) -> OutputPort:
+    """An `EndEffectorPosition` (``true_end_effector``) on the plant's state; its output
+    port: the plant's end-effector point in the task frame."""
+    system = builder.AddNamedSystem(
+        "true_end_effector",
+        EndEffectorPosition(plant, arm.end_effector_frame, arm.end_effector_offset, X_WT),
+    )
+    builder.Connect(plant.get_state_output_port(), system.get_arm_state_input_port())
+    return system.get_end_effector_position_output_port()
+
+
 def ToolAxisArguments(config, polytope) -> dict:
     """The feedback linearization's tool-axis arguments of a (resolved) `tool_orientation`
     config."""
@@ -474,7 +491,8 @@ def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagra
     ``redundant_controller``, ``zero_order_hold`` (when ``control_period`` > 0),
     ``computation_delay_hold`` and ``state_predictor`` (with ``computation_delay`` 1 and its
     compensation), ``orientation_controller`` and ``tool_target_blend`` (with
-    ``tool_orientation``; the blend for a per-facet target with ``blend_time`` > 0) and the
+    ``tool_orientation``; the blend for a per-facet target with ``blend_time`` > 0),
+    ``true_end_effector`` (when the controller's state is not the plant's) and the
     loggers ``<signal>_log`` (`SIGNALS`); exported outputs: ``torque``,
     ``end_effector_state``, ``facet``, ``arm_state``.
     """
