@@ -244,8 +244,8 @@ def _Workers(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
 
 
@@ -259,7 +259,9 @@ def _AddSweepCommand(commands) -> None:
     )
     sweep.add_argument("sweep", help="a sweep file (diagrams/sweeps/cube_path_tuning.yaml)")
     sweep.add_argument(
-        "--workers", type=_Workers, help="local worker processes (default: one per core)"
+        "--workers",
+        type=_Workers,
+        help="local worker processes (default: one per core; 0: in this process, no Dask)",
     )
     sweep.add_argument(
         "--scheduler", help="an existing Dask scheduler's address (tcp://host:8786)"

@@ -1,8 +1,12 @@
 """Sweeps on Dask: loading and checking, a table independent of the number of workers, runs
-that fail as rows, restarts that skip finished rows, the figure and the command line.
+that fail as rows, restarts that skip finished rows, the figure and the command line; every
+shipped scenario swept and Monte-Carlo'd, the true end-effector logged, the unguarded script.
 
 Every Dask cluster here is a LocalCluster started and shut down by `RunSweep` itself.
 """
+
+import subprocess
+import sys
 
 import matplotlib
 import numpy as np
@@ -11,8 +15,16 @@ import pytest
 from conftest import DIAGRAMS
 
 from polystab_drake import cli
-from polystab_drake.scenarios import ScenarioError
-from polystab_drake.sweeps import SWEEP_METRICS, LoadSweep, PlotSweep, RunSweep, SweepRuns
+from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
+from polystab_drake.sweeps import (
+    SWEEP_METRICS,
+    UNGUARDED_SCRIPT,
+    ArmLinkCount,
+    LoadSweep,
+    PlotSweep,
+    RunSweep,
+    SweepRuns,
+)
 
 matplotlib.use("Agg")
 
@@ -87,9 +99,11 @@ def test_one_and_two_workers_give_the_same_table(tmp_path):
     sweep = LoadSweep(data=SMALL)
     one = RunSweep(sweep, workers=1, progress=False)
     two = RunSweep(sweep, workers=2, output=tmp_path / "two.parquet", progress=False)
+    here = RunSweep(sweep, workers=0, progress=False)  # in this process, no Dask
     assert (one["error"] == "").all(), one["error"].tolist()
     assert len(one) == 4
     pd.testing.assert_frame_equal(one.drop(columns="wall_time"), two.drop(columns="wall_time"))
+    pd.testing.assert_frame_equal(one.drop(columns="wall_time"), here.drop(columns="wall_time"))
     written = pd.read_parquet(tmp_path / "two.parquet")
     pd.testing.assert_frame_equal(written.drop(columns="wall_time"), two.drop(columns="wall_time"))
     for column in ("run", "transversal.kp", "sample", "mass[0]", "com[3].z", *SWEEP_METRICS):
@@ -166,7 +180,7 @@ def test_cli_sweep_errors_are_one_line(tmp_path, capsys):
     assert cli.main(["sweep", str(good), "--out", str(tmp_path / "t.csv")]) == cli.EXIT_USAGE
     assert cli.main(["sweep", str(good), "--plot", str(tmp_path / "f.nope")]) == cli.EXIT_USAGE
     with pytest.raises(SystemExit):
-        cli.main(["sweep", str(good), "--workers", "0"])
+        cli.main(["sweep", str(good), "--workers", "-1"])
     garbage = tmp_path / "garbage.parquet"
     garbage.write_text("not parquet")
     assert cli.main(["sweep", str(good), "--out", str(garbage)]) == cli.EXIT_USAGE
@@ -200,3 +214,143 @@ def test_surface_losses_and_time_to_stay_below():
     time = np.arange(len(distance)) * 0.1
     assert TimeToStayBelow(time, distance, 0.01) == pytest.approx(0.8)
     assert TimeToStayBelow(time, distance, 1e-4) == np.inf
+
+
+# --- every shipped scenario, any arm ------------------------------------------------------------
+def _ShippedScenarios():
+    for path in sorted(DIAGRAMS.glob("*.yaml")):
+        for name in ScenarioNamesInFile(path):
+            marks = ()
+            if path.stem == "sphere_damped_100000":
+                marks = pytest.mark.skip(
+                    reason="sphere_damped_12000 with 100000 facets: its part takes ~10 s to build"
+                )
+            yield pytest.param(path, name, id=name or path.stem, marks=marks)
+
+
+@pytest.mark.parametrize("path, name", list(_ShippedScenarios()))
+def test_every_shipped_scenario_sweeps_and_monte_carlos(path, name):
+    """Two draws of masses, centres of mass, friction (where modelled), measurement noise
+    and delay, 0.2 s each, run here: every row without error, its metrics finite. The noise
+    makes the distances the true end-effector's (the factory's signal), on every arm and
+    every task frame (`!Auto` ones too)."""
+    base = LoadScenario(filename=path, scenario_name=name)
+    friction = ", friction: 0.1" if base.friction is not None else ""
+    sweep = LoadSweep(
+        data=f"""
+scenario: {path}
+{f"scenario_name: {name}" if name else ""}
+duration: 0.2
+samples: 2
+seed: 4
+uncertainty: {{mass: 0.05, com: 0.001, position_noise: 1.0e-5, delay: 0.01{friction}}}
+"""
+    )
+    table = RunSweep(sweep, workers=0, progress=False)
+    assert len(table) == 2
+    assert (table["error"] == "").all(), table["error"].tolist()
+    links = ArmLinkCount(base)
+    assert [c for c in table.columns if c.startswith("mass[")] == [
+        f"mass[{k}]" for k in range(links)
+    ]
+    for metric in ("final_distance", "steady_distance", "peak_torque", "switches"):
+        assert np.isfinite(table[metric]).all(), (metric, table[metric].tolist())
+
+
+@pytest.mark.parametrize(
+    "name, links", [("panda_cube_path", 7), ("ur5_sphere_damped_12000", 6), ("plane_point", 4)]
+)
+def test_links_are_counted_on_the_arm(name, links):
+    """Scenarios that start from `initial_end_effector_position` (no joint positions to
+    count) draw one mass per link of their arm."""
+    sweep = LoadSweep(
+        data=f"scenario: {DIAGRAMS / f'{name}.yaml'}\nsamples: 2\nuncertainty: {{mass: 0.1}}\n"
+    )
+    assert [len(run.scenario.uncertainty.mass) for run in sweep.runs] == [links, links]
+    assert len(sweep.link_counts) == 1  # the arm parsed once
+
+
+def test_grid_values_are_read_by_their_fields_type():
+    sweep = LoadSweep(
+        data=f"""
+scenario: {DIAGRAMS / "plane_point.yaml"}
+grid:
+  transversal.kp: [9, 1.0e6]
+  tangential.target: [[0.075, -1.0e-1, -0.15]]
+"""
+    )
+    # YAML 1.1 reads 1.0e6 as a string and 9 as an int: both are floats of transversal.kp.
+    assert sweep.grid["transversal.kp"] == [9.0, 1.0e6]
+    kps = [run.scenario.transversal.kp for run in sweep.runs]
+    assert kps == [9.0, 1.0e6] and all(type(kp) is float for kp in kps)
+    assert sweep.runs[0].scenario.tangential.target == [0.075, -0.1, -0.15]
+
+
+@pytest.mark.parametrize(
+    "grid, message",
+    [
+        ("transversal.kp: [9.0, fast]", r"grid\.transversal\.kp: 'fast' is not of type float"),
+        ("transversal.kp: [true]", r"grid\.transversal\.kp: True is not of type float"),
+        ("selection.fixed_facet: [1.5]", r"grid\.selection\.fixed_facet: 1\.5 is not of type int"),
+        ("torque_limits: [true, 1]", r"grid\.torque_limits: 1 is not of type bool"),
+        ("tangential.target: [0.1]", r"grid\.tangential\.target: 0\.1 is not of type list"),
+    ],
+)
+def test_grid_values_of_the_wrong_type_are_named(grid, message):
+    with pytest.raises(ScenarioError, match=message):
+        LoadSweep(data=f"scenario: {DIAGRAMS / 'plane_point.yaml'}\ngrid:\n  {grid}\n")
+
+
+def test_true_end_effector_is_logged_when_the_controller_measures():
+    """With measurement noise the log's end-effector is what the controller saw; the factory
+    logs the plant's own (its kinematics at the logged joint positions, in the placed task
+    frame of `!Auto`), and the metrics read it."""
+    import dataclasses as dc
+
+    from polystab_drake.factory import MakeControllerModel, TaskFrameTransform
+    from polystab_drake.metrics import TrueDistances
+    from polystab_drake.scenarios import Uncertainty
+    from polystab_drake.simulation import simulate
+
+    plane_point = LoadScenario(filename=DIAGRAMS / "plane_point.yaml")
+    assert "true_end_effector_position" not in simulate(plane_point, duration=0.05).signals
+    scenario = LoadScenario(filename=DIAGRAMS / "three_joint_plane_point.yaml")
+    noisy = dc.replace(scenario, uncertainty=Uncertainty(position_noise=1e-3, noise_seed=2))
+    log = simulate(noisy, duration=0.2)
+    true = log.signals["true_end_effector_position"]
+    plant, arm = MakeControllerModel(log.resolved_scenario)
+    X_TW = TaskFrameTransform(log.resolved_scenario).inverse()
+    context = plant.CreateDefaultContext()
+    for q, y in zip(log.q, true, strict=True):
+        plant.SetPositions(context, q)
+        p_WE = plant.CalcPointsPositions(
+            context,
+            arm.end_effector_frame,
+            arm.end_effector_offset.reshape(3, 1),
+            plant.world_frame(),
+        )[:, 0]
+        np.testing.assert_allclose(X_TW.multiply(p_WE), y, atol=1e-12)
+    gap = np.linalg.norm(true - log.end_effector, axis=1)
+    assert 1e-5 < gap.max() < 1e-2  # the measured point is off by the noise, not more
+    np.testing.assert_array_equal(TrueDistances(log), log.polytope.distance_to_surface(true))
+
+
+_SCRIPT = f"""
+from polystab_drake.sweeps import LoadSweep, RunSweep
+
+sweep = LoadSweep(data="scenario: {DIAGRAMS / "plane_point.yaml"}\\nduration: 0.05\\n")
+{{call}}
+"""
+
+
+def test_an_unguarded_script_is_told_to_guard_the_call(tmp_path):
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        _SCRIPT.format(call="print(len(RunSweep(sweep, workers=1, progress=False)), 'rows')")
+    )
+    run = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert run.returncode == 1, run.stderr
+    assert run.stderr.strip().splitlines()[-1] == f"RuntimeError: {UNGUARDED_SCRIPT}"
+    assert "Nanny failed" not in run.stderr and "bootstrapping" not in run.stderr
