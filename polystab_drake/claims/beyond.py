@@ -1,0 +1,99 @@
+"""The experiments beyond the thesis (ours): tracking across facets, the same controller on
+other arms, the tool held normal to the surface (docs/arms.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .common import Claim, _Mm, _Verdict, _When
+
+
+def _CubeTracking(logs) -> list[Claim]:
+    from polystab_drake.plotting import CalcTrackingError
+
+    log = logs["cube_tracking"]
+    error = CalcTrackingError(log)
+    late = log.time >= 3.0
+    return [
+        Claim(
+            "cube_tracking",
+            "Tracking across facets: the switches do not disturb the error (ours, beyond 4.3.1)",
+            "4.3.1 extended to a polytope",
+            ">= 2 switches; |y - r| < 0.1 mm from 3 s on, switches included",
+            f"{len(log.switches)} switches; |y - r| max from 3 s {_Mm(error[late].max())}",
+            _Verdict(len(log.switches) >= 2 and error[late].max() < 1e-4),
+        )
+    ]
+
+
+def _OtherArms(logs) -> list[Claim]:
+    """The thesis's controller on other arms (ours, beyond the thesis: docs/arms.md)."""
+    claims = []
+    for name in ARM_SCENARIOS:
+        log = logs.get(name)
+        if log is None:
+            continue
+        distance = log.distance_to_surface()
+        reach = log.time_to_reach(1e-3)
+        claims.append(
+            Claim(
+                name,
+                f"The same controller on another arm ({log.q.shape[1]} joints) holds the "
+                "end-effector on the part",
+                "ch. 3 (any fully actuated arm)",
+                "within 1 mm of the surface and staying; final distance < 1 mm",
+                f"within 1 mm from {_When(reach)}; final {_Mm(distance[-1])}; "
+                f"{len(log.switches)} switches",
+                _Verdict(np.isfinite(reach) and distance[-1] < 1e-3),
+            )
+        )
+    return claims
+
+
+def _ToolNormal(logs) -> list[Claim]:
+    """The tool axis held normal to the surface (ours, beyond the thesis: docs/arms.md)."""
+    claims = []
+    log = logs.get("panda_cube_path_normal")
+    if log is not None:
+        angle = np.degrees(log.tool_angle_to_facet_normal)
+        settled = log.time > (log.switch_times[0] + 1.0 if len(log.switch_times) else 1.0)
+        for switch in log.switch_times:
+            settled &= ~((log.time >= switch) & (log.time < switch + 1.0))
+        worst = float(angle[settled].max()) if settled.any() else np.inf
+        claims.append(
+            Claim(
+                "panda_cube_path_normal",
+                "The tool axis normal to each side of the cube, turning after each switch",
+                "(beyond the thesis)",
+                ">= 2 switches; within 0.5 deg of the side's normal from 1 s after each "
+                "switch; no torque saturation",
+                f"{len(log.switch_times)} switches; at most {worst:.3f} deg off; saturated "
+                f"{log.saturated_time:g} s",
+                _Verdict(len(log.switch_times) >= 2 and worst < 0.5 and log.saturated_time == 0),
+            )
+        )
+    log = logs.get("ur5_sphere_normal")
+    if log is not None:
+        error = np.degrees(log.tool_angle_error)
+        claims.append(
+            Claim(
+                "ur5_sphere_normal",
+                "The tool axis along the smoothed normal of the 12000-facet sphere",
+                "(beyond the thesis)",
+                "within 0.5 deg of the smoothed normal throughout, across the switches",
+                f"{len(log.switch_times)} switches; at most {error.max():.3f} deg off",
+                _Verdict(error.max() < 0.5),
+            )
+        )
+    return claims
+
+
+TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
+
+# Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
+ARM_SCENARIOS = (
+    "three_joint_plane_point",
+    "panda_cube_path",
+    "panda_plane_friction_robust",
+    "ur5_sphere_damped_12000",
+)
