@@ -35,14 +35,16 @@ def test_report_page_claims_and_links(report):
     page = (report / "index.html").read_text()
     # One row per claim: the subset's measured and judged, the others "not run".
     rows = re.findall(r"<tr><td>([a-z0-9_]+)</td>.*?<td class=\"([a-z-]+)\">", page, re.S)
-    verdicts = dict(rows)
-    assert verdicts["plane_point"] in ("reproduced", "not-reproduced", "explained")
-    assert verdicts["plane_tracking"] in ("reproduced", "not-reproduced", "explained")
-    assert verdicts["cube_path"] == "not-run"
-    experiments = {experiment.key for experiment in claims.EXPERIMENTS}
-    assert experiments <= {name for name, _ in rows} | {
-        name for experiment in claims.EXPERIMENTS for name in experiment.scenarios
-    }
+    verdicts = {}
+    for name, verdict in rows:
+        verdicts.setdefault(name, []).append(verdict)
+    # What the claims predict for these runs (their criteria, docs/design.md): plane_point's
+    # approach, closed form and target, and plane_tracking's decay, all reproduced.
+    assert verdicts.pop("plane_point") == ["reproduced"] * 3
+    assert verdicts.pop("plane_tracking") == ["reproduced"]
+    # Every other experiment: one "not run" row.
+    others = {experiment.key for experiment in claims.EXPERIMENTS} - set(SUBSET)
+    assert verdicts == {key: ["not-run"] for key in others}
     for name in SUBSET:
         assert (report / "recordings" / f"{name}.html").stat().st_size > 100_000
         assert (report / "figures" / f"{name}.png").stat().st_size > 10_000

@@ -103,8 +103,11 @@ def _AllScenarios():
 def test_every_shipped_scenario_pickles(path, name):
     scenario = ps.LoadScenario(filename=path, scenario_name=name)
     restored = pickle.loads(pickle.dumps(scenario))
-    assert restored == scenario
-    assert restored is not scenario
+    # The content, field by field (naming the one that did not survive), and its types
+    # (the repr tells 9 from 9.0).
+    for field in dc.fields(scenario):
+        assert getattr(restored, field.name) == getattr(scenario, field.name), field.name
+    assert repr(restored) == repr(scenario)
 
 
 def _Compare(built, context_for_simulator, scenario):
