@@ -5,8 +5,8 @@ Actuated Euler-Lagrange Systems*) on Drake. The public API:
 
 - geometry: `Polytope`, `PolytopeError`;
 - scenarios: `LoadScenario`, `Scenario`, `ScenarioError`;
-- diagrams (the factory): `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`,
-  `SetInitialState`;
+- diagrams (the factory): `ResolveScenario` (the scenario that runs, as plain numbers),
+  `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`, `SetInitialState`;
 - runs: `simulate`, `SimulationLog`, `SimulationError`;
 - model mismatch and sweeps: `Uncertainty`, `LoadSweep`, `Sweep`, `RunSweep`, `PlotSweep`.
 
@@ -30,6 +30,7 @@ _LAZY = {
     "BuildPolytopeStabilization": "polystab_drake.factory",
     "SetInitialState": "polystab_drake.factory",
     "StabilizationDiagram": "polystab_drake.factory",
+    "ResolveScenario": "polystab_drake.factory",
     "simulate": "polystab_drake.simulation",
     "SimulationLog": "polystab_drake.simulation",
     "SimulationError": "polystab_drake.simulation",

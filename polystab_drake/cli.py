@@ -1,4 +1,5 @@
 """Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE];
+polystab resolve SCENARIO (the scenario that runs, as YAML: placement, start, redundancy);
 polystab sweep FILE [--workers N] [--scheduler ADDRESS] [--out TABLE.parquet] [--plot FILE];
 polystab report [--quick] [--out DIR] [--only NAMES] (every shipped scenario, one page).
 
@@ -132,14 +133,81 @@ def main(argv=None) -> int:
     run.add_argument("--html", help="write a self-contained Meshcat recording (HTML) here")
     run.add_argument("--plot", help="write the run's figure here (PNG, PDF, SVG, ...)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _AddResolveCommand(commands)
     _AddSweepCommand(commands)
     _AddReportCommand(commands)
     args = parser.parse_args(argv)
+    if args.command == "resolve":
+        return _Resolve(args)
     if args.command == "sweep":
         return _Sweep(args)
     if args.command == "report":
         return _Report(args)
     return _Run(args)
+
+
+def _Fail(error) -> int:
+    """One line on stderr (the error's first), exit status 2."""
+    message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
+    print(f"polystab: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _LoadScenarioArgument(args):
+    """The scenario of ``SCENARIO [--scenario-name N]``: a file of several needs the name,
+    a file of one takes none."""
+    from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
+
+    names = ScenarioNamesInFile(args.scenario)
+    if args.scenario_name is None and names != [None]:
+        raise ScenarioError(
+            f"{args.scenario} holds several scenarios: pick one with --scenario-name "
+            f"({', '.join(names)})"
+        )
+    if args.scenario_name is not None and names == [None]:
+        raise ScenarioError(
+            f"{args.scenario} holds one scenario: --scenario-name "
+            f"{args.scenario_name} does not apply"
+        )
+    return LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
+
+
+def _AddResolveCommand(commands) -> None:
+    resolve = commands.add_parser(
+        "resolve",
+        help="print the scenario that runs (placement, start, redundancy) as YAML",
+        description="Resolve a scenario as the factory does before building it (the task "
+        "frame of !Auto placed, the start solved by IK, the initial velocities, the "
+        "redundancy and the tool target's helper chosen) and print it as YAML: a scenario "
+        "of plain numbers that runs exactly as the given one.",
+    )
+    resolve.add_argument(
+        "scenario",
+        help="a scenario file (diagrams/plane_point.yaml) or a shipped scenario's name "
+        "(plane_point)",
+    )
+    resolve.add_argument(
+        "--scenario-name", help="the scenario to resolve, in a file holding several"
+    )
+
+
+def _Resolve(args) -> int:
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from polystab_drake.geometry import PolytopeError
+    from polystab_drake.scenarios import ScenarioError
+
+    try:
+        from polystab_drake.factory import ResolveScenario
+
+        resolved = ResolveScenario(_LoadScenarioArgument(args))
+    except (ScenarioError, PolytopeError) as error:
+        return _Fail(error)
+    except KeyboardInterrupt:
+        print("polystab: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(yaml_dump_typed(resolved), end="")
+    return 0
 
 
 def _AddReportCommand(commands) -> None:
@@ -181,31 +249,15 @@ def _Report(args) -> int:
 
 def _Run(args) -> int:
     from polystab_drake.geometry import PolytopeError
-    from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
+    from polystab_drake.scenarios import ScenarioError
     from polystab_drake.simulation import SimulationError, simulate
-
-    def fail(error) -> int:
-        message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
-        print(f"polystab: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
 
     try:
         html = CheckWritable(args.html, "--html") if args.html else None
         plot = CheckWritable(args.plot, "--plot") if args.plot else None
         if plot is not None:
             CheckPlotFormat(plot)
-        names = ScenarioNamesInFile(args.scenario)
-        if args.scenario_name is None and names != [None]:
-            raise ScenarioError(
-                f"{args.scenario} holds several scenarios: pick one with --scenario-name "
-                f"({', '.join(names)})"
-            )
-        if args.scenario_name is not None and names == [None]:
-            raise ScenarioError(
-                f"{args.scenario} holds one scenario: --scenario-name "
-                f"{args.scenario_name} does not apply"
-            )
-        scenario = LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
+        scenario = _LoadScenarioArgument(args)
         from polystab_drake.kernel_cache import AnnounceCompilation
 
         AnnounceCompilation(scenario)  # the first run after an install compiles for 10-15 s
@@ -213,7 +265,7 @@ def _Run(args) -> int:
             scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )
     except (UsageError, ScenarioError, SimulationError, PolytopeError) as error:
-        return fail(error)
+        return _Fail(error)
     except KeyboardInterrupt:  # before the simulation started: nothing to write
         print("polystab: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -227,7 +279,7 @@ def _Run(args) -> int:
             PlotRun(log, plot)
             print(f"plot            {plot}")
     except OSError as error:
-        return fail(error)
+        return _Fail(error)
     except KeyboardInterrupt:  # while drawing the figure: the recording is written
         Path(plot).unlink(missing_ok=True)  # a half-written figure is no figure
         print(f"polystab: interrupted while writing {plot} (not written)", file=sys.stderr)

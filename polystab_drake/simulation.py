@@ -41,7 +41,8 @@ class SimulationLog:
     transversal_state: np.ndarray  # (K, 2) (xi1, xi2) of the selected facet
     tangential_state: np.ndarray  # (K, 4) (eta1, eta2) of the selected facet
     polytope: Polytope
-    scenario: Scenario
+    scenario: Scenario  # the scenario as given
+    resolved_scenario: Scenario | None = None  # the one that ran (ResolveScenario)
     wall_time: float = 0.0  # seconds of wall clock the simulation took
     saturated_time: float = 0.0  # seconds during which any joint's torque was saturated
     friction_torque: np.ndarray | None = None  # (K, N) LuGre friction torques, if modelled
@@ -57,7 +58,6 @@ class SimulationLog:
     path: SurfacePath | None = None  # the surface path of path following
     reference: SurfaceReference | None = None  # the surface reference of cross-facet tracking
     interrupted: bool = False  # the run was stopped (Ctrl-C) before its end
-    resolved_scenario: Scenario | None = None  # with the placement, start and redundancy
     placement_margin: float | None = None  # task_frame: !Auto's margin (m/rad)
 
     @property
@@ -127,7 +127,7 @@ def _MakeMonitor(built, diagram):
     polytope = built.polytope
     center = polytope.vertices.mean(axis=0)
     radius = float(np.max(np.linalg.norm(polytope.vertices - center, axis=1)))
-    limit = built.scenario.divergence_distance
+    limit = built.resolved_scenario.divergence_distance
     speed_limit = 10.0 * np.abs(plant.GetVelocityUpperLimits())
     speed_limit[~np.isfinite(speed_limit)] = 1e3
     end_effector_port = diagram.GetOutputPort("end_effector_state")
@@ -334,7 +334,7 @@ def simulate(
         path=built.path,
         reference=built.reference,
         interrupted=interrupted,
-        resolved_scenario=built.scenario,
+        resolved_scenario=built.resolved_scenario,
         placement_margin=built.placement_margin,
     )
     if meshcat is not None:

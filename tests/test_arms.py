@@ -83,9 +83,9 @@ def test_null_space_posture_puts_no_acceleration_on_the_end_effector(name, arm):
     same end-effector acceleration, to 1e-9 m/s^2, at random states."""
     scenario = _OnOneFacet(name, arm)
     built = ps.BuildPolytopeStabilization(scenario)
-    q0 = np.asarray(built.scenario.initial_positions)
+    q0 = np.asarray(built.resolved_scenario.initial_positions)
     moved = dc.replace(
-        built.scenario, redundant=ps.scenarios.NullSpace(posture=list(q0 + 0.4), kp=30.0)
+        built.resolved_scenario, redundant=ps.scenarios.NullSpace(posture=list(q0 + 0.4), kp=30.0)
     )
     other = ps.BuildPolytopeStabilization(moved)
     rng = np.random.default_rng(3)

@@ -63,7 +63,8 @@ def test_built_through_the_factory_without_algebraic_loop(diagrams_dir):
     assert selector.period == 0.01 and selector.dwell_time == 0.15 and selector.epsilon == 0.01
     context = built.diagram.CreateDefaultContext()
     built.plant.SetPositions(
-        built.plant.GetMyMutableContextFromRoot(context), built.scenario.initial_positions
+        built.plant.GetMyMutableContextFromRoot(context),
+        built.resolved_scenario.initial_positions,
     )
     built.diagram.ExecuteInitializationEvents(context)
     # Starts 3 cm above the top facet: the closest-point facet.

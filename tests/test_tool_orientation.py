@@ -35,7 +35,7 @@ def _CriticallyDamped(x0, v0, pole, t):
 def _OffTarget(scenario, turn=0.25):
     """The scenario resolved (placement, IK start with the axis on its target), then started
     with the last wrist joint but one turned by `turn` rad: the axis starts off its target."""
-    resolved = ps.BuildPolytopeStabilization(scenario).scenario
+    resolved = ps.ResolveScenario(scenario)
     q0 = np.array(resolved.initial_positions)
     q0[-2] += turn
     return dc.replace(resolved, initial_positions=q0.tolist())

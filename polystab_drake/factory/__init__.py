@@ -1,7 +1,11 @@
 """The one factory: the only code that reads a `Scenario` and turns it into systems.
 
-`polystab_drake.systems` and `polystab_drake.geometry` take numbers, arrays, plants and
-polytopes; the dispatch from config type to system lives here (docs/design.md).
+Two stages (docs/design.md, "The factory in two stages"): resolve (`resolve.py`, `start.py`:
+the task frame placed, the start solved, the redundancy and the tool target's helper chosen
+-> a resolved `Scenario` of plain numbers), then build (`diagram.py`, with one ``Add...`` per
+concern in `plant.py`, `feedback.py` and `controllers.py`). `polystab_drake.systems` and
+`polystab_drake.geometry` take numbers, arrays, plants and polytopes; the dispatch from
+config type to system lives here.
 """
 
 from polystab_drake.factory.controllers import (
@@ -32,15 +36,22 @@ from polystab_drake.factory.plant import (
     AddExternalForce,
     AddJointFriction,
     AddTorqueLimits,
-    CheckDecouplingRank,
-    CheckScenarioFeasible,
     HasInertiaError,
     InertiaPerturbation,
-    InitialVelocities,
     MakeControllerModel,
     MakeControllerPlant,
     MovingLinkNames,
     PlantEffortLimits,
+)
+from polystab_drake.factory.resolve import (
+    CheckScenarioFeasible,
+    Resolution,
+    Resolve,
+    ResolveScenario,
+)
+from polystab_drake.factory.start import (
+    CheckDecouplingRank,
+    InitialVelocities,
     ResolveRedundancy,
     ResolveStart,
 )
@@ -71,7 +82,10 @@ __all__ = [
     "InertiaPerturbation",
     "MakeControllerModel",
     "MovingLinkNames",
+    "Resolution",
+    "Resolve",
     "ResolveRedundancy",
+    "ResolveScenario",
     "ResolveStart",
     "PerturbedFriction",
     "PlantEffortLimits",

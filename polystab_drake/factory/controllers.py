@@ -1,14 +1,23 @@
 """Scenario configs -> controller systems: config type -> system, in one place.
 
-Every function here takes a config dataclass of `polystab_drake.scenarios` and returns a
-`LeafSystem` of `polystab_drake.systems` (or adds one to a builder). The systems take
-numbers, arrays and polytopes only, so a user can build any of them without a scenario.
+Each ``Make...`` takes a config dataclass of `polystab_drake.scenarios` and returns a
+`LeafSystem` of `polystab_drake.systems`; the systems take numbers, arrays and polytopes
+only, so a user can build any of them without a scenario. Each ``Add...`` adds one concern
+to a builder, wired to the feedback linearization, and returns the ports it creates
+(build stage, `diagram.py`):
+
+    facet source (constant or selector) -> facet
+    transversal_state -> transversal law -> transversal_command
+    tangential_state -> tangential law -> tangential_command  (path, reference, tracking)
+    orientation_state -> orientation PD -> orientation_command  (tool_orientation)
+    redundant_state -> redundant PD -> redundant_command
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.primitives import Adder, ConstantVectorSource
 
 from polystab_drake import scenarios as schema
 from polystab_drake.geometry import Polytope
@@ -19,9 +28,12 @@ from polystab_drake.systems.controllers import (
     TangentialPointController,
     TransversalStateFeedback,
 )
+from polystab_drake.systems.facet_signal import PackPolytopeFacet
+from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.path_following import NestedPathFollowing
 from polystab_drake.systems.robust import TransversalLyapunovRedesign, TransversalPID
 from polystab_drake.systems.selector import FacetSelector
+from polystab_drake.systems.tool_orientation import FacetNormalBlend
 from polystab_drake.systems.tracking import (
     ExosystemTracking,
     StraightLineExosystem,
@@ -30,7 +42,7 @@ from polystab_drake.systems.tracking import (
     SurfaceReferenceError,
 )
 
-from .parts import MakeSurfacePath
+from .parts import FixedFacetIndex, MakeSurfacePath
 
 
 def MakeTransversalController(config, control_period: float) -> LeafSystem:
@@ -173,3 +185,180 @@ def AddFacetSelector(
     )
     builder.Connect(end_effector_state, selector.get_end_effector_state_input_port())
     return selector
+
+
+def AddFacetSource(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    polytope: Polytope,
+    linearization: TransverseFeedbackLinearization,
+) -> tuple[OutputPort, OutputPort | None]:
+    """The facet signal into the feedback linearization, from ``facet_selector``: a constant
+    for a fixed facet, else the switching `FacetSelector` reading the end-effector state.
+    Returns (facet, the selector's switch count or None)."""
+    fixed_facet = FixedFacetIndex(scenario, polytope)
+    if fixed_facet is not None:
+        source = builder.AddNamedSystem(
+            "facet_selector", ConstantVectorSource(PackPolytopeFacet(polytope, fixed_facet))
+        )
+        facet, switch_count = source.get_output_port(), None
+    else:
+        end_effector_state = linearization.get_end_effector_state_output_port()
+        selector = AddFacetSelector(builder, scenario, polytope, end_effector_state)
+        facet, switch_count = (
+            selector.get_facet_output_port(),
+            selector.get_switch_count_output_port(),
+        )
+    builder.Connect(facet, linearization.get_facet_input_port())
+    return facet, switch_count
+
+
+def AddTransversalLaw(
+    builder: DiagramBuilder, scenario: Scenario, facet: OutputPort
+) -> LeafSystem:
+    """Adds ``transversal_controller`` (reading the facet if it resets on a switch); its state
+    and command are wired by `ConnectTransversal`."""
+    transversal = builder.AddNamedSystem(
+        "transversal_controller",
+        MakeTransversalController(scenario.transversal, scenario.control_period),
+    )
+    if transversal.HasInputPort("facet"):
+        builder.Connect(facet, transversal.GetInputPort("facet"))
+    return transversal
+
+
+def AddTangentialLaw(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    polytope: Polytope,
+    linearization: TransverseFeedbackLinearization,
+    facet: OutputPort,
+    path=None,
+    reference=None,
+) -> LeafSystem:
+    """Adds ``tangential_controller`` between the linearization's tangential state and
+    command (reading the facet if it needs it); its logged outputs: `TangentialSignals`."""
+    tangential = builder.AddNamedSystem(
+        "tangential_controller",
+        MakeTangentialController(
+            scenario.tangential,
+            polytope,
+            FixedFacetIndex(scenario, polytope),
+            scenario.control_period,
+            path=path,
+            reference=reference,
+        ),
+    )
+    builder.Connect(
+        linearization.get_tangential_state_output_port(),
+        tangential.GetInputPort("tangential_state"),
+    )
+    if tangential.HasInputPort("facet"):
+        builder.Connect(facet, tangential.GetInputPort("facet"))
+    builder.Connect(
+        tangential.GetOutputPort("tangential_command"),
+        linearization.get_tangential_command_input_port(),
+    )
+    return tangential
+
+
+def TangentialSignals(tangential: LeafSystem) -> dict[str, OutputPort]:
+    """The tangential law's logged signals (`SIGNALS` names) it has: path following's
+    ``path_state``, tracking's ``tracking_reference`` and ``tracking_error``."""
+    signals = {}
+    for signal, port in (
+        ("path_state", "path_state"),
+        ("tracking_reference", "reference"),
+        ("tracking_error", "tracking_error"),
+    ):
+        if tangential.HasOutputPort(port):
+            signals[signal] = tangential.GetOutputPort(port)
+    return signals
+
+
+def ConnectTransversal(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    linearization: TransverseFeedbackLinearization,
+    transversal: LeafSystem,
+    tangential: LeafSystem,
+) -> OutputPort | None:
+    """transversal_state -> transversal controller -> transversal_command; for surface tracking
+    with `transversal_reference`, through the reference's normal part (the controller sees
+    the error to the reference, and a rddot is added to its command). Returns that error's
+    port, or None."""
+    state = linearization.get_transversal_state_output_port()
+    command = transversal.GetOutputPort("transversal_command")
+    config = scenario.tangential
+    if (
+        isinstance(config, schema.Tracking)
+        and config.transversal_reference
+        and tangential.HasOutputPort("transversal_error")
+    ):
+        builder.Connect(state, tangential.GetInputPort("transversal_state"))
+        state = tangential.GetOutputPort("transversal_error")
+        feedforward = builder.AddNamedSystem("transversal_feedforward", Adder(2, 1))
+        builder.Connect(command, feedforward.get_input_port(0))
+        builder.Connect(
+            tangential.GetOutputPort("transversal_feedforward"), feedforward.get_input_port(1)
+        )
+        command = feedforward.get_output_port()
+        error = state
+    else:
+        error = None
+    builder.Connect(state, transversal.GetInputPort("transversal_state"))
+    builder.Connect(command, linearization.get_transversal_command_input_port())
+    return error
+
+
+def AddToolAxisLaw(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    linearization: TransverseFeedbackLinearization,
+    facet: OutputPort,
+) -> dict[str, OutputPort]:
+    """With a tool axis, the PD on its two angles (``orientation_controller``) and, for a
+    per-facet target blended after a switch, ``tool_target_blend`` reading the facet.
+    Returns the logged signals (``orientation_state``, ``tool_axis``, ``tool_target``), or
+    none without a tool axis."""
+    if not linearization.has_tool_axis():
+        return {}
+    config = scenario.tool_orientation
+    orientation = builder.AddNamedSystem(
+        "orientation_controller", RedundantJointPD([0.0, 0.0], config.kp, config.kd)
+    )
+    builder.Connect(
+        linearization.GetOutputPort("orientation_state"),
+        orientation.get_redundant_state_input_port(),
+    )
+    builder.Connect(
+        orientation.get_redundant_command_output_port(),
+        linearization.GetInputPort("orientation_command"),
+    )
+    if linearization.get_tool_target_signal_input_port() is not None:
+        blend = builder.AddNamedSystem(
+            "tool_target_blend", FacetNormalBlend(SelectorPeriod(scenario), config.blend_time)
+        )
+        builder.Connect(facet, blend.get_facet_input_port())
+        builder.Connect(
+            blend.get_blend_output_port(), linearization.get_tool_target_signal_input_port()
+        )
+    return {
+        name: linearization.GetOutputPort(name)
+        for name in ("orientation_state", "tool_axis", "tool_target")
+    }
+
+
+def AddRedundantLaw(
+    builder: DiagramBuilder, scenario: Scenario, linearization: TransverseFeedbackLinearization
+) -> OutputPort:
+    """Adds ``redundant_controller`` (`MakeRedundantController`) between the linearization's
+    redundant state and command; returns its command."""
+    redundant = builder.AddNamedSystem("redundant_controller", MakeRedundantController(scenario))
+    builder.Connect(
+        linearization.get_redundant_state_output_port(),
+        redundant.get_redundant_state_input_port(),
+    )
+    command = redundant.get_redundant_command_output_port()
+    builder.Connect(command, linearization.get_redundant_command_input_port())
+    return command

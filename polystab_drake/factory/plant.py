@@ -1,63 +1,64 @@
 """The arm and what sits between the controller and it: the plant with the scenario's start
-as its default, torque limits, LuGre joint friction, an external push; and the checks that
-name an infeasible scenario before it runs.
+as its default, the zero-order hold (and a computation delay), torque limits, LuGre joint
+friction, an external push; the controller's nominal model of the arm.
 
-    controller torque -> zero-order hold -> [Saturation at the effort limits]
-        -> [LuGre: applied = tau - tau_F(qdot, z)] -> plant actuation
+    controller torque -> zero-order hold [-> computation-delay hold]
+        -> [Saturation at the effort limits] -> [LuGre: applied = tau - tau_F(qdot, z)]
+        -> plant actuation
 
 The controller does not know the friction: it feedback-linearizes the nominal plant.
 """
 
 from __future__ import annotations
 
-import dataclasses as dc
+from typing import NamedTuple
 
 import numpy as np
-from pydrake.geometry import Cylinder, Sphere
+from pydrake.geometry import Cylinder, SceneGraph, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder, OutputPort
-from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation, ZeroOrderHold
 
 from polystab_drake import scenarios as schema
-from polystab_drake.arm_model import AddArmFromFile, ArmModel, ArmModelError, CheckMassMatrix
-from polystab_drake.geometry import Polytope
-from polystab_drake.placement import (
-    ArmReach,
-    ArmTask,
-    PlacementError,
-    PlacePart,
-    SolveInitialPositions,
-)
-from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateForArm
+from polystab_drake.arm_model import AddArmFromFile, ArmModel, ArmModelError
+from polystab_drake.scenarios import Scenario, ScenarioError, ValidateForArm
 from polystab_drake.systems.disturbance import EndEffectorForce
-from polystab_drake.systems.feedback_linearization import CalcTaskKinematics, DecouplingMatrix
 from polystab_drake.systems.friction import (
     LuGreFriction,
     MakeLuGreFrictionSymbolic,
     MakeVelocitySelector,
 )
-from polystab_drake.systems.tool_orientation import ToolAxisRateRows, ToolTargetError
 
-from .parts import (
-    FixedFacetIndex,
-    LuGreJointParameters,
-    MakeToolTarget,
-    RestFacetSignal,
-    StartToolDirection,
-    TaskFrameTransform,
-)
+from .parts import LuGreJointParameters
 
 
-def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
-    """Adds the scenario's arm (a MultibodyPlant and its SceneGraph), finalized. Returns
-    (plant, scene_graph, arm model, controller's plant, controller's arm model);
-    `ResolveStart` then sets the start as the defaults.
+class ArmPlant(NamedTuple):
+    """The simulated arm in the diagram and the controller's model of it."""
+
+    plant: MultibodyPlant
+    """The simulated arm (perturbed with an inertia `uncertainty`)."""
+    scene_graph: SceneGraph
+    arm: ArmModel
+    """The simulated arm's frames and joints."""
+    model: MultibodyPlant
+    """The controller's model: `plant` itself, or the nominal arm in no diagram."""
+    model_arm: ArmModel
+    """The model's frames and joints."""
+
+
+def AddArmPlant(
+    builder: DiagramBuilder, scenario: Scenario, nominal: tuple | None = None
+) -> ArmPlant:
+    """Adds the arm of a resolved `scenario` (a MultibodyPlant and its SceneGraph, named
+    ``plant`` and ``scene_graph``), finalized, its default positions the start (so the
+    diagram's default context is the experiment's start).
 
     This is the simulated arm: with an `uncertainty` that changes the links' masses or
     centres of mass, the perturbed arm (its model file rewritten, so its default parameters
     are the perturbed ones), and the controller's model is a second, nominal plant
-    (`MakeControllerModel`); otherwise the controller reads the simulated plant itself.
+    (`nominal`, the compute stage's, or `MakeControllerModel`'s); otherwise the controller
+    reads the simulated plant itself.
 
     Raises:
         ScenarioError: the arm cannot be loaded (the message names the key: ``arm.filename``,
@@ -67,21 +68,29 @@ def AddArmPlant(builder: DiagramBuilder, scenario: Scenario):
     perturbation = None
     model = model_arm = None
     if HasInertiaError(scenario.uncertainty):
-        model, model_arm = MakeControllerModel(scenario)
+        model, model_arm = nominal if nominal is not None else MakeControllerModel(scenario)
         perturbation = InertiaPerturbation(scenario.uncertainty, MovingLinkNames(model, model_arm))
     arm = _LoadArm(plant, scenario, perturbation)
     if scenario.tool_orientation is not None:
         AddToolAxisGeometry(plant, arm, scenario.tool_orientation.axis)
     plant.Finalize()
+    start = np.asarray(scenario.initial_positions, dtype=float)
+    plant.SetDefaultPositions(start)
+    if model is None:
+        return ArmPlant(plant, scene_graph, arm, plant, arm)
+    model.SetDefaultPositions(start)
+    return ArmPlant(plant, scene_graph, arm, model, model_arm)
+
+
+def CheckFullyActuated(scenario: Scenario, plant: MultibodyPlant) -> None:
+    """Raises a `ScenarioError` unless the arm has one actuator per joint and the scenario's
+    per-joint lists (``initial_positions``, ``redundant.joints``, ...) fit its joints."""
     if plant.num_actuators() != plant.num_velocities():
         raise ScenarioError(
             f"scenario {scenario.name!r}: arm: {plant.num_velocities()} joints but "
             f"{plant.num_actuators()} actuators: the arm must be fully actuated"
         )
     ValidateForArm(scenario, plant.num_positions(), where=f"scenario {scenario.name!r}")
-    if model is None:
-        model, model_arm = plant, arm
-    return plant, scene_graph, arm, model, model_arm
 
 
 TOOL_AXIS_LENGTH = 0.08
@@ -105,159 +114,6 @@ def AddToolAxisGeometry(plant: MultibodyPlant, arm: ArmModel, axis) -> None:
     plant.RegisterVisualGeometry(
         body, X_BF.multiply(RigidTransform(tip_F)), Sphere(0.007), "tool_tip", orange
     )
-
-
-def ResolveRedundancy(scenario: Scenario, num_joints: int):
-    """The scenario's redundancy, or the default: our arm's wrist PD, no redundancy for
-    N = 3, the null-space posture for any other arm."""
-    if scenario.redundant is not None:
-        return scenario.redundant
-    if num_joints == 3:
-        return schema.SelectedJoints(joints=[])
-    if schema.IsOurArm(scenario.arm):
-        return schema.SelectedJoints()
-    return schema.NullSpace()
-
-
-def _ArmTask(plant, arm: ArmModel, redundancy, positions=None) -> ArmTask:
-    held = list(redundancy.joints) if isinstance(redundancy, schema.SelectedJoints) else []
-    if isinstance(redundancy, schema.SelectedJoints) and redundancy.setpoints is not None:
-        held_positions = np.asarray(redundancy.setpoints, dtype=float)
-    elif positions is not None:
-        held_positions = np.asarray(positions, dtype=float)[held]
-    else:
-        held_positions = np.zeros(len(held))
-    return ArmTask(plant, arm.end_effector_frame, arm.end_effector_offset, held, held_positions)
-
-
-def PartSamplePoints(
-    polytope: Polytope, count: int, path=None, facet: int | None = None
-) -> np.ndarray:
-    """Points of the part for the placement margin, spread over it (farthest-point order):
-    the facet centroids and vertices, or only `facet`'s polygon (a fixed facet: the rest of
-    the part is never touched), plus the path's samples when there is one."""
-    if facet is not None:
-        loop = polytope.vertices[polytope.facet_vertices(facet)]
-        center = loop.mean(axis=0)
-        candidates = np.vstack(
-            [center, loop, 0.5 * (loop + center), 0.5 * (loop + np.roll(loop, 1, 0))]
-        )
-    else:
-        candidates = np.vstack([polytope.facet_centroids, polytope.vertices])
-    if len(candidates) > 4000:
-        candidates = candidates[np.random.default_rng(0).choice(len(candidates), 4000, False)]
-    chosen = [int(np.argmax(np.linalg.norm(candidates - candidates.mean(axis=0), axis=1)))]
-    distance = np.linalg.norm(candidates - candidates[chosen[0]], axis=1)
-    while len(chosen) < min(count, len(candidates)):
-        chosen.append(int(np.argmax(distance)))
-        distance = np.minimum(
-            distance, np.linalg.norm(candidates - candidates[chosen[-1]], axis=1)
-        )
-    points = candidates[chosen]
-    if path is not None:
-        samples = path.Sample()
-        points = np.vstack([points, samples[:: max(1, len(samples) // count)]])
-    return points
-
-
-def ResolveStart(
-    scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, polytope: Polytope, path=None
-):
-    """(resolved scenario, placement margin or None): the task frame placed (``!Auto``), the
-    initial positions solved (``initial_end_effector_position``), the redundancy resolved;
-    the plant's default positions set to the start.
-
-    Raises:
-        ScenarioError: no placement reaches the part, IK cannot reach the start, or the
-            scenario gives no start; with the distance or margin.
-    """
-    name = f"scenario {scenario.name!r}"
-    num_joints = plant.num_positions()
-    redundancy = ResolveRedundancy(scenario, num_joints)
-    context = plant.CreateDefaultContext()
-    task = _ArmTask(plant, arm, redundancy, scenario.initial_positions)
-    posture = task.DefaultPosture()
-    if isinstance(redundancy, schema.NullSpace) and redundancy.posture is not None:
-        posture = np.asarray(redundancy.posture, dtype=float)
-    elif scenario.initial_positions is not None:
-        posture = np.asarray(scenario.initial_positions, dtype=float)
-    frame = scenario.task_frame
-    margin = None
-    orientation = scenario.tool_orientation
-    tool_target = None if orientation is None else MakeToolTarget(orientation, polytope)
-    fixed_facet = FixedFacetIndex(scenario, polytope)
-
-    def StartDirection(y):
-        try:
-            return StartToolDirection(tool_target, polytope, y, fixed_facet)
-        except ToolTargetError as error:
-            raise ScenarioError(f"{name}: tool_orientation: {error}") from error
-
-    if tool_target is not None and scenario.initial_end_effector_position is not None:
-        StartDirection(scenario.initial_end_effector_position)
-    if isinstance(frame, schema.Auto):
-        R_WT = RotationMatrix(RollPitchYaw(np.radians(frame.rpy_degrees)))
-        points = PartSamplePoints(polytope, frame.samples, path, fixed_facet)
-        directions = None
-        if tool_target is not None:
-            # The axis held along each point's target too: on the path's points only when
-            # there is a path (the rest of the part is never touched).
-            task.tool_axis = np.asarray(orientation.axis, float) / np.linalg.norm(orientation.axis)
-            if path is not None:
-                samples = path.Sample()
-                points = samples[:: max(1, len(samples) // frame.samples)]
-            directions = np.array([StartDirection(p) for p in points])
-        try:
-            X_WT, margin = PlacePart(
-                task, context, points, R_WT, posture, frame.min_margin, directions
-            )
-        except PlacementError as error:
-            raise ScenarioError(f"{name}: task_frame: !Auto: {error}") from error
-        frame = schema.TaskFrame(
-            translation=[float(x) for x in X_WT.translation()],
-            rpy_degrees=list(frame.rpy_degrees),
-        )
-    X_WT = TaskFrameTransform(dc.replace(scenario, task_frame=frame))
-    if scenario.initial_positions is not None:
-        q0 = np.asarray(scenario.initial_positions, dtype=float)
-    elif scenario.initial_end_effector_position is not None:
-        start = np.asarray(scenario.initial_end_effector_position, float)
-        target_W = X_WT.multiply(start)
-        axis = None
-        if tool_target is not None:  # the tool axis starts on its target too
-            direction = StartDirection(start)
-            axis = (orientation.axis, X_WT.rotation().matrix() @ direction)
-        try:
-            q0 = SolveInitialPositions(task, context, target_W, posture, axis=axis)
-        except PlacementError as error:
-            raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
-    elif schema.IsOurArm(scenario.arm):
-        q0 = np.asarray(schema.OUR_ARM_START, dtype=float)
-    else:
-        raise ScenarioError(
-            f"{name}: initial_positions: give the start, as initial_positions (one angle per "
-            f"joint, {num_joints}) or initial_end_effector_position (task frame)"
-        )
-    plant.SetDefaultPositions(q0)
-    try:
-        CheckMassMatrix(plant, plant.CreateDefaultContext(), arm.model_instance)
-    except ArmModelError as error:
-        raise ScenarioError(f"{name}: arm: {error}") from error
-    if isinstance(orientation, schema.NormalToFacet) and orientation.tilt_towards is None:
-        # the helper direction picked at the start, recorded in the resolved scenario
-        if tool_target.helper is None:
-            plant.SetPositions(context, q0)
-            StartDirection(_EndEffectorInTask(plant, arm, context, X_WT))
-        orientation = dc.replace(orientation, tilt_towards=[float(x) for x in tool_target.helper])
-    resolved = dc.replace(
-        scenario,
-        tool_orientation=orientation,
-        task_frame=frame,
-        initial_positions=[float(x) for x in q0],
-        initial_end_effector_position=None,
-        redundant=redundancy,
-    )
-    return resolved, margin
 
 
 def HasInertiaError(uncertainty) -> bool:
@@ -336,142 +192,34 @@ def MakeControllerPlant(scenario: Scenario) -> MultibodyPlant:
     return plant
 
 
-def InitialVelocities(
+def AddControlHold(
+    builder: DiagramBuilder,
     scenario: Scenario,
     plant: MultibodyPlant,
-    arm: ArmModel,
-    X_WT: RigidTransform,
-    polytope: Polytope | None = None,
-) -> np.ndarray:
-    """The joint velocities at t = 0: `initial_velocities`, or the ones that give the
-    end-effector `initial_end_effector_velocity` (task frame): with selected joints at rest
-    (D v = (ydot, 0), D = [J; S]), or the least-norm ones (null space), with a held tool
-    axis (and the `polytope`) also turning with its target."""
-    if scenario.initial_end_effector_velocity is None:
-        if scenario.initial_velocities is None:
-            return np.zeros(plant.num_velocities())
-        return np.asarray(scenario.initial_velocities, dtype=float)
-    context = plant.CreateDefaultContext()
-    ydot = np.asarray(scenario.initial_end_effector_velocity, dtype=float)
-    if isinstance(scenario.redundant, schema.NullSpace):
-        jacobian = _Kinematics(plant, arm, context, X_WT).jacobian
-        if polytope is not None and scenario.tool_orientation is not None:
-            # the tool axis starts moving with its target: theta' = R v = 0
-            jacobian = np.vstack(
-                [jacobian, _ToolAxisRates(scenario, plant, arm, context, X_WT, polytope)]
-            )
-            ydot = np.concatenate([ydot, np.zeros(2)])
-        return np.linalg.lstsq(jacobian, ydot, rcond=None)[0]
-    decoupling = _Decoupling(scenario, plant, arm, context, X_WT)
-    rhs = np.concatenate([ydot, np.zeros(len(scenario.redundant.joints))])
-    return np.linalg.solve(decoupling, rhs)
-
-
-def _ToolAxisRates(scenario, plant, arm: ArmModel, plant_context, X_WT, polytope) -> np.ndarray:
-    """`ToolAxisRateRows` at the start, on the facet nearest the start (or the fixed one)."""
-    target = MakeToolTarget(scenario.tool_orientation, polytope)
-    y0 = _EndEffectorInTask(plant, arm, plant_context, X_WT)
-    signal = RestFacetSignal(polytope, y0, FixedFacetIndex(scenario, polytope))
-    return ToolAxisRateRows(
-        plant,
-        plant_context,
-        arm.end_effector_frame,
-        np.asarray(arm.end_effector_offset, dtype=float).reshape(3),
-        np.asarray(scenario.tool_orientation.axis, float)
-        / np.linalg.norm(scenario.tool_orientation.axis),
-        X_WT.inverse(),
-        target.RestSignal(signal),
-        target,
+    torque_output: OutputPort,
+    held_torque_input: InputPort | None = None,
+) -> OutputPort:
+    """With sampled control (``control_period`` > 0), the controller's torque held over each
+    period (``zero_order_hold``), and with ``computation_delay`` 1 held one period more
+    (``computation_delay_hold``); the torque the plant side receives. `held_torque_input`
+    (the state predictor's) reads the first hold's torque: the torque acting over the
+    coming period, not yet taken over by the delay's hold."""
+    period = scenario.control_period
+    if period <= 0:
+        return torque_output
+    hold = builder.AddNamedSystem("zero_order_hold", ZeroOrderHold(period, plant.num_actuators()))
+    builder.Connect(torque_output, hold.get_input_port())
+    torque_output = hold.get_output_port()
+    if not scenario.computation_delay:
+        return torque_output
+    # A second hold samples the first's output before it updates: one period later.
+    delay = builder.AddNamedSystem(
+        "computation_delay_hold", ZeroOrderHold(period, plant.num_actuators())
     )
-
-
-def _EndEffectorInTask(plant, arm: ArmModel, plant_context, X_WT) -> np.ndarray:
-    """y (task frame) at the plant context's positions."""
-    p_FE = np.asarray(arm.end_effector_offset, dtype=float).reshape(3, 1)
-    y_W = plant.CalcPointsPositions(
-        plant_context, arm.end_effector_frame, p_FE, plant.world_frame()
-    )
-    return X_WT.inverse().multiply(y_W[:, 0])
-
-
-def _Kinematics(plant, arm: ArmModel, plant_context, X_WT):
-    return CalcTaskKinematics(
-        plant,
-        plant_context,
-        arm.end_effector_frame,
-        arm.end_effector_offset.reshape(3, 1),
-        X_WT.inverse(),
-    )
-
-
-def _Decoupling(scenario, plant, arm, plant_context, X_WT) -> np.ndarray:
-    jacobian = _Kinematics(plant, arm, plant_context, X_WT).jacobian
-    if isinstance(scenario.redundant, schema.NullSpace):
-        return jacobian
-    return DecouplingMatrix(jacobian, scenario.redundant.joints)
-
-
-def CheckDecouplingRank(scenario, plant, arm, plant_context, X_WT, what: str) -> float:
-    """The decoupling matrix's smallest singular value at `plant_context` ([J; S], or J for
-    the null-space redundancy).
-
-    Raises:
-        ScenarioError: it is below `scenario.min_singular_value` (the Jacobian loses rank).
-    """
-    decoupling = _Decoupling(scenario, plant, arm, plant_context, X_WT)
-    smallest = float(np.linalg.svd(decoupling, compute_uv=False)[-1])
-    if smallest < scenario.min_singular_value:
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: at {what} the Jacobian loses rank: the decoupling "
-            f"matrix has smallest singular value {smallest:.2e} (< min_singular_value "
-            f"{scenario.min_singular_value:.1e})"
-        )
-    return smallest
-
-
-def CheckScenarioFeasible(
-    scenario: Scenario,
-    plant: MultibodyPlant,
-    arm: ArmModel,
-    polytope: Polytope,
-    X_WT: RigidTransform,
-) -> None:
-    """Named errors before simulating (on the resolved scenario): polytope out of reach,
-    singular initial pose or target.
-
-    Raises:
-        ScenarioError: with the distance or singular value that fails.
-    """
-    context = plant.CreateDefaultContext()
-    q0 = np.asarray(scenario.initial_positions, dtype=float)
-    task = _ArmTask(plant, arm, scenario.redundant, q0)
-    shoulder_W, reach = ArmReach(task, context)
-    shoulder_T = X_WT.inverse().multiply(shoulder_W)
-    gap = 0.0 if polytope.contains(shoulder_T) else float(polytope.distance_to_surface(shoulder_T))
-    if gap > reach:
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: the polytope lies outside the arm's reach: its "
-            f"nearest point is {gap:.3f} m from the shoulder, the arm reaches {reach:.3f} m"
-        )
-    CheckDecouplingRank(scenario, plant, arm, context, X_WT, "the initial pose")
-    if isinstance(scenario.tangential, PointTarget):
-        target_W = X_WT.multiply(np.asarray(scenario.tangential.target, dtype=float))
-        if np.linalg.norm(target_W - shoulder_W) > reach:
-            raise ScenarioError(
-                f"scenario {scenario.name!r}: tangential.target {scenario.tangential.target} "
-                f"is {np.linalg.norm(target_W - shoulder_W):.3f} m from the shoulder; the arm "
-                f"reaches {reach:.3f} m"
-            )
-        try:
-            q_target = SolveInitialPositions(task, context, target_W, q0)
-        except PlacementError as error:
-            raise ScenarioError(
-                f"scenario {scenario.name!r}: tangential.target: {error}"
-            ) from error
-        plant.SetPositions(context, q_target)
-        CheckDecouplingRank(
-            scenario, plant, arm, context, X_WT, f"the target {scenario.tangential.target}"
-        )
+    builder.Connect(torque_output, delay.get_input_port())
+    if held_torque_input is not None:
+        builder.Connect(torque_output, held_torque_input)
+    return delay.get_output_port()
 
 
 def PlantEffortLimits(plant: MultibodyPlant) -> np.ndarray:

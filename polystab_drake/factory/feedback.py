@@ -1,0 +1,126 @@
+"""The feedback linearization and the state it reads, from a resolved scenario:
+
+    plant state -> [measurement: noise, delay] -> [state_predictor: one period ahead]
+        -> feedback_linearization (the model's torque, tool axis with tool_orientation)
+
+One `Add...` per concern, each adding its systems to a builder and returning the ports it
+creates (build stage, `diagram.py`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+
+from polystab_drake import scenarios as schema
+from polystab_drake.geometry import Polytope
+from polystab_drake.scenarios import Scenario
+from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
+from polystab_drake.systems.measurement import MeasuredState
+from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
+
+from .parts import MakeToolTarget
+from .plant import ArmPlant
+
+
+def AddFeedbackLinearization(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    arm_plant: ArmPlant,
+    X_WT: RigidTransform,
+    polytope: Polytope,
+) -> TransverseFeedbackLinearization:
+    """Adds ``feedback_linearization`` on the controller's model: the decoupling of the
+    resolved redundancy, the held torque of sampled-data control, the tool axis and its
+    delay-compensated evaluation time with `tool_orientation`. Its ports are wired by the
+    laws' `Add...` functions."""
+    control_period = scenario.control_period
+    null_space = isinstance(scenario.redundant, schema.NullSpace)
+    tool_time = {}
+    if (
+        scenario.tool_orientation is not None
+        and scenario.computation_delay
+        and scenario.delay_compensation
+    ):
+        tool_time = {"tool_time_offset": control_period}
+    return builder.AddNamedSystem(
+        "feedback_linearization",
+        TransverseFeedbackLinearization(
+            arm_plant.model,
+            arm_plant.model_arm.end_effector_frame,
+            X_WT,
+            redundant_joints=[] if null_space else scenario.redundant.joints,
+            p_FE=arm_plant.arm.end_effector_offset,
+            min_singular_value=scenario.min_singular_value,
+            null_space=null_space,
+            # sampled-data control: the held torque from mid-period model terms
+            sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
+            **ToolAxisArguments(scenario.tool_orientation, polytope),
+            **tool_time,
+        ),
+    )
+
+
+def ToolAxisArguments(config, polytope) -> dict:
+    """The feedback linearization's tool-axis arguments of a (resolved) `tool_orientation`
+    config."""
+    if config is None:
+        return {}
+    return {"tool_axis": config.axis, "tool_target": MakeToolTarget(config, polytope)}
+
+
+def AddMeasurement(
+    builder: DiagramBuilder, scenario: Scenario, plant, period: float
+) -> OutputPort | None:
+    """With measurement noise or delay (`uncertainty`), a `MeasuredState` (``measurement``)
+    sampling the plant's state every `period`, and its output port; else None (the
+    controller reads the plant's state)."""
+    uncertainty = scenario.uncertainty
+    state = plant.get_state_output_port()
+    if uncertainty is None or not (
+        uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0 or uncertainty.delay > 0
+    ):
+        return None
+    delay_steps = 0
+    if uncertainty.delay > 0:
+        delay_steps = max(1, int(round(uncertainty.delay / period)))
+    initial_state = np.concatenate([scenario.initial_positions, scenario.initial_velocities])
+    measurement = builder.AddNamedSystem(
+        "measurement",
+        MeasuredState(
+            initial_state,
+            period,
+            delay_steps=delay_steps,
+            position_noise=uncertainty.position_noise,
+            velocity_noise=uncertainty.velocity_noise,
+            seed=uncertainty.noise_seed,
+        ),
+    )
+    builder.Connect(state, measurement.get_arm_state_input_port())
+    return measurement.get_measured_state_output_port()
+
+
+def AddStatePredictor(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    model,
+    state: OutputPort,
+    linearization: TransverseFeedbackLinearization,
+) -> InputPort | None:
+    """Connects the controller's `state` (the plant's or the measured one) to the feedback
+    linearization: with a one-sample computation delay and its compensation through a
+    ``state_predictor`` (the state one period ahead, docs/sampled_data.md), whose held-torque
+    input it returns (`AddControlHold` wires it); else directly (None)."""
+    if not (scenario.computation_delay and scenario.delay_compensation):
+        builder.Connect(state, linearization.get_arm_state_input_port())
+        return None
+    predictor = builder.AddNamedSystem(
+        "state_predictor", OnePeriodStatePredictor(model, scenario.control_period)
+    )
+    builder.Connect(state, predictor.get_arm_state_input_port())
+    builder.Connect(
+        predictor.get_predicted_arm_state_output_port(),
+        linearization.get_arm_state_input_port(),
+    )
+    return predictor.get_held_torque_input_port()

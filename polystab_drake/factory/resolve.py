@@ -1,0 +1,156 @@
+"""The compute stage of the factory: a scenario as given -> a resolved `Scenario` of plain
+numbers, what the build stage (`diagram.py`) builds from.
+
+    given scenario --ValidateScenario--> controller plant (kinematics, no diagram)
+        -> task frame placed (``!Auto``), start solved, redundancy and tool helper chosen
+           (`start.ResolveStart`)
+        -> reach and rank checked at the start and the target (`CheckScenarioFeasible`)
+        -> initial velocities as numbers (`start.InitialVelocities`)
+        = resolved scenario: an explicit `TaskFrame`, `initial_positions`,
+          `initial_velocities`, `redundant`, the ``tilt_towards`` of ``!NormalToFacet``
+
+Resolving is pure (no `DiagramBuilder`) and idempotent: a resolved scenario resolves to
+itself, so ``polystab resolve`` prints a scenario that runs exactly as the given one.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+
+from polystab_drake import scenarios as schema
+from polystab_drake.arm_model import ArmModel
+from polystab_drake.geometry import Polytope
+from polystab_drake.paths import SurfacePath
+from polystab_drake.placement import ArmReach, PlacementError, SolveInitialPositions
+from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateScenario
+from polystab_drake.systems.tracking import SurfaceReference
+
+from .controllers import MakeSurfaceReference
+from .parts import FixedFacetIndex, MakePolytope, MakeSurfacePath, TaskFrameTransform
+from .plant import CheckFullyActuated, MakeControllerModel
+from .start import CheckDecouplingRank, InitialVelocities, MakeArmTask, ResolveStart
+
+
+@dc.dataclass
+class Resolution:
+    """What the compute stage found, and the objects it made on the way, so the build stage
+    makes none of them twice.
+
+    Attributes:
+        scenario: the scenario as given.
+        resolved_scenario: the scenario that runs (`ResolveScenario`).
+        polytope: the part, task frame.
+        path: the surface path of path following (None otherwise).
+        reference: the surface reference of cross-facet tracking (None otherwise).
+        placement_margin: with ``task_frame: !Auto``, the margin found (m/rad), else None.
+        model: the controller's nominal model of the arm (plant, arm model), finalized, in no
+            diagram, its default positions the start.
+    """
+
+    scenario: Scenario
+    resolved_scenario: Scenario
+    polytope: Polytope
+    path: SurfacePath | None = None
+    reference: SurfaceReference | None = None
+    placement_margin: float | None = None
+    model: tuple[MultibodyPlant, ArmModel] | None = None
+
+
+def Resolve(scenario: Scenario, polytope: Polytope | None = None) -> Resolution:
+    """The compute stage: validates `scenario` and resolves it (`ResolveScenario`).
+
+    Args:
+        scenario: the experiment as given; validated here (`ValidateScenario`), so a
+            scenario built or changed in code is checked as a loaded one is.
+        polytope: the scenario's polytope if the caller built it already.
+
+    Raises:
+        ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
+    """
+    ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
+    plant, arm = MakeControllerModel(scenario)
+    CheckFullyActuated(scenario, plant)
+    polytope = polytope if polytope is not None else MakePolytope(scenario)
+    path = reference = None
+    config = scenario.tangential
+    if isinstance(config, schema.PathFollowing):
+        path = MakeSurfacePath(config.path, polytope)
+    if isinstance(config, schema.Tracking) and config.way_points is not None:
+        reference = MakeSurfaceReference(config, polytope)
+    FixedFacetIndex(scenario, polytope)  # a facet that does not exist, named before IK
+    resolved, margin = ResolveStart(scenario, plant, arm, polytope, path)
+    X_WT = TaskFrameTransform(resolved)
+    CheckScenarioFeasible(resolved, plant, arm, polytope, X_WT)
+    velocities = InitialVelocities(resolved, plant, arm, X_WT, polytope)
+    resolved = dc.replace(
+        resolved,
+        initial_velocities=[float(v) for v in velocities],
+        initial_end_effector_velocity=None,
+    )
+    return Resolution(scenario, resolved, polytope, path, reference, margin, (plant, arm))
+
+
+def ResolveScenario(scenario: Scenario, polytope: Polytope | None = None) -> Scenario:
+    """The scenario that runs: `scenario` with every computed choice made, as plain numbers.
+
+    The task frame is an explicit ``TaskFrame`` (``!Auto`` placed), `initial_positions` are
+    solved (`initial_end_effector_position` None), `initial_velocities` are numbers
+    (`initial_end_effector_velocity` None), `redundant` is chosen (its set-points or posture
+    None still hold the initial positions), and a ``!NormalToFacet`` tool target has its
+    helper ``tilt_towards``. The
+    result pickles, prints as YAML (``polystab resolve``) and resolves to itself; building
+    it builds the same diagram as building `scenario`.
+
+    Raises:
+        ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
+    """
+    return Resolve(scenario, polytope).resolved_scenario
+
+
+def CheckScenarioFeasible(
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    arm: ArmModel,
+    polytope: Polytope,
+    X_WT: RigidTransform,
+) -> None:
+    """Named errors before simulating (on the resolved scenario): polytope out of reach,
+    singular initial pose or target.
+
+    Raises:
+        ScenarioError: with the distance or singular value that fails.
+    """
+    context = plant.CreateDefaultContext()
+    q0 = np.asarray(scenario.initial_positions, dtype=float)
+    task = MakeArmTask(plant, arm, scenario.redundant, q0)
+    shoulder_W, reach = ArmReach(task, context)
+    shoulder_T = X_WT.inverse().multiply(shoulder_W)
+    gap = 0.0 if polytope.contains(shoulder_T) else float(polytope.distance_to_surface(shoulder_T))
+    if gap > reach:
+        raise ScenarioError(
+            f"scenario {scenario.name!r}: the polytope lies outside the arm's reach: its "
+            f"nearest point is {gap:.3f} m from the shoulder, the arm reaches {reach:.3f} m"
+        )
+    CheckDecouplingRank(scenario, plant, arm, context, X_WT, "the initial pose")
+    if isinstance(scenario.tangential, PointTarget):
+        target_W = X_WT.multiply(np.asarray(scenario.tangential.target, dtype=float))
+        if np.linalg.norm(target_W - shoulder_W) > reach:
+            raise ScenarioError(
+                f"scenario {scenario.name!r}: tangential.target {scenario.tangential.target} "
+                f"is {np.linalg.norm(target_W - shoulder_W):.3f} m from the shoulder; the arm "
+                f"reaches {reach:.3f} m"
+            )
+        try:
+            q_target = SolveInitialPositions(task, context, target_W, q0)
+        except PlacementError as error:
+            raise ScenarioError(
+                f"scenario {scenario.name!r}: tangential.target: {error}"
+            ) from error
+        plant.SetPositions(context, q_target)
+        CheckDecouplingRank(
+            scenario, plant, arm, context, X_WT, f"the target {scenario.tangential.target}"
+        )
