@@ -235,7 +235,8 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
     AddRedundantLaw(builder, scenario, linearization)
     if scenario.external_force is not None:
         AddExternalForce(builder, plant, arm_plant.arm, scenario.external_force, X_WT)
-    torque = _AddActuation(builder, scenario, plant, linearization, held_torque, signals)
+    torque, actuation_signals = _AddActuation(builder, scenario, plant, linearization, held_torque)
+    signals.update(actuation_signals)
     signals.update(
         arm_state=plant.get_state_output_port(),
         end_effector_state=linearization.get_end_effector_state_output_port(),
@@ -247,10 +248,13 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
     return signals
 
 
-def _AddActuation(builder, scenario, plant, linearization, held_torque, signals) -> OutputPort:
+def _AddActuation(
+    builder, scenario, plant, linearization, held_torque
+) -> tuple[OutputPort, dict[str, OutputPort]]:
     """The linearization's torque to the plant's actuation: held (`AddControlHold`), limited
-    (``torque_limits``: the commanded torque logged) and through LuGre friction
-    (``friction``: its torque logged). Returns the torque the actuators apply."""
+    (``torque_limits``) and through LuGre friction (``friction``). Returns the torque the
+    actuators apply and the logged signals (``commanded_torque``, ``friction_torque``)."""
+    signals = {}
     torque = AddControlHold(
         builder, scenario, plant, linearization.get_torque_output_port(), held_torque
     )
@@ -264,7 +268,7 @@ def _AddActuation(builder, scenario, plant, linearization, held_torque, signals)
         )
         actuation, signals["friction_torque"] = AddJointFriction(builder, plant, friction, torque)
     builder.Connect(actuation, plant.get_actuation_input_port())
-    return torque
+    return torque, signals
 
 
 def _AddLoggers(builder: DiagramBuilder, signals: dict[str, OutputPort], period: float) -> None:

@@ -192,12 +192,17 @@ class TransverseFeedbackLinearization(LeafSystem):
         - transversal_command
         - tangential_command
         - redundant_command
+        - orientation_command (with tool_axis)
+        - tool_target_signal (with tool_axis and a target of its own signal, a blend)
         output_ports:
         - transversal_state
         - tangential_state
         - redundant_state
         - end_effector_state
         - torque
+        - orientation_state (with tool_axis)
+        - tool_axis (with tool_axis)
+        - tool_target (with tool_axis)
 
     The state outputs depend on ``arm_state`` and ``facet`` only, so controllers that read them
     and write the commands form no algebraic loop. ``end_effector_state`` is (y, ydot) in the

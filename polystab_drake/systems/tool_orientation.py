@@ -256,7 +256,17 @@ class BlendedNormalTarget(ToolTarget):
 
 
 class FacetNormalBlend(LeafSystem):
-    """Input ``facet`` (the facet signal), output ``blend`` (`BLEND_SIGNAL_SIZE`): every
+    """The blended target of a per-facet tool target, as a signal.
+
+    .. pydrake_system::
+
+        name: FacetNormalBlend
+        input_ports:
+        - facet
+        output_ports:
+        - blend
+
+    Input ``facet`` (the facet signal), output ``blend`` (`BLEND_SIGNAL_SIZE`): every
     `period` seconds, if the facet changed, a new blend from the current target to the new
     facet's inward normal over `blend_time` seconds starts (a switch during a blend starts
     from where that blend is, so the target never jumps).
