@@ -16,8 +16,8 @@ from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from polystab_drake import scenarios as schema
 from polystab_drake.geometry import Polytope
 from polystab_drake.scenarios import Scenario
-from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.end_effector_position import EndEffectorPosition
+from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
 from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
 
