@@ -181,7 +181,7 @@ def _Report(args) -> int:
 
 def _Run(args) -> int:
     from polystab_drake.geometry import PolytopeError
-    from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
+    from polystab_drake.scenarios import LoadScenario, ScenarioError
     from polystab_drake.simulation import SimulationError, simulate
 
     def fail(error) -> int:
@@ -194,17 +194,7 @@ def _Run(args) -> int:
         plot = CheckWritable(args.plot, "--plot") if args.plot else None
         if plot is not None:
             CheckPlotFormat(plot)
-        names = ScenarioNamesInFile(args.scenario)
-        if args.scenario_name is None and names != [None]:
-            raise ScenarioError(
-                f"{args.scenario} holds several scenarios: pick one with --scenario-name "
-                f"({', '.join(names)})"
-            )
-        if args.scenario_name is not None and names == [None]:
-            raise ScenarioError(
-                f"{args.scenario} holds one scenario: --scenario-name "
-                f"{args.scenario_name} does not apply"
-            )
+        # LoadScenario names a missing, unknown or inapplicable --scenario-name itself.
         scenario = LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
         from polystab_drake.kernel_cache import AnnounceCompilation
 

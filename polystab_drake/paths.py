@@ -17,6 +17,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+LEVEL_SETS = ("distance", "squared")
+"""A circle's level set rho (`CirclePiece`): |eta1 - c| - r, or the thesis's |eta1 - c|^2 - r^2."""
+
 SURFACE_TOLERANCE = 1e-9
 """How far (m) a way-point may be from a facet's plane and still lie on it."""
 
@@ -67,8 +70,8 @@ class CirclePiece:
     """
 
     def __init__(self, facet: int, center, radius: float, normal, level_set: str = "distance"):
-        if level_set not in ("distance", "squared"):
-            raise PathError(f"circle level_set must be 'distance' or 'squared', got {level_set!r}")
+        if level_set not in LEVEL_SETS:
+            raise PathError(f"circle level_set must be one of {LEVEL_SETS}, got {level_set!r}")
         self.facet = int(facet)
         self.center = np.asarray(center, dtype=float).reshape(3)
         self.radius = float(radius)

@@ -30,7 +30,12 @@ SIDES = [FacetWithNormal(n) for n in ([0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 
 
 
 def Load(diagrams_dir, name, data=None):
-    return ps.LoadScenario(filename=diagrams_dir / f"{name}.yaml", data=data)
+    # The family is one file, diagrams/cube_path.yaml, one scenario per key (data under it).
+    return ps.LoadScenario(
+        filename=diagrams_dir / "cube_path.yaml",
+        scenario_name=name,
+        data=None if data is None else f"{{{name}: {data}}}",
+    )
 
 
 def OnPathStart(log, path) -> float:

@@ -398,7 +398,47 @@ def test_yaml_load_typed():
         yaml_load_typed(schema=friction.LuGreParameters, data="{stifness: 2000}")
     bad = yaml_load_typed(schema=friction.LuGreParameters, data="{coulomb: 0.9}")
     with pytest.raises(ValueError, match="LuGreParameters.stiction "):
-        bad.validate()
+        bad.Validate()
+
+
+def test_one_parameter_type_for_the_system_and_the_scenario():
+    """`scenarios.LuGreJoint` is the systems' `LuGreParameters`, checked by one rule: a
+    scenario's bad entry names its key path with the requirement the system would raise."""
+    import dataclasses as dc
+
+    import polystab_drake as ps
+    from polystab_drake import factory, parameters, scenarios
+
+    assert scenarios.LuGreJoint is friction.LuGreParameters is parameters.LuGreParameters
+    with pytest.raises(ValueError, match=r"LuGreParameters.stiction = 0.001: must be >= coulomb"):
+        friction.LuGreParameters(coulomb=0.01, stiction=0.001)
+    with pytest.raises(
+        ps.ScenarioError, match=r"friction.joints\[1\].stiction: must be >= coulomb \(0.01\)"
+    ):
+        ps.LoadScenario(
+            filename="plane_friction",
+            data="friction: {joints: [{}, {coulomb: 0.01, stiction: 0.001}, {}, {}]}",
+        )
+    with pytest.raises(
+        ps.ScenarioError, match=r"friction.joints\[0\].damping: must be finite and >= 0, got nan"
+    ):
+        ps.LoadScenario(filename="plane_friction", data="friction: {joints: [{damping: .nan}]}")
+    # The factory passes the scenario's entries on (copies) and scales the torques for the
+    # simulated arm's friction error.
+    scenario = ps.LoadScenario(filename="plane_friction")
+    built = factory.LuGreJointParameters(scenario.friction, 4)
+    assert built == scenario.friction.joints and built[0] is not scenario.friction.joints[0]
+    error = scenarios.Uncertainty(friction=[0.5])
+    perturbed = factory.PerturbedFriction(scenario.friction, error, 4).joints
+    for nominal, joint in zip(scenario.friction.joints, perturbed, strict=True):
+        assert joint == dc.replace(
+            nominal,
+            stiffness=1.5 * nominal.stiffness,
+            damping=1.5 * nominal.damping,
+            viscous=1.5 * nominal.viscous,
+            coulomb=1.5 * nominal.coulomb,
+            stiction=1.5 * nominal.stiction,
+        )
 
 
 def test_simulates_twice_with_the_same_result(lugre):

@@ -64,11 +64,7 @@ def test_systems_and_geometry_never_read_a_scenario(folder):
 
 
 def test_no_import_circle():
-    modules = _Modules()
-    graph = {
-        name: {imported for imported in _Imports(path) if imported in modules and imported != name}
-        for name, path in modules.items()
-    }
+    graph = _Graph()
     # A package's __init__ re-exporting its own submodules is not a circle.
     for name in graph:
         graph[name] = {other for other in graph[name] if not name.startswith(other + ".")}
@@ -87,8 +83,73 @@ def test_no_import_circle():
         return False
 
     assert not any(visit(name, [name]) for name in sorted(graph) if name not in state), cycle
-    # The schema imports no system.
-    assert not any("systems" in name for name in graph["polystab_drake.scenarios"])
+
+
+def _Graph() -> dict[str, set[str]]:
+    modules = _Modules()
+    return {
+        name: {imported for imported in _Imports(path) if imported in modules and imported != name}
+        for name, path in modules.items()
+    }
+
+
+def _Reachable(graph: dict[str, set[str]], start: str) -> set[str]:
+    """Every module `start` loads, directly or through others (a package's __init__ included)."""
+    seen, todo = set(), [start]
+    while todo:
+        name = todo.pop()
+        parts = name.split(".")
+        for parent in (".".join(parts[:k]) for k in range(1, len(parts))):
+            if parent in graph and parent not in seen:  # importing a.b.c runs a/b/__init__
+                seen.add(parent)
+                todo.append(parent)
+        for other in graph.get(name, ()):
+            if other not in seen:
+                seen.add(other)
+                todo.append(other)
+    return seen
+
+
+SCHEMA_MAY_NOT_LOAD = (
+    "polystab_drake.systems",
+    "polystab_drake.factory",
+    "polystab_drake.simulation",
+)
+
+
+def test_the_schema_loads_no_system():
+    """The schema (scenarios/, every module of it) builds no system: nothing it loads,
+    directly or through another module, is in systems/, the factory or the simulation. What
+    it shares with the systems (the LuGre parameters, the ridge scores) lives below both, in
+    polystab_drake/parameters.py: the one arrow allowed into a module the systems also use
+    that is not geometry/ or paths.py."""
+    graph = _Graph()
+    schema = sorted(
+        name for name in graph if name.split(".")[:2] == ["polystab_drake", "scenarios"]
+    )
+    assert len(schema) >= 5, schema  # the package and its modules
+    loaded = {name: sorted(_Reachable(graph, name)) for name in schema}
+    offenders = {
+        name: [other for other in others if other.startswith(SCHEMA_MAY_NOT_LOAD)]
+        for name, others in loaded.items()
+    }
+    assert {name: others for name, others in offenders.items() if others} == {}
+    assert "polystab_drake.parameters" in loaded["polystab_drake.scenarios"]
+    assert "polystab_drake.geometry" in loaded["polystab_drake.scenarios"]
+
+
+def test_the_shared_parameters_are_the_lowest_module():
+    """parameters.py sits below the schema and the systems: it imports no module of ours and
+    nothing of Drake, so both may import it without importing each other."""
+    path = PACKAGE / "parameters.py"
+    imported = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            imported.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            imported.add(node.module or "")
+    assert not {name for name in imported if name.startswith(("polystab_drake", "pydrake"))}
+    assert _Imports(PACKAGE / "systems" / "friction.py") >= {"polystab_drake.parameters"}
 
 
 def _AllScenarios():
@@ -104,7 +165,8 @@ def test_every_shipped_scenario_pickles(path, name):
     scenario = ps.LoadScenario(filename=path, scenario_name=name)
     restored = pickle.loads(pickle.dumps(scenario))
     assert restored == scenario
-    assert restored is not scenario
+    # Equality compares the values: a restored copy that differs in one number is not equal.
+    assert dc.replace(restored, duration=restored.duration + 1.0) != scenario
 
 
 def _Compare(built, context_for_simulator, scenario):

@@ -124,7 +124,8 @@ def MakeSurfacePath(config, polytope: Polytope) -> SurfacePath:
 
 
 def LuGreJointParameters(friction: schema.JointFriction, num_joints: int) -> list[LuGreParameters]:
-    """One `LuGreParameters` per joint (a single entry of the config serves every joint)."""
+    """One `LuGreParameters` per joint (a single entry of the config serves every joint): the
+    config's own entries (`scenarios.LuGreJoint` is `LuGreParameters`), copied."""
     joints = list(friction.joints)
     if len(joints) == 1:
         joints = joints * num_joints
@@ -133,26 +134,16 @@ def LuGreJointParameters(friction: schema.JointFriction, num_joints: int) -> lis
             f"friction.joints has {len(joints)} entries: give one per joint ({num_joints}) or "
             "a single entry for every joint"
         )
-    return [
-        LuGreParameters(
-            stiffness=joint.stiffness,
-            damping=joint.damping,
-            viscous=joint.viscous,
-            coulomb=joint.coulomb,
-            stiction=joint.stiction,
-            stribeck_velocity=joint.stribeck_velocity,
-            stribeck_exponent=joint.stribeck_exponent,
-        )
-        for joint in joints
-    ]
+    return [dc.replace(joint) for joint in joints]
 
 
 def PerturbedFriction(
     friction: schema.JointFriction, uncertainty: schema.Uncertainty | None, num_joints: int
 ) -> schema.JointFriction:
-    """The simulated arm's friction: `friction` with each joint's stiffness, damping, viscous,
-    Coulomb and stiction torques times (1 + ``uncertainty.friction``) (Stribeck velocity and
-    exponent kept); `friction` itself when there is no friction error."""
+    """The simulated arm's friction: `friction` with each joint's torques times
+    (1 + ``uncertainty.friction``) (`LuGreParameters.Scaled`: stiffness, damping, viscous,
+    Coulomb and stiction; Stribeck velocity and exponent kept); `friction` itself when there
+    is no friction error."""
     if uncertainty is None or not np.any(np.asarray(uncertainty.friction) != 0):
         return friction
     joints = list(friction.joints)
@@ -161,19 +152,9 @@ def PerturbedFriction(
     errors = list(uncertainty.friction)
     if len(errors) == 1:
         errors = errors * num_joints
-    scaled = []
-    for joint, error in zip(joints, errors, strict=True):
-        scale = 1.0 + float(error)
-        scaled.append(
-            dc.replace(
-                joint,
-                stiffness=joint.stiffness * scale,
-                damping=joint.damping * scale,
-                viscous=joint.viscous * scale,
-                coulomb=joint.coulomb * scale,
-                stiction=joint.stiction * scale,
-            )
-        )
+    scaled = [
+        joint.Scaled(1.0 + float(error)) for joint, error in zip(joints, errors, strict=True)
+    ]
     return dc.replace(friction, joints=scaled)
 
 

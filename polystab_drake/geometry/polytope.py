@@ -6,7 +6,7 @@ read-only, and its facet order is deterministic. Build one with a constructor
 """
 
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 from scipy.sparse import csr_array
@@ -16,7 +16,8 @@ from polystab_drake.geometry.errors import PolytopeError, as_finite_array
 from polystab_drake.geometry.mesh_io import read_mesh_vertices
 
 Method = Literal["exact", "projection", "qp"]
-METHODS = ("exact", "projection", "qp")
+METHODS = get_args(Method)
+"""The distance methods: exact geometry (the facet index), thesis Algorithms B.1.1 and B.2.1."""
 
 
 def _is_number(value: object) -> bool:

@@ -21,10 +21,10 @@ Two implementations with the same equations:
 - ``MakeLuGreFrictionSymbolic``, a ``SymbolicVectorSystem`` evaluated in C++ (several times
   cheaper per evaluation, which matters when an implicit integrator differentiates it by finite
   differences), with one stacked input and one stacked output port.
+
+Both take one ``LuGreParameters`` (``polystab_drake.parameters``) per joint.
 """
 
-# No `from __future__ import annotations`: yaml_load_typed reads the dataclass field types
-# at run time and does not resolve string annotations.
 import dataclasses
 from collections.abc import Sequence
 
@@ -32,6 +32,10 @@ import numpy as np
 import pydrake.symbolic as sym
 from pydrake.systems.framework import BasicVector, Context, ContinuousState, LeafSystem
 from pydrake.systems.primitives import MatrixGain, SymbolicVectorSystem
+
+# The parameter type lives below both the systems and the schema, which describes the same
+# parameters in a scenario file (`scenarios.LuGreJoint` is this type).
+from polystab_drake.parameters import LuGreParameters
 
 __all__ = [
     "LuGreFriction",
@@ -41,68 +45,6 @@ __all__ = [
     "steady_state_friction",
     "stribeck_function",
 ]
-
-
-@dataclasses.dataclass
-class LuGreParameters:
-    """LuGre friction parameters of one revolute joint (SI units, torques in N m).
-
-    The defaults describe a small geared lab-arm joint: breakaway torque 0.5 N m, sliding
-    torque 0.3 N m, reached within a few hundredths of a rad/s, a pre-sliding (stiction) range
-    of Fs / sigma0 = 0.5 mrad, and bristle damping that gives the pre-sliding mode of a
-    1e-3 kg m^2 reflected inertia a damping ratio of about 0.5 (sigma1 ~ sqrt(sigma0 J)).
-
-    Loadable with ``pydrake.common.yaml.yaml_load_typed(schema=LuGreParameters, data=...)``.
-    ``yaml_load_typed`` assigns the fields after construction, so ``__post_init__`` only checks
-    the defaults: call ``validate()`` on loaded values (``LuGreFriction`` does).
-    """
-
-    stiffness: float = 1.0e3
-    """sigma0, bristle stiffness (N m/rad); the pre-sliding spring constant. Must be > 0."""
-
-    damping: float = 1.0
-    """sigma1, bristle damping (N m s/rad); acts on the bristle rate zdot. Must be >= 0."""
-
-    viscous: float = 0.05
-    """sigma2, viscous friction coefficient (N m s/rad). Must be >= 0."""
-
-    coulomb: float = 0.3
-    """Fc, Coulomb (sliding) friction torque (N m). Must satisfy 0 <= Fc <= Fs."""
-
-    stiction: float = 0.5
-    """Fs, static (breakaway) friction torque (N m). Must be > 0 and >= Fc."""
-
-    stribeck_velocity: float = 0.05
-    """v_s, Stribeck velocity (rad/s), the thesis's 1 / alpha. Must be > 0."""
-
-    stribeck_exponent: float = 1.0
-    """Exponent of |v| / v_s in s(v): 1 is the thesis's eq. (3.22), 2 Canudas de Wit's. > 0."""
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self) -> None:
-        """Raises ValueError, naming the field, if a parameter is out of its physical range."""
-
-        def require(condition: bool, field: str, requirement: str) -> None:
-            if not (condition and np.isfinite(getattr(self, field))):
-                raise ValueError(
-                    f"LuGreParameters.{field} = {getattr(self, field)!r}: {requirement}"
-                )
-
-        require(self.stiffness > 0, "stiffness", "must be finite and > 0")
-        require(self.damping >= 0, "damping", "must be finite and >= 0")
-        require(self.viscous >= 0, "viscous", "must be finite and >= 0")
-        require(self.coulomb >= 0, "coulomb", "must be finite and >= 0")
-        # s(v) lies between Fc and Fs and divides the bristle rate: Fs > 0 keeps it positive.
-        require(self.stiction > 0, "stiction", "must be finite and > 0")
-        require(
-            self.stiction >= self.coulomb,
-            "stiction",
-            f"must be >= coulomb ({self.coulomb!r})",
-        )
-        require(self.stribeck_velocity > 0, "stribeck_velocity", "must be finite and > 0")
-        require(self.stribeck_exponent > 0, "stribeck_exponent", "must be finite and > 0")
 
 
 def stribeck_function(parameters: LuGreParameters, velocity):
@@ -132,7 +74,7 @@ def _ValidatedArrays(parameters: Sequence[LuGreParameters]) -> dict[str, np.ndar
     for joint, p in enumerate(parameters):
         if not isinstance(p, LuGreParameters):
             raise TypeError(f"parameters[{joint}] is a {type(p).__name__}, not LuGreParameters")
-        p.validate()
+        p.Validate()
     return {
         field.name: np.array([getattr(p, field.name) for p in parameters], dtype=float)
         for field in dataclasses.fields(LuGreParameters)

@@ -80,11 +80,10 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from polystab_drake.geometry.polytope import METHODS as DISTANCE_METHODS
+from polystab_drake.parameters import RIDGE_SCORES
 from polystab_drake.systems._kernels import NearFacetChoiceOnIndex
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
-
-DISTANCE_METHODS = ("exact", "projection", "qp")
-RIDGE_SCORES = ("transversal", "printed")
 
 # Discrete state layout.
 FACET_INDEX = 0
