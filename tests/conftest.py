@@ -1,4 +1,5 @@
-"""Shared fixtures: scenario files, and Drake objects built once per session."""
+"""Shared paths: the repository, its scenario files (`DIAGRAMS`) and notebooks (`NOTEBOOKS`),
+and the `diagrams_dir` fixture. Nothing Drake is built here: each test module builds its own."""
 
 from pathlib import Path
 

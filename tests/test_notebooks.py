@@ -1,6 +1,8 @@
 """Every notebook in notebooks/ runs top to bottom (shortened, headless, from a folder that is
 not notebooks/), is committed without outputs, and every scenario file has one."""
 
+import re
+
 import nbformat
 import pytest
 from conftest import DIAGRAMS, NOTEBOOKS
@@ -16,6 +18,26 @@ def test_every_scenario_file_has_a_notebook():
         p.stem for p in DIAGRAMS.glob("*.yaml") if not (NOTEBOOKS / f"{p.stem}.ipynb").exists()
     ]
     assert not missing, f"README promises a notebook per scenario file; none for {missing}"
+
+
+# A duration written in a notebook (a number after `duration=` or as the shortening
+# variable's default) repeats, and drifts from, the scenario file's.
+WRITTEN_DURATION = re.compile(r"duration\s*=\s*[0-9.]|POLYSTAB_NOTEBOOK_DURATION\"\s*,\s*[0-9.]")
+
+
+def test_notebooks_take_durations_from_the_scenario_files():
+    written = {
+        path.name: line
+        for path in NOTEBOOK_PATHS
+        for cell in nbformat.read(path, as_version=4).cells
+        if cell.cell_type == "code"
+        for line in cell.source.splitlines()
+        if WRITTEN_DURATION.search(line)
+    }
+    assert written == {}
+    assert WRITTEN_DURATION.search(
+        'duration = float(os.environ.get("POLYSTAB_NOTEBOOK_DURATION", 40.0))'
+    )
 
 
 @pytest.mark.parametrize("path", NOTEBOOK_PATHS, ids=[p.stem for p in NOTEBOOK_PATHS])
