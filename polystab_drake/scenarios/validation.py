@@ -179,19 +179,24 @@ def _ValidateTransversal(check: Checker, config) -> None:
         check.Gains("transversal", config, ("state_cost", "input_cost"))
     elif isinstance(config, (PID, LyapunovRedesign)):
         check.Gains("transversal", config, ("kp", "kd"))
-        ki = check.Nonnegative("transversal.ki", config.ki)
-        # s^3 + kd s^2 + kp s + ki is Hurwitz iff ki < kp kd (Routh).
-        if not ki < config.kp * config.kd:
-            check.Fail(
-                "transversal.ki",
-                f"must be < kp * kd = {config.kp * config.kd:g} for a stable loop, got {ki:g}",
-            )
-        check.Positive("transversal.integral_limit", config.integral_limit, allow_inf=True)
+        _ValidateIntegralAction(check, "transversal", config)
         if isinstance(config, LyapunovRedesign):
             check.Nonnegative("transversal.bound", config.bound)
             check.Positive("transversal.boundary_layer", config.boundary_layer)
     else:
         check.Fail("transversal", f"unknown transversal controller {type(config).__name__}")
+
+
+def _ValidateIntegralAction(check: Checker, key: str, config) -> None:
+    """`ki` >= 0 below kp kd, and the anti-windup clamp, of a PID law on a double integrator:
+    s^3 + kd s^2 + kp s + ki is Hurwitz iff ki < kp kd (Routh)."""
+    ki = check.Nonnegative(f"{key}.ki", config.ki)
+    if not ki < config.kp * config.kd:
+        check.Fail(
+            f"{key}.ki",
+            f"must be < kp * kd = {config.kp * config.kd:g} for a stable loop, got {ki:g}",
+        )
+    check.Positive(f"{key}.integral_limit", config.integral_limit, allow_inf=True)
 
 
 def _ValidateTangential(check: Checker, config) -> None:
@@ -218,13 +223,7 @@ def _ValidateTangential(check: Checker, config) -> None:
         fraction = check.Positive("tangential.ridge_speed_fraction", config.ridge_speed_fraction)
         if fraction > 1:
             check.Fail("tangential.ridge_speed_fraction", f"must be <= 1, got {fraction:g}")
-        ki = check.Nonnegative("tangential.ki", config.ki)
-        if not ki < config.kp * config.kd:
-            check.Fail(
-                "tangential.ki",
-                f"must be < kp * kd = {config.kp * config.kd:g} for a stable loop, got {ki:g}",
-            )
-        check.Positive("tangential.integral_limit", config.integral_limit, allow_inf=True)
+        _ValidateIntegralAction(check, "tangential", config)
         check.Nonnegative("tangential.redesign_bound", config.redesign_bound)
         check.Positive("tangential.redesign_boundary_layer", config.redesign_boundary_layer)
         check.Nonnegative("tangential.ki_speed", config.ki_speed)
