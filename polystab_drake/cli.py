@@ -154,21 +154,10 @@ def _Fail(error) -> int:
 
 
 def _LoadScenarioArgument(args):
-    """The scenario of ``SCENARIO [--scenario-name N]``: a file of several needs the name,
-    a file of one takes none."""
-    from polystab_drake.scenarios import LoadScenario, ScenarioError, ScenarioNamesInFile
+    """The scenario of ``SCENARIO [--scenario-name N]``; `LoadScenario` names a missing,
+    unknown or inapplicable --scenario-name itself."""
+    from polystab_drake.scenarios import LoadScenario
 
-    names = ScenarioNamesInFile(args.scenario)
-    if args.scenario_name is None and names != [None]:
-        raise ScenarioError(
-            f"{args.scenario} holds several scenarios: pick one with --scenario-name "
-            f"({', '.join(names)})"
-        )
-    if args.scenario_name is not None and names == [None]:
-        raise ScenarioError(
-            f"{args.scenario} holds one scenario: --scenario-name "
-            f"{args.scenario_name} does not apply"
-        )
     return LoadScenario(filename=args.scenario, scenario_name=args.scenario_name)
 
 
