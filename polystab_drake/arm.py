@@ -20,9 +20,11 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
+from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context
-from scipy.optimize import least_squares
+
+from polystab_drake.placement import ArmTask, SolveInitialPositions
+from polystab_drake.systems.task_kinematics import DecouplingMatrix, TaskKinematicsCalculator
 
 ARM_URL = "package://polystab_arm/polystab_arm.urdf"
 """The arm's URDF, resolvable once ``ConfigureParser`` has registered the package."""
@@ -87,23 +89,10 @@ def MakeArmPlant(time_step: float = 0.0) -> MultibodyPlant:
     return plant
 
 
-def _EndEffectorPositionAndJacobian(
-    plant: MultibodyPlant, plant_context: Context, q: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Returns (p_WE, J) at q: the end-effector position in world, and its 3xN Jacobian wrt v."""
-    plant.SetPositions(plant_context, q)
+def _ArmTask(plant: MultibodyPlant, wrist_joint_index: int, wrist_angle: float) -> ArmTask:
+    """The end-effector point task of the arm in `plant`, the wrist held at `wrist_angle`."""
     frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
-    origin = np.zeros(3)
-    position = plant.CalcPointsPositions(plant_context, frame, origin, plant.world_frame())
-    jacobian = plant.CalcJacobianTranslationalVelocity(
-        plant_context,
-        JacobianWrtVariable.kV,
-        frame,
-        origin,
-        plant.world_frame(),
-        plant.world_frame(),
-    )
-    return position[:, 0], jacobian
+    return ArmTask(plant, frame, np.zeros(3), [wrist_joint_index], np.array([wrist_angle]))
 
 
 def SolveArmPositions(
@@ -120,12 +109,10 @@ def SolveArmPositions(
 
     Solves h(q) = end_effector_position_world for the joints other than the wrist (as many
     unknowns as equations, three for this arm), with q[wrist_joint_index] = wrist_angle,
-    inside the plant's joint position limits (a bounded Gauss-Newton, scipy's
-    ``least_squares`` with the plant's own Jacobian). The solution is the branch nearest
-    ``initial_guess`` (for this arm: the elbow on the same side).
-
-    The Jacobian wrt v serves as the Jacobian wrt q (revolute joints: q̇ = v). The
-    positions in ``plant_context`` are restored before returning.
+    inside the plant's joint position limits: `placement.SolveInitialPositions` (Drake's
+    `InverseKinematics`) with the wrist held, nearest ``initial_guess`` (for this arm: the
+    branch with the elbow on the same side). The positions in ``plant_context`` are
+    restored before returning.
 
     Args:
         plant: a finalized plant holding the arm.
@@ -141,12 +128,11 @@ def SolveArmPositions(
         The joint positions q (num_positions values).
 
     Raises:
-        ValueError: if the target is not reached within ``tolerance`` inside the joint limits
-            (the message names the target and the residual), or the wrist angle is outside
-            its limits.
+        ValueError: if the wrist angle is outside its limits, or (a `PlacementError`) the
+            target is not reached within ``tolerance`` inside the joint limits (the message
+            names the target and how far from it the best start found is).
     """
     target = np.asarray(end_effector_position_world, dtype=float).reshape(3)
-    num_positions = plant.num_positions()
     lower = plant.GetPositionLowerLimits()
     upper = plant.GetPositionUpperLimits()
     if not lower[wrist_joint_index] <= wrist_angle <= upper[wrist_joint_index]:
@@ -154,58 +140,25 @@ def SolveArmPositions(
             f"wrist angle {wrist_angle} is outside the wrist joint's limits "
             f"[{lower[wrist_joint_index]}, {upper[wrist_joint_index]}]"
         )
-    free = np.array([i for i in range(num_positions) if i != wrist_joint_index])
+    posture = np.asarray(initial_guess, dtype=float).reshape(plant.num_positions()).copy()
+    posture[wrist_joint_index] = wrist_angle
+    task = _ArmTask(plant, wrist_joint_index, wrist_angle)
     q_saved = plant.GetPositions(plant_context).copy()
-    q = np.asarray(initial_guess, dtype=float).reshape(num_positions).copy()
-    q[wrist_joint_index] = wrist_angle
-
-    def Compose(q_free: np.ndarray) -> np.ndarray:
-        q_full = q.copy()
-        q_full[free] = q_free
-        return q_full
-
-    def Residual(q_free: np.ndarray) -> np.ndarray:
-        position, _ = _EndEffectorPositionAndJacobian(plant, plant_context, Compose(q_free))
-        return position - target
-
-    def ResidualJacobian(q_free: np.ndarray) -> np.ndarray:
-        _, jacobian = _EndEffectorPositionAndJacobian(plant, plant_context, Compose(q_free))
-        return jacobian[:, free]
-
-    # least_squares (trf) needs a strictly feasible start.
-    margin = 1e-6 * (upper[free] - lower[free])
-    start = np.clip(q[free], lower[free] + margin, upper[free] - margin)
     try:
-        result = least_squares(
-            Residual,
-            start,
-            jac=ResidualJacobian,
-            bounds=(lower[free], upper[free]),
-            method="trf",
-            xtol=1e-15,
-            ftol=1e-15,
-            gtol=1e-15,
-            max_nfev=200,
-        )
-        q_solution = Compose(result.x)
-        residual = float(np.linalg.norm(Residual(result.x)))
+        # SolveInitialPositions accepts 10 times its constraint's half-width.
+        return SolveInitialPositions(task, plant_context, target, posture, tolerance / 10)
     finally:
         plant.SetPositions(plant_context, q_saved)
-    if not residual <= tolerance:
-        raise ValueError(
-            f"end-effector target {target.tolist()} (world, m) is not reachable with wrist "
-            f"angle {wrist_angle} inside the joint limits: residual {residual:.3g} m"
-        )
-    return q_solution
 
 
-def DecouplingMatrix(
+def DecouplingMatrixAt(
     plant: MultibodyPlant,
     plant_context: Context,
     q,
     wrist_joint_index: int = WRIST_POSITION_INDEX,
 ) -> np.ndarray:
-    """Returns D = [J; e_w^T] at q (eq. 3.5 with the wrist output of section 5.1).
+    """Returns `DecouplingMatrix` D = [J; e_w^T] of the arm at q (eq. 3.5 with the wrist
+    output of section 5.1).
 
     J is the 3xN translational Jacobian wrt v of the end-effector point, expressed in world,
     and e_w^T selects the wrist joint. D is NxN for an arm with N = 4 (one redundant joint).
@@ -213,16 +166,16 @@ def DecouplingMatrix(
     [a_i R_TW J; Q_i R_TW J; e_w^T] has the same singular values (it is D left-multiplied by
     an orthogonal matrix). The positions in ``plant_context`` are restored.
     """
+    kinematics = TaskKinematicsCalculator(
+        plant, plant.GetFrameByName(END_EFFECTOR_FRAME), [0, 0, 0]
+    )
     q_saved = plant.GetPositions(plant_context).copy()
     try:
-        _, jacobian = _EndEffectorPositionAndJacobian(
-            plant, plant_context, np.asarray(q, dtype=float)
-        )
+        plant.SetPositions(plant_context, np.asarray(q, dtype=float))
+        jacobian = kinematics.Jacobian(plant_context)
     finally:
         plant.SetPositions(plant_context, q_saved)
-    from polystab_drake.systems.feedback_linearization import DecouplingMatrix as Stack
-
-    return Stack(jacobian, [wrist_joint_index])
+    return DecouplingMatrix(jacobian, [wrist_joint_index])
 
 
 def DecouplingMatrixSingularValues(
@@ -231,13 +184,14 @@ def DecouplingMatrixSingularValues(
     q,
     wrist_joint_index: int = WRIST_POSITION_INDEX,
 ) -> np.ndarray:
-    """Returns the singular values (descending) of D = [J; e_w^T] at q; see DecouplingMatrix.
+    """Returns the singular values (descending) of D = [J; e_w^T] at q; see
+    `DecouplingMatrixAt`.
 
     The smallest one measures the distance to a singularity of the feedback linearization:
     the rows of J are in metres per radian, so it is a length (m).
     """
     return np.linalg.svd(
-        DecouplingMatrix(plant, plant_context, q, wrist_joint_index), compute_uv=False
+        DecouplingMatrixAt(plant, plant_context, q, wrist_joint_index), compute_uv=False
     )
 
 

@@ -12,15 +12,14 @@ Both take a plant, frames and points; neither reads a scenario.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import Solve
 
-from polystab_drake.systems.feedback_linearization import DecouplingMatrix
+from polystab_drake.systems.task_kinematics import DecouplingMatrix, TaskKinematicsCalculator
 
 
 class PlacementError(ValueError):
@@ -37,6 +36,12 @@ class ArmTask:
     held_joints: list[int]  # joints held by the thesis's PD (SelectedJoints), else []
     held_positions: np.ndarray  # their positions
     tool_axis: np.ndarray | None = None  # the held tool axis in `frame` (tool_orientation)
+    kinematics: TaskKinematicsCalculator = field(init=False, repr=False)  # in world
+
+    def __post_init__(self):
+        self.kinematics = TaskKinematicsCalculator(
+            self.plant, self.frame, self.end_effector_offset
+        )
 
     def Limits(self):
         lower = np.array(self.plant.GetPositionLowerLimits(), dtype=float)
@@ -118,8 +123,7 @@ def SolveInitialPositions(
 
 def _AxisAngle(task: ArmTask, context, axis_E, direction_W) -> float:
     """The angle (rad) between the end-effector's `axis_E` and `direction_W` at the context."""
-    R_WE = task.frame.CalcRotationMatrixInWorld(context).matrix()
-    u = R_WE @ axis_E
+    u = task.kinematics.Axis(context, axis_E)
     cosine = u @ direction_W / (np.linalg.norm(u) * np.linalg.norm(direction_W))
     return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
 
@@ -142,22 +146,14 @@ def ArmReach(task: ArmTask, context) -> tuple[np.ndarray, float]:
 
 
 def _EndEffector(task: ArmTask, context, q) -> np.ndarray:
+    """The end-effector point in world at q (the context is left at q)."""
     task.plant.SetPositions(context, q)
-    return task.plant.CalcPointsPositions(
-        context, task.frame, task.end_effector_offset.reshape(3, 1), task.plant.world_frame()
-    )[:, 0]
+    return task.kinematics.Position(context)
 
 
 def _Jacobian(task: ArmTask, context) -> np.ndarray:
-    plant = task.plant
-    return plant.CalcJacobianTranslationalVelocity(
-        context,
-        JacobianWrtVariable.kV,
-        task.frame,
-        task.end_effector_offset.reshape(3, 1),
-        plant.world_frame(),
-        plant.world_frame(),
-    )
+    """The point's translational Jacobian (world) at the context's positions."""
+    return task.kinematics.Jacobian(context)
 
 
 def Margin(task: ArmTask, J: np.ndarray, axis_rows: np.ndarray | None = None) -> float:
@@ -172,12 +168,7 @@ def Margin(task: ArmTask, J: np.ndarray, axis_rows: np.ndarray | None = None) ->
 
 def _ToolAxis(task: ArmTask, context) -> tuple[np.ndarray, np.ndarray]:
     """(u, J_w): the tool axis in world and the end-effector frame's angular Jacobian."""
-    plant = task.plant
-    u = task.frame.CalcRotationMatrixInWorld(context).matrix() @ task.tool_axis
-    J_w = plant.CalcJacobianAngularVelocity(
-        context, JacobianWrtVariable.kV, task.frame, plant.world_frame(), plant.world_frame()
-    )
-    return u, J_w
+    return task.kinematics.Axis(context, task.tool_axis), task.kinematics.AngularJacobian(context)
 
 
 def _AxisRows(task: ArmTask, context) -> np.ndarray | None:

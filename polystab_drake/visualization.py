@@ -25,6 +25,7 @@ from pydrake.systems.framework import LeafSystem
 
 from polystab_drake.geometry import Polytope, PolytopeError
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
+from polystab_drake.systems.task_kinematics import TaskKinematicsCalculator
 
 ROOT = "/polystab"
 TASK = f"{ROOT}/task_frame"
@@ -89,9 +90,10 @@ def FacetTriangles(polytope: Polytope, facets=None) -> np.ndarray:
 # ------------------------------------------------------------------------------- framing
 
 
-def ArmPointsInWorld(plant, q=None) -> np.ndarray:
-    """(B, 3) the origins of the arm's bodies (and of our arm's end-effector frame) in the
-    world, at `q` (default: the plant's default positions, the scenario's start)."""
+def ArmPointsInWorld(plant, q=None, end_effector=None) -> np.ndarray:
+    """(B, 3) the origins of the arm's bodies and the end-effector point in the world, at `q`
+    (default: the plant's default positions, the scenario's start); `end_effector` is
+    (frame, point in it), by default our arm's end-effector frame if the plant has one."""
     from pydrake.multibody.tree import BodyIndex
 
     from polystab_drake.arm import END_EFFECTOR_FRAME
@@ -103,9 +105,10 @@ def ArmPointsInWorld(plant, q=None) -> np.ndarray:
         plant.get_body(BodyIndex(index)).EvalPoseInWorld(context).translation()
         for index in range(1, plant.num_bodies())  # body 0 is the world
     ]
-    if plant.HasFrameNamed(END_EFFECTOR_FRAME):
-        frame = plant.GetFrameByName(END_EFFECTOR_FRAME)
-        points.append(frame.CalcPoseInWorld(context).translation())
+    if end_effector is None and plant.HasFrameNamed(END_EFFECTOR_FRAME):
+        end_effector = (plant.GetFrameByName(END_EFFECTOR_FRAME), np.zeros(3))
+    if end_effector is not None:
+        points.append(TaskKinematicsCalculator(plant, *end_effector).Position(context))
     return np.asarray(points)
 
 
@@ -331,15 +334,17 @@ class FacetHighlighter(LeafSystem):
         return self._facet_port
 
 
-def AddVisualization(builder, scene_graph, meshcat, polytope, X_WT, facet_output, period):
+def AddVisualization(
+    builder, scene_graph, meshcat, polytope, X_WT, facet_output, period, end_effector=None
+):
     """Adds the arm's MeshcatVisualizer, draws the polytope (a patch around the arm if it is
     much larger than the arm's work), highlights the facet, and frames the camera on the
-    arm and the part."""
+    arm and the part (and the `end_effector`, see `ArmPointsInWorld`)."""
     meshcat.Delete(ROOT)
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     plant = builder.GetSubsystemByName("plant")
-    _ARM_PLANTS[meshcat] = plant
-    arm_W = ArmPointsInWorld(plant)
+    _ARM_PLANTS[meshcat] = (plant, end_effector)
+    arm_W = ArmPointsInWorld(plant, end_effector=end_effector)
     patches = DisplayPatches(polytope, _ToTask(X_WT, arm_W[FRAMED_BODIES_FROM:]))
     DrawPolytope(meshcat, polytope, X_WT, patches)
     FrameCamera(
@@ -400,10 +405,10 @@ def DrawTrail(meshcat: Meshcat, log, X_WT: RigidTransform, recording: bool, segm
     path, reference or target it is asked to follow (green), and the camera framed on the
     arm, the drawn part and the trail."""
     points = log.end_effector
-    plant = _ARM_PLANTS.get(meshcat)  # the run's arm (ours or another)
+    plant, end_effector = _ARM_PLANTS.get(meshcat, (None, None))  # the run's arm
     if plant is not None and plant.num_positions() == log.q.shape[1]:
-        arm_start = ArmPointsInWorld(plant, log.q[0])
-        arm_end = ArmPointsInWorld(plant, log.q[-1])
+        arm_start = ArmPointsInWorld(plant, log.q[0], end_effector)
+        arm_end = ArmPointsInWorld(plant, log.q[-1], end_effector)
     else:  # a Meshcat the factory did not draw in: frame the part and the trail
         arm_start = arm_end = np.zeros((0, 3))
     patches = DisplayPatches(log.polytope, _ToTask(X_WT, arm_start[FRAMED_BODIES_FROM:]))

@@ -163,7 +163,7 @@ def test_inverse_kinematics_restores_context(plant, context):
 
 
 def test_unreachable_target_raises(plant, context):
-    with pytest.raises(ValueError, match=r"\[5\.0, 0\.0, 0\.3\].*residual"):
+    with pytest.raises(ValueError, match=r"\[5\.0, 0\.0, 0\.3\].* \d+\.\d+ m from it"):
         arm.SolveArmPositions(plant, context, [5.0, 0.0, 0.3], 0.0, [0.0, 0.3, 1.8, 0.0])
 
 
@@ -174,7 +174,7 @@ def test_wrist_angle_outside_limits_raises(plant, context):
 
 def test_decoupling_matrix(plant, context):
     q = np.array([0.2, 0.3, 1.8, 0.5])
-    decoupling = arm.DecouplingMatrix(plant, context, q)
+    decoupling = arm.DecouplingMatrixAt(plant, context, q)
     assert decoupling.shape == (4, 4)
     np.testing.assert_array_equal(decoupling[3], [0, 0, 0, 1])
     singular_values = arm.DecouplingMatrixSingularValues(plant, context, q)

@@ -8,7 +8,7 @@ from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from polystab_drake.arm import END_EFFECTOR_FRAME, AddArm
 from polystab_drake.geometry import Polytope
-from polystab_drake.systems import feedback_linearization as fl
+from polystab_drake.systems import task_kinematics
 from polystab_drake.systems.selector import FacetSelector
 
 
@@ -23,7 +23,7 @@ def test_task_kinematics_agree_with_drakes_other_routes():
     X_TW = RigidTransform(RollPitchYaw(0.3, -0.2, 0.7), [0.2, -0.15, 0.15]).inverse()
     R_TW = X_TW.rotation().matrix()
     p_FE = np.array([0.01, -0.02, 0.03])
-    calculator = fl._TaskKinematicsCalculator(plant, frame, p_FE, X_TW)
+    calculator = task_kinematics.TaskKinematicsCalculator(plant, frame, p_FE, X_TW)
     context = plant.CreateDefaultContext()
     generator = np.random.default_rng(3)
     n = plant.num_positions()
@@ -73,7 +73,9 @@ def test_task_kinematics_agree_with_drakes_other_routes():
         )
         # The public function goes through the same calculator from a context.
         plant.SetVelocities(context, v)
-        public = fl.CalcTaskKinematics(plant, context, frame, p_FE.reshape(3, 1), X_TW)
+        public = task_kinematics.CalcTaskKinematics(
+            plant, context, frame, p_FE.reshape(3, 1), X_TW
+        )
         np.testing.assert_allclose(public.jacobian_dot_times_v, kinematics.jacobian_dot_times_v)
 
 

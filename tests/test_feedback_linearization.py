@@ -9,6 +9,7 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
+from test_arms import PANDA, needs_arms
 
 import polystab_drake as ps
 from polystab_drake.scenarios import SimulatorSettings
@@ -57,6 +58,32 @@ def test_ports_and_no_feedthrough_from_commands_to_states(plane_point):
         assert linearization.HasDirectFeedthrough(
             command.get_index(), linearization.get_torque_output_port().get_index()
         )
+
+
+def test_the_tool_target_signal_port_is_none_unless_the_target_has_a_signal(plane_point):
+    linearization = ps.BuildPolytopeStabilization(plane_point).subsystem("feedback_linearization")
+    assert not linearization.has_tool_axis()
+    assert linearization.get_tool_target_signal_input_port() is None
+    assert not linearization.HasInputPort("tool_target_signal")
+
+
+@needs_arms
+@pytest.mark.parametrize("blend_time, has_signal", [(0.0, False), (0.5, True)])
+def test_a_held_tool_axis_has_the_signal_port_only_for_a_blend(blend_time, has_signal):
+    scenario = ps.LoadScenario(
+        data="polytope: !Box {lower: [0.1, 0.1, 0.1], upper: [0.2, 0.2, 0.2]}\n"
+        "selection: {fixed_facet_normal: [0.0, 0.0, 1.0]}\ntask_frame: !Auto {}\n"
+        "initial_end_effector_position: [0.15, 0.15, 0.23]\n"
+        f"{PANDA}tool_orientation: !NormalToFacet {{blend_time: {blend_time}}}\n"
+    )
+    built = ps.BuildPolytopeStabilization(scenario)
+    linearization = built.subsystem("feedback_linearization")
+    assert linearization.has_tool_axis()
+    port = linearization.get_tool_target_signal_input_port()
+    assert linearization.HasInputPort("tool_target_signal") == has_signal
+    assert (port is not None) == has_signal
+    if has_signal:
+        assert port.get_name() == "tool_target_signal" and port.size() > 0
 
 
 def test_torque_makes_facet_dynamics_double_integrators(plane_point):

@@ -13,8 +13,8 @@ from pydrake.systems.primitives import ConstantVectorSource
 import polystab_drake as ps
 from polystab_drake.arm import END_EFFECTOR_FRAME, MakeArmPlant
 from polystab_drake.scenarios import DampedMotion, ScenarioError, Vertices
-from polystab_drake.systems.feedback_linearization import CalcTaskKinematics
 from polystab_drake.systems.sampled_data import OnePeriodStatePredictor
+from polystab_drake.systems.task_kinematics import CalcTaskKinematics
 
 PERIOD = 0.01
 CENTER = np.array([0.15, 0.15, 0.15])

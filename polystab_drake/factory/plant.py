@@ -31,12 +31,12 @@ from polystab_drake.placement import (
 )
 from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateForArm
 from polystab_drake.systems.disturbance import EndEffectorForce
-from polystab_drake.systems.feedback_linearization import CalcTaskKinematics, DecouplingMatrix
 from polystab_drake.systems.friction import (
     LuGreFriction,
     MakeLuGreFrictionSymbolic,
     MakeVelocitySelector,
 )
+from polystab_drake.systems.task_kinematics import DecouplingMatrix, TaskKinematicsCalculator
 from polystab_drake.systems.tool_orientation import ToolAxisRateRows, ToolTargetError
 
 from .parts import (
@@ -247,7 +247,7 @@ def ResolveStart(
         # the helper direction picked at the start, recorded in the resolved scenario
         if tool_target.helper is None:
             plant.SetPositions(context, q0)
-            StartDirection(_EndEffectorInTask(plant, arm, context, X_WT))
+            StartDirection(_Kinematics(plant, arm, X_WT).Position(context))
         orientation = dc.replace(orientation, tilt_towards=[float(x) for x in tool_target.helper])
     resolved = dc.replace(
         scenario,
@@ -354,7 +354,7 @@ def InitialVelocities(
     context = plant.CreateDefaultContext()
     ydot = np.asarray(scenario.initial_end_effector_velocity, dtype=float)
     if isinstance(scenario.redundant, schema.NullSpace):
-        jacobian = _Kinematics(plant, arm, context, X_WT).jacobian
+        jacobian = _Kinematics(plant, arm, X_WT).Jacobian(context)
         if polytope is not None and scenario.tool_orientation is not None:
             # the tool axis starts moving with its target: theta' = R v = 0
             jacobian = np.vstack(
@@ -370,7 +370,7 @@ def InitialVelocities(
 def _ToolAxisRates(scenario, plant, arm: ArmModel, plant_context, X_WT, polytope) -> np.ndarray:
     """`ToolAxisRateRows` at the start, on the facet nearest the start (or the fixed one)."""
     target = MakeToolTarget(scenario.tool_orientation, polytope)
-    y0 = _EndEffectorInTask(plant, arm, plant_context, X_WT)
+    y0 = _Kinematics(plant, arm, X_WT).Position(plant_context)
     signal = RestFacetSignal(polytope, y0, FixedFacetIndex(scenario, polytope))
     return ToolAxisRateRows(
         plant,
@@ -385,27 +385,15 @@ def _ToolAxisRates(scenario, plant, arm: ArmModel, plant_context, X_WT, polytope
     )
 
 
-def _EndEffectorInTask(plant, arm: ArmModel, plant_context, X_WT) -> np.ndarray:
-    """y (task frame) at the plant context's positions."""
-    p_FE = np.asarray(arm.end_effector_offset, dtype=float).reshape(3, 1)
-    y_W = plant.CalcPointsPositions(
-        plant_context, arm.end_effector_frame, p_FE, plant.world_frame()
-    )
-    return X_WT.inverse().multiply(y_W[:, 0])
-
-
-def _Kinematics(plant, arm: ArmModel, plant_context, X_WT):
-    return CalcTaskKinematics(
-        plant,
-        plant_context,
-        arm.end_effector_frame,
-        arm.end_effector_offset.reshape(3, 1),
-        X_WT.inverse(),
+def _Kinematics(plant, arm: ArmModel, X_WT) -> TaskKinematicsCalculator:
+    """The end-effector point's kinematics in the task frame X_WT."""
+    return TaskKinematicsCalculator(
+        plant, arm.end_effector_frame, arm.end_effector_offset, X_WT.inverse()
     )
 
 
 def _Decoupling(scenario, plant, arm, plant_context, X_WT) -> np.ndarray:
-    jacobian = _Kinematics(plant, arm, plant_context, X_WT).jacobian
+    jacobian = _Kinematics(plant, arm, X_WT).Jacobian(plant_context)
     if isinstance(scenario.redundant, schema.NullSpace):
         return jacobian
     return DecouplingMatrix(jacobian, scenario.redundant.joints)

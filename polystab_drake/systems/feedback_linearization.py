@@ -25,12 +25,9 @@ the commanded one to O(T^2) (docs/sampled_data.md derives it and measures the la
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from polystab_drake.systems._kernels import (
@@ -41,6 +38,12 @@ from polystab_drake.systems._kernels import (
     MidPeriodTorque,
 )
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
+from polystab_drake.systems.task_kinematics import (
+    DecouplingMatrix,
+    NullSpaceAccelerations,
+    TaskKinematics,
+    TaskKinematicsCalculator,
+)
 from polystab_drake.systems.tool_orientation import (
     ORIENTATION_STATE_SIZE,
     CalcToolAxisTerms,
@@ -50,134 +53,6 @@ from polystab_drake.systems.tool_orientation import (
 
 class SingularConfigurationError(RuntimeError):
     """The decoupling matrix of the feedback linearization lost rank."""
-
-
-@dataclass
-class TaskKinematics:
-    """The model terms the feedback linearization needs, all in the task frame."""
-
-    positions: np.ndarray  # q (N,)
-    velocities: np.ndarray  # v (N,)
-    end_effector: np.ndarray  # y = h(q) (3,)
-    end_effector_velocity: np.ndarray  # ydot = J v (3,)
-    jacobian: np.ndarray  # J (3, N)
-    jacobian_dot_times_v: np.ndarray  # Jdot v (3,)
-    mass_matrix: np.ndarray  # M(q) (N, N)
-    bias: np.ndarray  # C(q, v) v, plus D v for joints with damping (N,)
-    gravity: np.ndarray  # tau_g(q) (N,)
-
-
-def CalcTaskKinematics(
-    plant, plant_context, end_effector_frame, p_FE, X_TW: RigidTransform
-) -> TaskKinematics:
-    """Evaluates y, J, Jdot v, M, C v and tau_g at the plant context's state."""
-    calculator = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, X_TW)
-    return calculator.Calc(plant_context, plant.GetPositionsAndVelocities(plant_context))
-
-
-class _TaskKinematicsCalculator:
-    """`CalcTaskKinematics` for one plant, frame, point and task frame, with the constant
-    parts (world frame, R_TW and p_TW as arrays) hoisted out of the per-step call: the five
-    plant queries cost ~28 us together, and RigidTransform calls from Python added ~40 us
-    more per step (tests/test_fast_paths.py checks it against Drake's other routes)."""
-
-    def __init__(self, plant, end_effector_frame, p_FE, X_TW: RigidTransform):
-        self.plant = plant
-        self.frame = end_effector_frame
-        self.p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
-        self.world = plant.world_frame()
-        self.R_TW = np.array(X_TW.rotation().matrix())
-        self.p_TW = np.array(X_TW.translation())
-        self.num_q = plant.num_positions()
-        # Joint damping of the model file (<dynamics damping>, D v opposing the motion) is
-        # part of the plant's dynamics, so the linearization cancels it with C v.
-        damping = np.zeros(plant.num_velocities())
-        for index in plant.GetJointIndices():
-            joint = plant.get_joint(index)
-            if joint.num_velocities() > 0:
-                start = joint.velocity_start()
-                damping[start : start + joint.num_velocities()] = joint.default_damping_vector()
-        self.damping = damping if np.any(damping) else None
-
-    def _Bias(self, plant_context, v: np.ndarray) -> np.ndarray:
-        """C(q, v) v, plus D v for joints with damping."""
-        bias = self.plant.CalcBiasTerm(plant_context)
-        return bias if self.damping is None else bias + self.damping * v
-
-    def CalcWorldDynamicsTerms(self, plant_context, state: np.ndarray) -> tuple:
-        """(J, Jdot v, M, C v, tau_g) at `state` as the plant gives them (J and Jdot v in
-        world, Jdot v as (3, 1)): the terms of the torque, without the task-frame rotation
-        and the TaskKinematics record (the mid-period torque's, once a step)."""
-        plant, frame, world, p_FE = self.plant, self.frame, self.world, self.p_FE
-        kV = JacobianWrtVariable.kV
-        plant.SetPositionsAndVelocities(plant_context, state)
-        return (
-            plant.CalcJacobianTranslationalVelocity(plant_context, kV, frame, p_FE, world, world),
-            plant.CalcBiasTranslationalAcceleration(plant_context, kV, frame, p_FE, world, world),
-            plant.CalcMassMatrix(plant_context),
-            self._Bias(plant_context, state[self.num_q :]),
-            plant.CalcGravityGeneralizedForces(plant_context),
-        )
-
-    def Calc(self, plant_context, state: np.ndarray, dynamics: bool = True) -> TaskKinematics:
-        """The record at `state`; with `dynamics` False without M, C v and tau_g (None, for
-        `CompleteDynamics` to fill in when asked)."""
-        plant, frame, world, p_FE, R_TW = self.plant, self.frame, self.world, self.p_FE, self.R_TW
-        kV = JacobianWrtVariable.kV
-        plant.SetPositionsAndVelocities(plant_context, state)
-        p_WE = plant.CalcPointsPositions(plant_context, frame, p_FE, world)[:, 0]
-        J = R_TW @ plant.CalcJacobianTranslationalVelocity(
-            plant_context, kV, frame, p_FE, world, world
-        )
-        Jdv_W = plant.CalcBiasTranslationalAcceleration(
-            plant_context, kV, frame, p_FE, world, world
-        )[:, 0]
-        v = state[self.num_q :]
-        return TaskKinematics(
-            positions=state[: self.num_q],
-            velocities=v,
-            end_effector=R_TW @ p_WE + self.p_TW,
-            end_effector_velocity=J @ v,
-            jacobian=J,
-            jacobian_dot_times_v=R_TW @ Jdv_W,
-            mass_matrix=plant.CalcMassMatrix(plant_context) if dynamics else None,
-            bias=self._Bias(plant_context, v) if dynamics else None,
-            gravity=plant.CalcGravityGeneralizedForces(plant_context) if dynamics else None,
-        )
-
-    def CompleteDynamics(self, plant_context, kinematics: TaskKinematics) -> None:
-        """Fills in M, C v and tau_g of a record made by `Calc(..., dynamics=False)` from
-        `plant_context`, still at the record's state."""
-        if kinematics.mass_matrix is None:
-            kinematics.mass_matrix = self.plant.CalcMassMatrix(plant_context)
-            kinematics.bias = self._Bias(plant_context, kinematics.velocities)
-            kinematics.gravity = self.plant.CalcGravityGeneralizedForces(plant_context)
-
-
-def DecouplingMatrix(jacobian: np.ndarray, redundant_joints) -> np.ndarray:
-    """D = [J; S]: the task Jacobian stacked on the rows selecting the redundant joints."""
-    selector = np.zeros((len(redundant_joints), jacobian.shape[1]))
-    selector[np.arange(len(redundant_joints)), list(redundant_joints)] = 1.0
-    return np.vstack([jacobian, selector])
-
-
-def NullSpaceAccelerations(
-    jacobian: np.ndarray, mass_matrix: np.ndarray, task_acceleration: np.ndarray, posture
-) -> np.ndarray:
-    """qdd = J# (yddot - Jdot v) + (I - J# J) qdd_0, with J# = M^-1 J' (J M^-1 J')^-1 the
-    dynamically consistent generalized inverse (Khatib): J qdd = `task_acceleration` exactly
-    (J (I - J# J) = 0), and the posture acceleration qdd_0 acts only in the null space of J.
-
-    Args:
-        jacobian: J (3, N).
-        mass_matrix: M (N, N).
-        task_acceleration: yddot - Jdot v (3,).
-        posture: qdd_0 (N,).
-    """
-    inverse_mass_jacobian_t = np.linalg.solve(mass_matrix, jacobian.T)  # M^-1 J'
-    pseudo_inverse = inverse_mass_jacobian_t @ np.linalg.inv(jacobian @ inverse_mass_jacobian_t)
-    posture = np.asarray(posture, dtype=float)
-    return pseudo_inverse @ task_acceleration + posture - pseudo_inverse @ (jacobian @ posture)
 
 
 class TransverseFeedbackLinearization(LeafSystem):
@@ -254,7 +129,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         if num_v < 3:
             raise ValueError(f"the 3D point task needs at least 3 joints; the arm has {num_v}")
         self._null_space = bool(null_space)
-        self._tool_axis = None
+        self._tool_axis = self._tool_target_signal_port = None
         if tool_axis is not None:
             axis = np.asarray(tool_axis, dtype=float).reshape(3)
             if not null_space or num_v < 5:
@@ -281,7 +156,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         self._frame = end_effector_frame
         self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
         self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
-        self._kinematics = _TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
+        self._kinematics = TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._R_TW = np.ascontiguousarray(self._kinematics.R_TW)
         self._min_singular_value = float(min_singular_value)
         if not (np.isfinite(sampling_period) and sampling_period >= 0):
@@ -350,7 +225,6 @@ class TransverseFeedbackLinearization(LeafSystem):
             # The tool axis against the facet's target (systems/tool_orientation.py).
             self._orientation_command_port = self.DeclareVectorInputPort("orientation_command", 2)
             prerequisites = {self._kinematics_cache.ticket(), self._facet_port.ticket()}
-            self._tool_target_signal_port = None
             if self._tool_target.signal_size > 0:  # a target with its own signal (a blend)
                 self._tool_target_signal_port = self.DeclareVectorInputPort(
                     "tool_target_signal", self._tool_target.signal_size
@@ -385,45 +259,12 @@ class TransverseFeedbackLinearization(LeafSystem):
             np.zeros(FACET_SIGNAL_SIZE),
         )
         if not null_space:
-            self._LoadTorqueKernels(kinematics, plant_context, num_r)
-
-    def _LoadTorqueKernels(self, kinematics, plant_context, num_r):
-        num_q, num_v = self._num_q, self._num_v
-        FeedbackTorque(
-            kinematics.jacobian,
-            self._selector,
-            np.zeros(FACET_SIGNAL_SIZE),
-            np.zeros(1),
-            np.zeros(2),
-            kinematics.jacobian_dot_times_v,
-            np.zeros(num_r),
-            kinematics.mass_matrix,
-            kinematics.bias,
-            kinematics.gravity,
-        )
-        CommandedAccelerations(
-            kinematics.jacobian,
-            self._selector,
-            np.zeros(FACET_SIGNAL_SIZE),
-            np.zeros(1),
-            np.zeros(2),
-            kinematics.jacobian_dot_times_v,
-            np.zeros(num_r),
-        )
-        terms = self._kinematics.CalcWorldDynamicsTerms(
-            plant_context.Clone(), MidPeriodState(np.zeros(num_q + num_v), np.zeros(num_v), 0.0)
-        )
-        MidPeriodTorque(
-            self._R_TW,
-            terms[0],
-            terms[1][:, 0],
-            self._selector,
-            np.zeros(FACET_SIGNAL_SIZE),
-            np.zeros(1),
-            np.zeros(2),
-            np.zeros(num_r),
-            *terms[2:],
-        )
+            zeros = (np.zeros(FACET_SIGNAL_SIZE), np.zeros(1), np.zeros(2), np.zeros(num_r))
+            arguments = self._LawArguments(kinematics, zeros)
+            FeedbackTorque(*arguments, kinematics.mass_matrix, kinematics.bias, kinematics.gravity)
+            CommandedAccelerations(*arguments)
+            at_rest = MidPeriodState(np.zeros(num_q + num_v), np.zeros(num_v), 0.0)
+            self._MidPeriodTorque(plant_context.Clone(), at_rest, zeros)
 
     # -- model terms -------------------------------------------------------------------------
     def _CalcKinematics(self, context, abstract_value):
@@ -470,65 +311,50 @@ class TransverseFeedbackLinearization(LeafSystem):
         output.SetFromVector(np.concatenate([kin.end_effector, kin.end_effector_velocity]))
 
     # -- feedback, eq. (3.15) ----------------------------------------------------------------
+    def _LawArguments(self, kin, commands) -> tuple:
+        """(J, S, facet signal, v_transversal, v_tangential, Jdot v, v_redundant) from
+        `commands` = (facet signal, v_transversal, v_tangential, v_redundant): the compiled
+        `FeedbackTorque` solves [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential),
+        S qdd = v_redundant for the torque (with M, C v and tau_g after them; it also returns
+        D = [J; S], det D and ||D||_F for the rank check), `CommandedAccelerations` for qdd."""
+        facet, transversal, tangential, redundant = commands
+        jdv = kin.jacobian_dot_times_v
+        return (kin.jacobian, self._selector, facet, transversal, tangential, jdv, redundant)
+
+    def _MidPeriodTorque(self, plant_context, middle, commands):
+        """The law from the model terms at the state `middle` (docs/sampled_data.md, eqs.
+        (S3), (S4)); `plant_context` a scratch context."""
+        terms = self._kinematics.CalcWorldDynamicsTerms(plant_context, middle)  # J, Jdot v in W
+        return MidPeriodTorque(
+            self._R_TW, terms[0], terms[1][:, 0], self._selector, *commands, *terms[2:]
+        )
+
     def _CalcTorque(self, context, output):
         holder = self._kinematics_cache.Eval(context)
         kin = holder[1]
-        facet = self._facet_port.Eval(context)
-        transversal = self._transversal_command_port.Eval(context)
-        tangential = self._tangential_command_port.Eval(context)
-        redundant = self._redundant_command_port.Eval(context)
+        commands = (
+            self._facet_port.Eval(context),
+            self._transversal_command_port.Eval(context),
+            self._tangential_command_port.Eval(context),
+            self._redundant_command_port.Eval(context),
+        )
         period = self._sampling_period
         if period == 0:
-            # [a; Q] (J qdd + Jdot v) = (v_transversal, v_tangential); S qdd = v_redundant, in
-            # one compiled call (it also returns D = [J; S], det D and ||D||_F for the rank
-            # check).
             torque, _, decoupling, determinant, frobenius = FeedbackTorque(
-                kin.jacobian,
-                self._selector,
-                facet,
-                transversal,
-                tangential,
-                kin.jacobian_dot_times_v,
-                redundant,
-                kin.mass_matrix,
-                kin.bias,
-                kin.gravity,
+                *self._LawArguments(kin, commands), kin.mass_matrix, kin.bias, kin.gravity
             )
             self._CheckRank(decoupling, context, kin, determinant, frobenius)
             output.SetFromVector(torque)
             return
         # Sampled data: the same law at the state predicted for mid-period under the
-        # accelerations commanded at the sample (docs/sampled_data.md, eqs. (S3), (S4));
-        # holder[2] is this context's scratch plant context, holder[3] the arm state.
+        # accelerations commanded at the sample; holder[2] is this context's scratch plant
+        # context, holder[3] the arm state.
         accelerations, decoupling, determinant, frobenius = CommandedAccelerations(
-            kin.jacobian,
-            self._selector,
-            facet,
-            transversal,
-            tangential,
-            kin.jacobian_dot_times_v,
-            redundant,
+            *self._LawArguments(kin, commands)
         )
         self._CheckRank(decoupling, context, kin, determinant, frobenius)
         middle = MidPeriodState(holder[3], accelerations, period)
-        jacobian, jacobian_dot_times_v, mass, bias, gravity = (
-            self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
-        )
-        output.SetFromVector(
-            MidPeriodTorque(
-                self._R_TW,
-                jacobian,
-                jacobian_dot_times_v[:, 0],
-                self._selector,
-                facet,
-                transversal,
-                tangential,
-                redundant,
-                mass,
-                bias,
-                gravity,
-            )
-        )
+        output.SetFromVector(self._MidPeriodTorque(holder[2], middle, commands))
 
     def _ToolAxisTerms(self, context, plant_context, delay: float = 0.0):
         """The tool axis terms at the plant context's state and the context's time + delay."""
@@ -576,13 +402,9 @@ class TransverseFeedbackLinearization(LeafSystem):
         kin = self.EvalTaskKinematics(context)
         signal = self._facet_port.Eval(context)
         rotation = np.vstack([signal[1:4], signal[5:11].reshape(2, 3)])  # [a; Q]
-        commands = np.concatenate(
-            [
-                self._transversal_command_port.Eval(context),
-                self._tangential_command_port.Eval(context),
-            ]
-        )
-        task_acceleration = rotation.T @ commands  # yddot* in the task frame
+        transversal = self._transversal_command_port.Eval(context)
+        tangential = self._tangential_command_port.Eval(context)
+        task_acceleration = rotation.T @ np.concatenate([transversal, tangential])  # yddot*
         posture = self._redundant_command_port.Eval(context)
         orientation = None
         if self._tool_axis is not None:
@@ -591,13 +413,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         task, target = self._Task(
             kin.jacobian, kin.jacobian_dot_times_v, task_acceleration, orientation
         )
-        smallest = np.linalg.svd(task, compute_uv=False)[-1]
-        if smallest < self._min_singular_value:
-            raise SingularConfigurationError(
-                f"at t = {context.get_time():.4f} s the task Jacobian is singular: smallest "
-                f"singular value {smallest:.3e} < {self._min_singular_value:.1e} at "
-                f"q = {np.round(kin.positions, 4).tolist()}"
-            )
+        self._CheckRank(task, context, kin)
         accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
         if self._sampling_period == 0:
             output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
@@ -623,17 +439,22 @@ class TransverseFeedbackLinearization(LeafSystem):
         accelerations = NullSpaceAccelerations(task, mass, target, posture)
         output.SetFromVector(mass @ accelerations + bias - gravity)
 
-    def _CheckRank(self, decoupling, context, kin, determinant, frobenius):
-        # sigma_min >= |det D| / sigma_max^(n-1) and sigma_max <= ||D||_F: the cheap bound
-        # clears almost every step; the SVD runs only when it cannot.
-        n = decoupling.shape[0]
-        if abs(determinant) >= self._min_singular_value * frobenius ** (n - 1):
-            return
-        smallest = np.linalg.svd(decoupling, compute_uv=False)[-1]
+    def _CheckRank(self, matrix, context, kin, determinant=None, frobenius=None):
+        """Raises SingularConfigurationError if the smallest singular value of `matrix` (the
+        decoupling matrix D = [J; S], given with det D and ||D||_F; else the null-space
+        task's Jacobian) is below the bound. sigma_min >= |det D| / sigma_max^(n-1) and
+        sigma_max <= ||D||_F: the cheap bound clears almost every step; the SVD runs only
+        when it cannot."""
+        if determinant is not None:
+            n = matrix.shape[0]
+            if abs(determinant) >= self._min_singular_value * frobenius ** (n - 1):
+                return
+        smallest = np.linalg.svd(matrix, compute_uv=False)[-1]
+        what = "the task Jacobian" if determinant is None else "the decoupling matrix [J; S]"
         if smallest < self._min_singular_value:
             raise SingularConfigurationError(
-                f"at t = {context.get_time():.4f} s the decoupling matrix [J; S] is singular: "
-                f"smallest singular value {smallest:.3e} < {self._min_singular_value:.1e} at "
+                f"at t = {context.get_time():.4f} s {what} is singular: smallest singular "
+                f"value {smallest:.3e} < {self._min_singular_value:.1e} at "
                 f"q = {np.round(kin.positions, 4).tolist()}"
             )
 
