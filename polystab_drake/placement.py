@@ -109,15 +109,18 @@ def SolveInitialPositions(
             return solution
         if (gap, turn) < (best_gap, best_turn):
             best_gap, best_turn = gap, turn
+    held = ""
+    if task.held_joints:
+        held = f", q{list(task.held_joints)} held at {np.round(task.held_positions, 4).tolist()}"
     if axis is None:
         raise PlacementError(
             f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world): the "
-            f"best start found is {best_gap:.4f} m from it within the joint limits"
+            f"best start found is {best_gap:.4f} m from it within the joint limits{held}"
         )
     raise PlacementError(
         f"inverse kinematics cannot reach {np.round(target_W, 4).tolist()} (world) with the "
         f"tool axis along its target: the best start found is {best_gap:.4f} m from it with "
-        f"the axis {np.degrees(best_turn):.1f} degrees off, within the joint limits"
+        f"the axis {np.degrees(best_turn):.1f} degrees off, within the joint limits{held}"
     )
 
 

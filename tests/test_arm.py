@@ -2,12 +2,14 @@
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
 import polystab_drake.arm as arm
+from polystab_drake.systems.task_kinematics import TaskKinematicsCalculator
 
 # Per-link masses as documented in models/README.md (kg).
 DOCUMENTED_MASSES = {"link1": 2.0, "link2": 2.1, "link3": 0.8, "link4": 0.2}
@@ -163,7 +165,9 @@ def test_inverse_kinematics_restores_context(plant, context):
 
 
 def test_unreachable_target_raises(plant, context):
-    with pytest.raises(ValueError, match=r"\[5\.0, 0\.0, 0\.3\].* \d+\.\d+ m from it"):
+    with pytest.raises(
+        ValueError, match=r"\[5\.0, 0\.0, 0\.3\].* \d+\.\d+ m from it.*q\[3\] held"
+    ):
         arm.SolveArmPositions(plant, context, [5.0, 0.0, 0.3], 0.0, [0.0, 0.3, 1.8, 0.0])
 
 
@@ -181,6 +185,37 @@ def test_decoupling_matrix(plant, context):
     np.testing.assert_allclose(singular_values, np.linalg.svd(decoupling, compute_uv=False))
     # Straight up (q = 0) the yaw joint does not move the point: D is singular.
     assert arm.DecouplingMatrixSingularValues(plant, context, np.zeros(4))[-1] < 1e-12
+
+
+def test_task_kinematics_in_world_are_the_plants_own_numbers(plant, context):
+    """In world (placement, IK) the calculator returns the plant's arrays bit for bit; in a
+    task frame, y = X_TW p_WE and J = R_TW J_W."""
+    frame, world = plant.GetFrameByName(arm.END_EFFECTOR_FRAME), plant.world_frame()
+    kV = JacobianWrtVariable.kV
+    p_FE = np.array([0.01, 0.0, 0.02])
+    q = np.array([0.2, 0.3, 1.8, 0.5])
+    plant.SetPositions(context, q)
+    p_WE = plant.CalcPointsPositions(context, frame, p_FE, world)[:, 0]
+    J_W = plant.CalcJacobianTranslationalVelocity(context, kV, frame, p_FE, world, world)
+    in_world = TaskKinematicsCalculator(plant, frame, p_FE)
+    np.testing.assert_array_equal(in_world.Position(context), p_WE)
+    np.testing.assert_array_equal(in_world.Jacobian(context), J_W)
+    np.testing.assert_array_equal(
+        in_world.AngularJacobian(context),
+        plant.CalcJacobianAngularVelocity(context, kV, frame, world, world),
+    )
+    R_WF = frame.CalcRotationMatrixInWorld(context).matrix()
+    np.testing.assert_array_equal(in_world.Axis(context, [0.0, 0.0, 1.0]), R_WF[:, 2])
+    X_TW = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [0.2, -0.1, 0.3]).inverse()
+    in_task = TaskKinematicsCalculator(plant, frame, p_FE, X_TW)
+    np.testing.assert_allclose(in_task.Position(context), X_TW.multiply(p_WE), atol=1e-15)
+    R_TW = X_TW.rotation().matrix()
+    np.testing.assert_allclose(in_task.Jacobian(context), R_TW @ J_W, atol=1e-15)
+    np.testing.assert_allclose(in_task.Axis(context, [0.0, 0.0, 1.0]), R_TW @ R_WF[:, 2])
+    path = in_task.PositionsAt(context, [np.zeros(4), q])
+    np.testing.assert_array_equal(path[1], in_task.Position(context))  # left at the last q
+    plant.SetPositions(context, np.zeros(4))
+    np.testing.assert_array_equal(path[0], in_task.Position(context))
 
 
 @pytest.mark.parametrize("name", sorted(arm.RECOMMENDED_PLACEMENTS))

@@ -11,7 +11,8 @@ end-effector dynamics into
 The feedback (3.15) makes, exactly, xi1'' = v_transversal, eta1'' = v_tangential and
 q_r'' = v_redundant. Because [a; Q] is a rotation, the decoupling matrix [[a; Q] J; S] is
 invertible exactly where D = [J; S] is, so the facet only rotates the commanded task
-acceleration and the model terms are computed once per step, whatever the facet.
+acceleration and the model terms (`systems/task_kinematics.py`) are computed once per step,
+whatever the facet.
 
 Sampled data. Behind a zero-order hold of period T the torque computed at a sample is applied
 for the whole period while the state moves on; computed from the model terms at the sample,
@@ -44,11 +45,7 @@ from polystab_drake.systems.task_kinematics import (
     TaskKinematics,
     TaskKinematicsCalculator,
 )
-from polystab_drake.systems.tool_orientation import (
-    ORIENTATION_STATE_SIZE,
-    CalcToolAxisTerms,
-    FacetNormalTarget,
-)
+from polystab_drake.systems.tool_orientation import ORIENTATION_STATE_SIZE, ToolAxisTask
 
 
 class SingularConfigurationError(RuntimeError):
@@ -129,19 +126,23 @@ class TransverseFeedbackLinearization(LeafSystem):
         if num_v < 3:
             raise ValueError(f"the 3D point task needs at least 3 joints; the arm has {num_v}")
         self._null_space = bool(null_space)
-        self._tool_axis = self._tool_target_signal_port = None
+        self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
+        self._tool = self._tool_target_signal_port = None
         if tool_axis is not None:
-            axis = np.asarray(tool_axis, dtype=float).reshape(3)
             if not null_space or num_v < 5:
                 raise ValueError(
                     "holding a tool axis (2 more outputs) needs the null-space redundancy and "
                     f"at least 5 joints; the arm has {num_v}"
                 )
-            self._tool_axis = axis / np.linalg.norm(axis)
-            self._tool_target = FacetNormalTarget() if tool_target is None else tool_target
-            self._tool_time_offset = float(tool_time_offset)
-            if self._tool_target.helper is None:
-                self._tool_target.helper = np.array([0.0, 0.0, 1.0])
+            self._tool = ToolAxisTask(
+                plant,
+                end_effector_frame,
+                p_FE,
+                tool_axis,
+                self._X_TW,
+                tool_target,
+                tool_time_offset,
+            )
         self._redundant_joints = [] if null_space else [int(j) for j in redundant_joints]
         if not null_space and num_v - 3 != len(self._redundant_joints):
             raise ValueError(
@@ -152,10 +153,6 @@ class TransverseFeedbackLinearization(LeafSystem):
             raise ValueError(
                 f"redundant_joints {self._redundant_joints} out of range 0..{num_v - 1}"
             )
-        self._plant = plant
-        self._frame = end_effector_frame
-        self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
-        self._X_TW = (X_WT if X_WT is not None else RigidTransform()).inverse()
         self._kinematics = TaskKinematicsCalculator(plant, end_effector_frame, p_FE, self._X_TW)
         self._R_TW = np.ascontiguousarray(self._kinematics.R_TW)
         self._min_singular_value = float(min_singular_value)
@@ -221,13 +218,13 @@ class TransverseFeedbackLinearization(LeafSystem):
             num_v,
             self._CalcNullSpaceTorque if null_space else self._CalcTorque,
         )
-        if self._tool_axis is not None:
+        if self._tool is not None:
             # The tool axis against the facet's target (systems/tool_orientation.py).
             self._orientation_command_port = self.DeclareVectorInputPort("orientation_command", 2)
             prerequisites = {self._kinematics_cache.ticket(), self._facet_port.ticket()}
-            if self._tool_target.signal_size > 0:  # a target with its own signal (a blend)
+            if self._tool.target.signal_size > 0:  # a target with its own signal (a blend)
                 self._tool_target_signal_port = self.DeclareVectorInputPort(
-                    "tool_target_signal", self._tool_target.signal_size
+                    "tool_target_signal", self._tool.target.signal_size
                 )
                 prerequisites |= {self._tool_target_signal_port.ticket(), self.time_ticket()}
             self._tool_axis_cache = self.DeclareCacheEntry(
@@ -358,21 +355,9 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def _ToolAxisTerms(self, context, plant_context, delay: float = 0.0):
         """The tool axis terms at the plant context's state and the context's time + delay."""
-        if self._tool_target_signal_port is None:
-            signal = self._facet_port.Eval(context)
-        else:
-            signal = self._tool_target_signal_port.Eval(context)
-        return CalcToolAxisTerms(
-            self._plant,
-            plant_context,
-            self._frame,
-            self._p_FE[:, 0],
-            self._tool_axis,
-            self._X_TW,
-            signal,
-            self._tool_target,
-            context.get_time() + self._tool_time_offset + delay,
-        )
+        port = self._tool_target_signal_port
+        signal = (self._facet_port if port is None else port).Eval(context)
+        return self._tool.Terms(plant_context, signal, context.get_time(), delay)
 
     def _CalcToolAxisCache(self, context, abstract_value):
         holder = self._kinematics_cache.Eval(context)  # holder[0] is at the arm state
@@ -389,14 +374,10 @@ class TransverseFeedbackLinearization(LeafSystem):
         output.SetFromVector(self._tool_axis_cache.Eval(context).target)
 
     def _Task(self, jacobian, jacobian_dot_times_v, position_command, orientation):
-        """(A, A qdd target): J over the tool axis rows, when the axis is held."""
+        """(A, A qdd target): J, over the tool axis rows when the axis is held."""
         if orientation is None:
             return jacobian, position_command - jacobian_dot_times_v
-        terms, command = orientation
-        return (
-            np.vstack([jacobian, terms.rows]),
-            np.concatenate([position_command - jacobian_dot_times_v, command - terms.bias]),
-        )
+        return ToolAxisTask.Stack(jacobian, jacobian_dot_times_v, position_command, *orientation)
 
     def _CalcNullSpaceTorque(self, context, output):
         kin = self.EvalTaskKinematics(context)
@@ -407,7 +388,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         task_acceleration = rotation.T @ np.concatenate([transversal, tangential])  # yddot*
         posture = self._redundant_command_port.Eval(context)
         orientation = None
-        if self._tool_axis is not None:
+        if self._tool is not None:
             orientation_command = self._orientation_command_port.Eval(context)
             orientation = (self._tool_axis_cache.Eval(context), orientation_command)
         task, target = self._Task(
@@ -495,4 +476,4 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def has_tool_axis(self) -> bool:
         """Whether the tool axis is held (the orientation ports exist)."""
-        return self._tool_axis is not None
+        return self._tool is not None

@@ -12,7 +12,9 @@ world into it; the world itself when None), `TaskKinematicsCalculator` gives
 
 The feedback linearization, the placement and IK (`placement.py`, `arm.py`), the factory's
 checks and start, and the viewer all call it, so y and J are computed one way everywhere.
-`DecouplingMatrix` stacks J on the rows that select the redundant joints (eq. 3.5).
+The two ways of handling the redundant joints start from J here too: `DecouplingMatrix` stacks
+J on the rows that select the held joints (eq. 3.5), `NullSpaceAccelerations` resolves the
+rest in the null space of J.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
+
+_KV = JacobianWrtVariable.kV
 
 
 @dataclass
@@ -91,38 +95,32 @@ class TaskKinematicsCalculator:
 
     def Jacobian(self, plant_context) -> np.ndarray:
         """J = R_TW J_W (3, N), the translational Jacobian of the point wrt v."""
-        return self._InTask(self._WorldJacobian(plant_context))
+        J_W = self._WorldJacobian(plant_context)
+        return J_W if self.R_TW is None else self.R_TW @ J_W
 
     def AngularJacobian(self, plant_context) -> np.ndarray:
         """R_TW J_w (3, N): the end-effector frame's angular velocity wrt v, in T."""
-        return self._InTask(
-            self.plant.CalcJacobianAngularVelocity(
-                plant_context, JacobianWrtVariable.kV, self.frame, self.world, self.world
-            )
-        )
+        world = self.world
+        J_w = self.plant.CalcJacobianAngularVelocity(plant_context, _KV, self.frame, world, world)
+        return J_w if self.R_TW is None else self.R_TW @ J_w
 
     def Axis(self, plant_context, axis_F) -> np.ndarray:
         """R_TW R_WF axis_F: a direction fixed in the end-effector frame, in T (3,)."""
         R_WF = self.frame.CalcRotationMatrixInWorld(plant_context).matrix()
-        return self._InTask(R_WF @ np.asarray(axis_F, dtype=float).reshape(3))
-
-    def _InTask(self, world_array: np.ndarray) -> np.ndarray:
-        """R_TW times a direction (or the columns of a Jacobian) given in world."""
-        return world_array if self.R_TW is None else self.R_TW @ world_array
+        u_W = R_WF @ np.asarray(axis_F, dtype=float).reshape(3)
+        return u_W if self.R_TW is None else self.R_TW @ u_W
 
     def _WorldJacobian(self, plant_context) -> np.ndarray:
-        kV = JacobianWrtVariable.kV
         world = self.world
         return self.plant.CalcJacobianTranslationalVelocity(
-            plant_context, kV, self.frame, self.p_FE, world, world
+            plant_context, _KV, self.frame, self.p_FE, world, world
         )
 
     def _WorldBias(self, plant_context) -> np.ndarray:
         """Jdot v in world (3, 1)."""
-        kV = JacobianWrtVariable.kV
         world = self.world
         return self.plant.CalcBiasTranslationalAcceleration(
-            plant_context, kV, self.frame, self.p_FE, world, world
+            plant_context, _KV, self.frame, self.p_FE, world, world
         )
 
     # -- kinematics and dynamics at a state ---------------------------------------------------
@@ -151,6 +149,7 @@ class TaskKinematicsCalculator:
         plant = self.plant
         plant.SetPositionsAndVelocities(plant_context, state)
         J = self.Jacobian(plant_context)
+        jdv = self._WorldBias(plant_context)[:, 0]
         v = state[self.num_q :]
         return TaskKinematics(
             positions=state[: self.num_q],
@@ -158,7 +157,7 @@ class TaskKinematicsCalculator:
             end_effector=self.Position(plant_context),
             end_effector_velocity=J @ v,
             jacobian=J,
-            jacobian_dot_times_v=self._InTask(self._WorldBias(plant_context)[:, 0]),
+            jacobian_dot_times_v=jdv if self.R_TW is None else self.R_TW @ jdv,
             mass_matrix=plant.CalcMassMatrix(plant_context) if dynamics else None,
             bias=self._Bias(plant_context, v) if dynamics else None,
             gravity=plant.CalcGravityGeneralizedForces(plant_context) if dynamics else None,

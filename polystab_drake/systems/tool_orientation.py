@@ -443,3 +443,50 @@ def ToolAxisRateRows(
         ).rates
     plant.SetVelocities(plant_context, np.zeros(num_v))
     return rows
+
+
+class ToolAxisTask:
+    """The tool axis `axis` (end-effector frame, normalized) held along `target` (default:
+    the selected facet's inward normal), as the null-space feedback linearization stacks it
+    under the point task: its terms at a state (`Terms`) and the stacked task (`Stack`).
+
+    Args:
+        plant, frame, p_FE: the plant, the end-effector frame and the point in it.
+        axis: the tool axis in `frame`.
+        X_TW: the world in the task frame.
+        target: a `ToolTarget`; its helper direction defaults to the task frame's z.
+        time_offset: added to the time a time-dependent target is evaluated at.
+    """
+
+    def __init__(self, plant, frame, p_FE, axis, X_TW, target=None, time_offset: float = 0.0):
+        axis = np.asarray(axis, dtype=float).reshape(3)
+        self.axis = axis / np.linalg.norm(axis)
+        self.target = FacetNormalTarget() if target is None else target
+        if self.target.helper is None:
+            self.target.helper = np.array([0.0, 0.0, 1.0])
+        self.time_offset = float(time_offset)
+        self._plant, self._frame, self._X_TW = plant, frame, X_TW
+        self._p_FE = np.asarray(p_FE, dtype=float).reshape(3)
+
+    def Terms(self, plant_context, signal, t: float, delay: float = 0.0) -> ToolAxisTerms:
+        """`CalcToolAxisTerms` at the plant context's state, at time t + offset + delay."""
+        return CalcToolAxisTerms(
+            self._plant,
+            plant_context,
+            self._frame,
+            self._p_FE,
+            self.axis,
+            self._X_TW,
+            signal,
+            self.target,
+            t + self.time_offset + delay,
+        )
+
+    @staticmethod
+    def Stack(jacobian, jacobian_dot_times_v, position_command, terms, command) -> tuple:
+        """(A, b) with A qdd = b the point task (J qdd = yddot* - Jdot v) over the axis's
+        (rows qdd = v_orientation - bias)."""
+        return (
+            np.vstack([jacobian, terms.rows]),
+            np.concatenate([position_command - jacobian_dot_times_v, command - terms.bias]),
+        )
