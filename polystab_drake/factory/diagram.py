@@ -299,7 +299,17 @@ def _AddVisualization(builder, arm_plant, meshcat, polytope, X_WT, facet, period
             "and .dae): %s",
             ", ".join(arm_plant.arm.undrawable_visuals),
         )
-    AddVisualization(builder, arm_plant.scene_graph, meshcat, polytope, X_WT, facet, period)
+    arm = arm_plant.arm
+    AddVisualization(
+        builder,
+        arm_plant.scene_graph,
+        meshcat,
+        polytope,
+        X_WT,
+        facet,
+        period,
+        end_effector=(arm.end_effector_frame, arm.end_effector_offset),
+    )
 
 
 def MakePolytopeStabilizationDiagram(scenario: Scenario, meshcat=None) -> Diagram:

@@ -10,12 +10,13 @@ is (docs/sweeps.md).
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from polystab_drake.systems.task_kinematics import TaskKinematicsCalculator
 
 
 class EndEffectorPosition(LeafSystem):
@@ -40,9 +41,7 @@ class EndEffectorPosition(LeafSystem):
     def __init__(self, plant: MultibodyPlant, frame: Frame, p_FE, X_WT: RigidTransform):
         super().__init__()
         self._plant = plant
-        self._frame = frame
-        self._p_FE = np.asarray(p_FE, dtype=float).reshape(3, 1)
-        self._X_TW = X_WT.inverse()
+        self._kinematics = TaskKinematicsCalculator(plant, frame, p_FE, X_WT.inverse())
         self._num_positions = plant.num_positions()
         self._arm_state_port = self.DeclareVectorInputPort(
             "arm_state", plant.num_positions() + plant.num_velocities()
@@ -74,8 +73,4 @@ class EndEffectorPosition(LeafSystem):
         self._plant.SetPositions(abstract_value.get_mutable_value(), positions)
 
     def _CalcEndEffectorPosition(self, context, output):
-        plant_context = self._plant_context_cache.Eval(context)
-        p_WE = self._plant.CalcPointsPositions(
-            plant_context, self._frame, self._p_FE, self._plant.world_frame()
-        )
-        output.SetFromVector(self._X_TW.multiply(p_WE[:, 0]))
+        output.SetFromVector(self._kinematics.Position(self._plant_context_cache.Eval(context)))
