@@ -10,6 +10,7 @@ stem (``cube_path.yaml`` -> ``cube_path``); a path that does not exist is an err
 silent fallback to a shipped file.
 """
 
+import dataclasses as dc
 import os
 from pathlib import Path
 
@@ -122,7 +123,12 @@ def _Templates(path: Path, top: dict) -> list[str]:
 
 
 def _Runnable(top: dict, templates: list[str]) -> list[str | None]:
-    if "name" in top or not any(isinstance(value, dict) for value in top.values()):
+    # One scenario: its top-level keys are `Scenario` fields (a multi-scenario file's are
+    # the scenarios' names), or it holds no mapping at all.
+    fields = {field.name for field in dc.fields(Scenario)}
+    if any(key in fields for key in top) or not any(
+        isinstance(value, dict) for value in top.values()
+    ):
         return [None]
     return [
         key
