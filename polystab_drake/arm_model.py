@@ -3,12 +3,18 @@
 Robot descriptions in the wild differ from ours; each difference is supported or named
 (docs/arms.md):
 
+- one material name defined more than once (xacro output): identical robot-level definitions
+  merged, conflicting ones (another colour or texture) a named error; a visual's own
+  definition of another look renamed (`_ResolveMaterials`);
 - no ``<transmission>`` (Drake then adds no actuator): every 1-DOF joint without an
   actuator gets one, its effort limit from the joint's ``<limit effort=...>`` (none: no limit);
+- a ``<transmission>`` of a joint the file does not have (an arm cut out of a robot,
+  ``talos_left_arm.urdf``): dropped;
 - continuous joints: revolute joints without position limits, supported;
 - fixed joints and extra links (flanges, tool frames): supported;
 - gripper fingers and mimic joints: a mimic joint cannot be simulated by Drake's continuous
-  plant, so it is a named error unless listed in ``weld_joints`` (welded at zero);
+  plant, so it is a named error unless listed in ``weld_joints`` (welded at zero); a
+  ``<mimic>`` on a fixed joint couples nothing and is dropped;
 - ball or floating joints: a named error (the arm must be a chain of 1-DOF joints);
 - visual meshes Drake's Meshcat cannot draw (``.stl``): listed, so the user knows why a link
   is invisible;
@@ -131,17 +137,80 @@ def _PerturbInertia(root, inertia_perturbation: dict) -> None:
         origin.set("xyz", " ".join(repr(float(x)) for x in xyz))
 
 
+def _MaterialLook(material) -> tuple:
+    """A material definition as (rgba floats or None, texture file or None)."""
+    color, texture = material.find("color"), material.find("texture")
+    rgba = None
+    if color is not None:
+        try:
+            rgba = tuple(float(x) for x in color.get("rgba", "").split())
+        except ValueError:
+            rgba = color.get("rgba")
+    return rgba, None if texture is None else texture.get("filename")
+
+
+def _DescribeLook(look) -> str:
+    rgba, texture = look
+    parts = [] if rgba is None else [f"colour {' '.join(f'{x:g}' for x in rgba)}"]
+    parts += [] if texture is None else [f"texture {texture}"]
+    return " and ".join(parts) or "no colour"
+
+
+def _ResolveMaterials(root, path: Path) -> None:
+    """One look per material name, as Drake's parser demands ("Material '...' was
+    previously defined"):
+
+    - the robot-level table: a definition repeating an earlier one of the same name and look
+      (xacro writes one per macro call) is removed; one of another look is an error, as in
+      ROS's parser;
+    - inside a ``<visual>``, a definition is that visual's own colour or texture (ROS draws it
+      so): one whose name already has another look is renamed ``name_2``, ``name_3``, ... (the
+      Kinova arm defines "carbon_fiber" in two colours).
+
+    Raises:
+        ArmModelError: two robot-level definitions of one name differ in colour or texture.
+    """
+    looks = {}
+    for material in list(root.findall("material")):
+        name, look = material.get("name"), _MaterialLook(material)
+        if name not in looks:
+            looks[name] = look
+        elif look == looks[name]:
+            root.remove(material)
+        else:
+            raise ArmModelError(
+                f"{path.name}: material {name!r} is defined twice with different looks "
+                f"({_DescribeLook(looks[name])}, then {_DescribeLook(look)}); rename one"
+            )
+    names = {material.get("name") for material in root.iter("material")}
+    for visual in root.iter("visual"):
+        for material in visual.findall("material"):
+            if material.find("color") is None and material.find("texture") is None:
+                continue  # a reference to a defined material
+            name, look = material.get("name"), _MaterialLook(material)
+            if not name or looks.setdefault(name, look) == look:
+                continue  # unnamed (Drake keeps no table entry), or the name's look
+            count = 2
+            while f"{name}_{count}" in names and looks.get(f"{name}_{count}") != look:
+                count += 1
+            material.set("name", f"{name}_{count}")
+            names.add(f"{name}_{count}")
+            looks[f"{name}_{count}"] = look
+
+
 def _PreprocessUrdf(
     path: Path, weld_joints: list[str], inertia_perturbation: dict | None = None
 ) -> tuple[str, dict, list[str]]:
-    """(URDF text with `weld_joints` fixed, relative mesh paths made absolute and the links'
-    inertia perturbed, effort limits by joint, links whose visuals Meshcat cannot draw)."""
+    """(URDF text with one look per material name, `weld_joints` fixed, relative mesh paths
+    made absolute and the links' inertia perturbed, effort limits by joint, links whose
+    visuals Meshcat cannot draw)."""
     try:
         root = ElementTree.fromstring(path.read_text())
     except (ElementTree.ParseError, UnicodeDecodeError) as error:
         raise ArmModelError(f"{path} is not a URDF file: {error}") from error
     if root.tag != "robot":
         raise ArmModelError(f"{path} is not a URDF file: its root element is <{root.tag}>")
+    _ResolveMaterials(root, path)
     joints = {joint.get("name"): joint for joint in root.iter("joint") if joint.get("type")}
     unknown = [name for name in weld_joints if name not in joints]
     if unknown:
@@ -160,11 +229,14 @@ def _PreprocessUrdf(
             joint.remove(child)
     for transmission in list(root.iter("transmission")):
         names = [j.get("name") for j in transmission.iter("joint")]
-        if any(name in weld_joints for name in names):
+        # welded, or not in the file (an arm cut out of a robot keeps its first joint's)
+        if any(name in weld_joints or name not in joints for name in names):
             root.remove(transmission)
     for name, joint in joints.items():
         mimic = joint.find("mimic")
-        if mimic is not None:
+        if mimic is not None and joint.get("type") == "fixed":
+            joint.remove(mimic)  # a fixed joint moves with nothing; Drake rejects the tag
+        elif mimic is not None:
             raise ArmModelError(
                 f"{path.name}: joint {name} mimics joint {mimic.get('joint')}; Drake's "
                 f"continuous plant cannot couple joints: weld both (arm.weld_joints: "
@@ -196,6 +268,64 @@ def _PreprocessUrdf(
     return ElementTree.tostring(root, encoding="unicode"), efforts, undrawable
 
 
+def _VelocityOrder(text: str, base_frame: str) -> list[str]:
+    """The URDF's 1-DOF joints in the order of their velocities, read from a scratch plant of
+    the text (no scene graph: no geometry is loaded), its base welded as `AddArmFromFile`
+    welds it; empty if that plant cannot be built (the real parse then names the error)."""
+    scratch = MultibodyPlant(0.0)
+    parser = Parser(scratch)
+    ConfigurePackages(parser)
+    try:
+        (instance,) = parser.AddModelsFromString(text, "urdf")
+        joints = [scratch.get_joint(index) for index in scratch.GetJointIndices(instance)]
+        if scratch.HasFrameNamed(base_frame, instance):
+            base = scratch.GetFrameByName(base_frame, instance).body()
+            world = scratch.world_body().index()
+            if not any(
+                j.parent_body().index() == world and j.child_body().index() == base.index()
+                for j in joints
+            ):
+                scratch.WeldFrames(scratch.world_frame(), base.body_frame())
+        scratch.Finalize()
+    except (RuntimeError, ValueError):
+        return []
+    joints = sorted(joints, key=lambda joint: joint.velocity_start())
+    return [joint.name() for joint in joints if joint.num_velocities() == 1]
+
+
+def _TransmissionsInOrder(text: str, order: list[str]) -> tuple[str, list[str]]:
+    """(URDF text, joints given a transmission): one ``<transmission>`` per joint of `order`,
+    in that order, each joint's own kept, a SimpleTransmission added where there is none.
+
+    With `order` the velocity order the plant's actuators follow it (Drake numbers them in
+    the file's transmission order, which need not be the velocities': so101.urdf lists its
+    transmissions tip first), so B = I and a torque computed in velocity order drives the
+    joint it is computed for; and a joint without a transmission, for which Drake adds no
+    actuator, gets one, its effort limit from its ``<limit effort>``."""
+    root = ElementTree.fromstring(text)
+    own = {}
+    for transmission in root.findall("transmission"):
+        names = [joint.get("name") for joint in transmission.findall("joint")]
+        if len(names) == 1 and names[0] in order:
+            own[names[0]] = transmission
+            root.remove(transmission)
+    added = []
+    for name in order:
+        transmission = own.get(name)
+        if transmission is None:
+            added.append(name)
+            transmission = ElementTree.Element("transmission", {"name": f"{name}_transmission"})
+            kind = ElementTree.SubElement(transmission, "type")
+            kind.text = "transmission_interface/SimpleTransmission"
+            joint = ElementTree.SubElement(transmission, "joint", {"name": name})
+            interface = ElementTree.SubElement(joint, "hardwareInterface")
+            interface.text = "hardware_interface/EffortJointInterface"
+            motor = ElementTree.SubElement(transmission, "actuator", {"name": f"{name}_actuator"})
+            ElementTree.SubElement(motor, "mechanicalReduction").text = "1"
+        root.append(transmission)
+    return ElementTree.tostring(root, encoding="unicode"), added
+
+
 def AddArmFromFile(
     plant: MultibodyPlant,
     filename: str,
@@ -225,8 +355,12 @@ def AddArmFromFile(
     weld_joints = list(weld_joints)
     efforts: dict = {}
     undrawable: list[str] = []
+    added: list[str] = []  # joints we actuated
+    order: list[str] = []  # the 1-DOF joints in velocity order, when known before Finalize
     if file_format == "urdf":
         text, efforts, undrawable = _PreprocessUrdf(path, weld_joints, inertia_perturbation)
+        order = _VelocityOrder(text, base_frame)
+        text, added = _TransmissionsInOrder(text, order)
     elif weld_joints or inertia_perturbation:
         raise ArmModelError("arm.weld_joints and mass errors are supported for URDF arms only")
     try:
@@ -273,7 +407,6 @@ def AddArmFromFile(
         for index in plant.GetJointActuatorIndices()
         if plant.get_joint_actuator(index).model_instance() == instance
     }
-    added = []
     names = []
     for joint in joints:
         if joint.num_velocities() == 0:
@@ -292,7 +425,7 @@ def AddArmFromFile(
         model_instance=instance,
         end_effector_frame=end_effector,
         end_effector_offset=np.asarray(end_effector_offset, dtype=float),
-        joint_names=names,
+        joint_names=order or names,
         added_actuators=added,
         undrawable_visuals=undrawable,
     )

@@ -127,7 +127,9 @@ def _AxisAngle(task: ArmTask, context, axis_E, direction_W) -> float:
 def ArmReach(task: ArmTask, context) -> tuple[np.ndarray, float]:
     """(shoulder position in world, reach) at the context's positions: the chain length from
     the second joint (the first one's axis passes through it on a yaw base) over the joint
-    origins to the end-effector point."""
+    origins to the end-effector point, plus the travel of each prismatic joint with limits
+    (a slide moves its origins, or the shoulder, by up to that), so the reach bounds how far
+    the end-effector gets from the shoulder on prismatic and mixed arms too."""
     plant = task.plant
     joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
     joints = [joint for joint in joints if joint.num_velocities() == 1]
@@ -138,6 +140,10 @@ def ArmReach(task: ArmTask, context) -> tuple[np.ndarray, float]:
         )[:, 0]
     ]
     reach = sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True))
+    for joint in joints:
+        if joint.type_name() == "prismatic":
+            travel = joint.position_upper_limits()[0] - joint.position_lower_limits()[0]
+            reach += travel if np.isfinite(travel) else 0.0
     return points[0], float(reach)
 
 
@@ -221,19 +227,20 @@ def _ReachWithin(
     return q, error
 
 
-def _Seeds(task: ArmTask, q_previous, posture, count: int = 4) -> list[np.ndarray]:
-    """Starts for the walk: the previous solution, the posture, and fixed random joint
-    vectors within the limits (the same ones every call, so placement is deterministic)."""
+def _Seeds(task: ArmTask, q_previous, posture, count: int = 4):
+    """Starts for the walk, made as they are asked for (most points need only the first):
+    the previous solution, the posture, and fixed random joint vectors within the limits
+    (the same ones every call, so placement is deterministic)."""
+    yield np.asarray(q_previous, float)
+    yield np.asarray(posture, float)
     lower, upper = task.Limits()
     low = np.where(np.isfinite(lower), lower, -np.pi)
     high = np.where(np.isfinite(upper), upper, np.pi)
     rng = np.random.default_rng(1)
-    seeds = [np.asarray(q_previous, float), np.asarray(posture, float)]
     for _ in range(count):
         seed = low + rng.uniform(0.1, 0.9, len(low)) * (high - low)
         seed[task.held_joints] = task.held_positions
-        seeds.append(seed)
-    return seeds
+        yield seed
 
 
 def _PlacementMargin(
@@ -270,58 +277,56 @@ def _PlacementMargin(
     return worst, q
 
 
-def PlacePart(
-    task: ArmTask,
-    context,
-    points_T: np.ndarray,
-    R_WT: RotationMatrix,
-    posture: np.ndarray,
-    min_margin: float,
-    directions_T: np.ndarray | None = None,
-) -> tuple[RigidTransform, float]:
-    """X_WT maximizing the worst margin over `points_T` (task frame); returns it and the
-    margin. With a tool axis (`ArmTask.tool_axis`), each point's axis is held along its
-    `directions_T` row too, and the margin is that of [J; G].
-
-    Raises:
-        PlacementError: no candidate reaches the part with `min_margin`; the message gives
-            the best margin and the part's size against the arm's reach.
-    """
-    from scipy.optimize import minimize
-
-    plant = task.plant
-    R = np.array(R_WT.matrix())
-    points_T = np.asarray(points_T, dtype=float)
-    center_T = points_T.mean(axis=0)
-    plant.SetPositions(context, posture)
-    shoulder, reach = ArmReach(task, context)
-    reach = max(reach, 1e-3)
-    size = float(np.max(np.linalg.norm(points_T - center_T, axis=1)))
-    candidates = []
+def _ShellCandidates(shoulder, reach) -> list[np.ndarray]:
+    """Part centres (world) on shells around a shoulder: 4 radii from 0.35 to 0.8 of the
+    reach, 6 azimuths, 3 heights (a revolute arm works best at mid reach)."""
+    centres = []
     for radius in np.linspace(0.35, 0.8, 4) * reach:
         for azimuth in np.radians([0.0, 45.0, -45.0, 90.0, -90.0, 180.0]):
             for height in np.array([-0.3, 0.0, 0.3]) * reach:
-                center_W = shoulder + np.array(
-                    [radius * np.cos(azimuth), radius * np.sin(azimuth), height]
+                centres.append(
+                    shoulder
+                    + np.array([radius * np.cos(azimuth), radius * np.sin(azimuth), height])
                 )
-                candidates.append(center_W - R @ center_T)
-    # Coarse: a few points each (the centre and the farthest), the full set on the best.
-    farthest = np.argsort(-np.linalg.norm(points_T - center_T, axis=1))[:4]
-    coarse_points = points_T[farthest]
-    coarse_directions = None if directions_T is None else directions_T[farthest]
-    if directions_T is None:  # the centre too (a point inside the part has no normal)
-        coarse_points = np.vstack([center_T, coarse_points])
+    return centres
+
+
+def _WorkspaceCandidates(
+    task: ArmTask, context, posture, count: int = 16, samples: int = 200
+) -> list[np.ndarray]:
+    """Part centres (world) where the arm itself is best conditioned: the end-effector point
+    at the posture, then at the `count` best of `samples` joint vectors drawn from the middle
+    half of each limited joint's range (-pi to pi on an unlimited side; held joints at
+    theirs; the same draw every call), by the margin there. Any chain of revolute and
+    prismatic joints has them, a gantry's box of travel as much as an elbow arm's sphere."""
+    lower, upper = task.Limits()
+    low = np.where(np.isfinite(lower), lower, -np.pi)
+    high = np.where(np.isfinite(upper), upper, np.pi)
+    quarter = np.where(np.isfinite(lower) & np.isfinite(upper), 0.25, 0.0) * (high - low)
+    low, high = low + quarter, high - quarter
+    rng = np.random.default_rng(2)
+    scored = []
+    for _ in range(samples):
+        q = low + rng.uniform(0.0, 1.0, len(low)) * (high - low)
+        q[task.held_joints] = task.held_positions
+        point = _EndEffector(task, context, q)
+        scored.append((Margin(task, _Jacobian(task, context), _AxisRows(task, context)), point))
+    scored.sort(key=lambda item: -item[0])
+    return [_EndEffector(task, context, posture)] + [point for _, point in scored[:count]]
+
+
+def _BestPlacement(
+    task, context, R, candidates, points_T, coarse_points, posture, directions_T, coarse_dirs
+):
+    """(margin, p_WT) of the best task-frame translation among `candidates`, refined (margin
+    0 and None if no candidate reaches the part): each scored on `coarse_points`, the best
+    three on every point, the best of those refined by Nelder-Mead."""
+    from scipy.optimize import minimize
+
     scored = []
     for p_WT in candidates:
         margin, q = _PlacementMargin(
-            task,
-            context,
-            R,
-            p_WT,
-            coarse_points,
-            posture,
-            posture,
-            directions_T=coarse_directions,
+            task, context, R, p_WT, coarse_points, posture, posture, directions_T=coarse_dirs
         )
         scored.append((margin, tuple(p_WT), q))
     scored.sort(key=lambda item: -item[0])
@@ -350,6 +355,65 @@ def PlacePart(
         )
         if -refined.fun > best_margin:
             best_margin, best_p = -refined.fun, refined.x
+    return best_margin, best_p
+
+
+def PlacePart(
+    task: ArmTask,
+    context,
+    points_T: np.ndarray,
+    R_WT: RotationMatrix,
+    posture: np.ndarray,
+    min_margin: float,
+    directions_T: np.ndarray | None = None,
+) -> tuple[RigidTransform, float]:
+    """X_WT maximizing the worst margin over `points_T` (task frame); returns it and the
+    margin. With a tool axis (`ArmTask.tool_axis`), each point's axis is held along its
+    `directions_T` row too, and the margin is that of [J; G].
+
+    The part's centre is tried on shells around the arm's shoulder (`ArmReach`) first; if
+    no shell keeps `min_margin` (an arm without a shoulder: prismatic or mixed, such as a
+    gantry, or a part the shells miss), where the arm's sampled workspace is best
+    conditioned (`_WorkspaceCandidates`). docs/arms.md.
+
+    Raises:
+        PlacementError: no candidate reaches the part with `min_margin`; the message gives
+            the best margin and the part's size against the arm's reach.
+    """
+    plant = task.plant
+    R = np.array(R_WT.matrix())
+    points_T = np.asarray(points_T, dtype=float)
+    center_T = points_T.mean(axis=0)
+    plant.SetPositions(context, posture)
+    shoulder, reach = ArmReach(task, context)
+    reach = max(reach, 1e-3)
+    size = float(np.max(np.linalg.norm(points_T - center_T, axis=1)))
+    # Coarse: a few points each (the centre and the farthest), the full set on the best.
+    farthest = np.argsort(-np.linalg.norm(points_T - center_T, axis=1))[:4]
+    coarse_points = points_T[farthest]
+    coarse_directions = None if directions_T is None else directions_T[farthest]
+    if directions_T is None:  # the centre too (a point inside the part has no normal)
+        coarse_points = np.vstack([center_T, coarse_points])
+
+    def search(centres_W):
+        candidates = [centre_W - R @ center_T for centre_W in centres_W]
+        return _BestPlacement(
+            task,
+            context,
+            R,
+            candidates,
+            points_T,
+            coarse_points,
+            posture,
+            directions_T,
+            coarse_directions,
+        )
+
+    best_margin, best_p = search(_ShellCandidates(shoulder, reach))
+    if best_margin < min_margin:
+        margin, p_WT = search(_WorkspaceCandidates(task, context, posture))
+        if margin > best_margin:
+            best_margin, best_p = margin, p_WT
     if best_p is None or best_margin < min_margin:
         raise PlacementError(
             f"no placement of the part keeps the arm's margin >= {min_margin:g} (best "

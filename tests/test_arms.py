@@ -8,10 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import DIAGRAMS
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
 
 import polystab_drake as ps
 from polystab_drake import metrics
-from polystab_drake.arm_model import ExampleRobotDataRoot
+from polystab_drake.arm_model import AddArmFromFile, ArmModelError, ExampleRobotDataRoot
 from polystab_drake.systems.feedback_linearization import NullSpaceAccelerations
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
@@ -41,6 +43,12 @@ arm: !Urdf
   end_effector_frame: end_effector
   base_frame: base_link
 """
+GANTRY = """
+arm: !Urdf
+  filename: package://polystab_drake/models/gantry_arm.urdf
+  end_effector_frame: end_effector
+  base_frame: base_link
+"""
 ON_ONE_FACET = """
 name: {name}
 polytope: !Box {{lower: [0.1, 0.1, 0.1], upper: [0.2, 0.2, 0.2]}}
@@ -58,6 +66,7 @@ ARMS = [
     pytest.param("panda", PANDA, marks=needs_arms),
     pytest.param("ur5", UR5, marks=needs_arms),
     pytest.param("three_joint", THREE),
+    pytest.param("gantry", GANTRY),  # three prismatic axes and a wrist: no shoulder
 ]
 
 
@@ -139,6 +148,73 @@ def test_ur5_sphere_ends_on_the_surface_at_rest():
     assert len(log.switch_times) > 5  # it slides over facets
     assert log.distance_to_surface()[-1] < 1e-4
     assert np.linalg.norm(log.end_effector_velocity[-1]) < 1e-4
+
+
+def test_a_gantry_is_placed_in_its_box_of_travel():
+    """`!Auto` on an arm without a shoulder: no shell around one reaches the part, the
+    workspace's candidates do, at the gantry's margin of 1 (its axes' unit columns)."""
+    built = ps.BuildPolytopeStabilization(_OnOneFacet("gantry", GANTRY))
+    assert built.placement_margin == pytest.approx(1.0, abs=1e-6)
+    q0 = np.asarray(built.scenario.initial_positions)
+    lower, upper = built.plant.GetPositionLowerLimits(), built.plant.GetPositionUpperLimits()
+    assert np.all(q0[:3] > lower[:3] + 0.05) and np.all(q0[:3] < upper[:3] - 0.05)
+
+
+def _LoadUrdf(tmp_path, text):
+    """(plant, arm) of a URDF text, parsed with a scene graph (so its visuals' materials are
+    read) and finalized."""
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    plant, _ = AddMultibodyPlantSceneGraph(DiagramBuilder(), 0.0)
+    arm = AddArmFromFile(
+        plant, str(path), end_effector_frame="end_effector", base_frame="base_link"
+    )
+    plant.Finalize()
+    return plant, arm
+
+
+GREY = '<material name="pedestal_grey"><color rgba="0.35 0.35 0.38 1"/></material>'
+RED = '<material name="pedestal_grey"><color rgba="0.8 0.1 0.1 1"/></material>'
+
+
+def test_a_material_defined_twice_is_merged_and_a_conflict_named(tmp_path):
+    arm3 = (MODELS / "polystab_arm3.urdf").read_text()
+    twice = arm3.replace(GREY, GREY + "\n  " + GREY.replace("0.35 1", "0.350 1.0"))
+    assert twice.count('material name="pedestal_grey"><color') == 2
+    plant, _ = _LoadUrdf(tmp_path, twice)  # Drake alone: "was previously defined"
+    assert plant.num_actuators() == 3
+    # A visual's own colour under a used name: that visual's (renamed), as ROS draws it.
+    inline = arm3.replace('<material name="wrist_red"/>', RED)
+    assert _LoadUrdf(tmp_path, inline)[0].num_actuators() == 3
+    with pytest.raises(
+        ArmModelError, match="arm.urdf: material 'pedestal_grey' is defined twice with"
+    ):
+        _LoadUrdf(tmp_path, arm3.replace(GREY, GREY + RED))
+
+
+def test_actuators_follow_the_joints_whatever_the_transmissions_order(tmp_path):
+    """Transmissions listed tip first (as so101.urdf does), one of a joint the file does not
+    have, a mimic on a fixed joint: the actuators are in velocity order (B = I)."""
+    text = (MODELS / "polystab_arm.urdf").read_text()
+    head, _, rest = text.partition("  <transmission")
+    blocks = ["  <transmission" + block for block in rest.split("  <transmission")]
+    tail = blocks[-1][blocks[-1].index("</transmission>") + len("</transmission>") :]
+    blocks[-1] = blocks[-1][: len(blocks[-1]) - len(tail)]
+    cut = blocks[0].replace("joint1", "joint0")  # a transmission of a joint not in the file
+    reordered = (head + cut + "".join(reversed(blocks)) + tail).replace(
+        '<child link="end_effector"/>', '<child link="end_effector"/><mimic joint="joint3"/>'
+    )
+    assert reordered.index('"joint4_transmission"') < reordered.index('"joint1_transmission"')
+    plant, arm = _LoadUrdf(tmp_path, reordered)
+    np.testing.assert_array_equal(plant.MakeActuationMatrix(), np.eye(4))
+    names = [plant.get_joint_actuator(i).name() for i in plant.GetJointActuatorIndices()]
+    assert names == ["joint1_motor", "joint2_motor", "joint3_motor", "joint4_motor"]
+    assert arm.added_actuators == [] and arm.joint_names == [
+        "joint1",
+        "joint2",
+        "joint3",
+        "joint4",
+    ]
 
 
 def test_a_urdf_in_a_temporary_folder(tmp_path):
