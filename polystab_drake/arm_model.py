@@ -165,7 +165,8 @@ def _ResolveMaterials(root, path: Path) -> None:
       ROS's parser;
     - inside a ``<visual>``, a definition is that visual's own colour or texture (ROS draws it
       so): one whose name already has another look is renamed ``name_2``, ``name_3``, ... (the
-      Kinova arm defines "carbon_fiber" in two colours).
+      Kinova arm defines "carbon_fiber" in two colours); a reference to a name the file
+      never defines is dropped (the visual gets the default colour).
 
     Raises:
         ArmModelError: two robot-level definitions of one name differ in colour or texture.
@@ -196,6 +197,10 @@ def _ResolveMaterials(root, path: Path) -> None:
             material.set("name", f"{name}_{count}")
             names.add(f"{name}_{count}")
             looks[f"{name}_{count}"] = look
+    for visual in root.iter("visual"):
+        for material in visual.findall("material"):
+            if material.get("name") not in looks and not len(material):
+                visual.remove(material)  # names a material never defined: Drake's default
 
 
 def _PreprocessUrdf(

@@ -186,6 +186,8 @@ def test_a_material_defined_twice_is_merged_and_a_conflict_named(tmp_path):
     # A visual's own colour under a used name: that visual's (renamed), as ROS draws it.
     inline = arm3.replace('<material name="wrist_red"/>', RED)
     assert _LoadUrdf(tmp_path, inline)[0].num_actuators() == 3
+    undefined = arm3.replace('<material name="wrist_red"/>', '<material name="nowhere"/>')
+    assert _LoadUrdf(tmp_path, undefined)[0].num_actuators() == 3  # the default colour
     with pytest.raises(
         ArmModelError, match="arm.urdf: material 'pedestal_grey' is defined twice with"
     ):

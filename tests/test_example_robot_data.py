@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
+from test_arms import ON_ONE_FACET  # like plane_point.yaml: a facet, 3 cm off, PD 9 / 6
 
 import polystab_drake as ps
 from polystab_drake import metrics
@@ -127,20 +128,6 @@ NOT_ARMS = {
     "ur_description/urdf/ur3.urdf": "an empty <robot> (a xacro stub without links)",
 }
 
-# Like diagrams/plane_point.yaml, on any arm: the facet x = 0.2 of a 10 cm cube, the start
-# 3 cm off it, the transversal PD 9 / 6 (a double pole at -3) under continuous control.
-SCENARIO = """
-name: {name}
-polytope: !Box {{lower: [0.1, 0.1, 0.1], upper: [0.2, 0.2, 0.2]}}
-selection: {{fixed_facet_normal: [1.0, 0.0, 0.0]}}
-task_frame: !Auto {{}}
-initial_end_effector_position: [0.23, 0.15, 0.15]
-control_period: 0.0
-log_period: 0.01
-transversal: !PD {{kp: 9.0, kd: 6.0}}
-tangential: !DampedMotion {{damping: 1.0}}
-simulator: {{integration_scheme: runge_kutta5, accuracy: 1.0e-10, max_step_size: 0.01}}
-"""
 ARM = """
 arm: !Urdf
   filename: package://example-robot-data/robots/{file}
@@ -162,7 +149,7 @@ def test_every_urdf_of_the_package_is_an_arm_here_or_says_why_not():
 @pytest.mark.parametrize("file", sorted(ARMS), ids=lambda file: file.rsplit("/", 1)[-1][:-5])
 def test_every_fixed_base_arm_runs_the_transversal_loop_exactly(file):
     name = file.rsplit("/", 1)[-1][:-5]
-    scenario = ps.LoadScenario(data=SCENARIO.format(name=name) + ARMS[file].Yaml(file))
+    scenario = ps.LoadScenario(data=ON_ONE_FACET.format(name=name) + ARMS[file].Yaml(file))
     built = ps.BuildPolytopeStabilization(scenario)  # placed, its start solved
     plant = built.plant
     assert plant.num_actuators() == plant.num_velocities() >= 3
