@@ -8,8 +8,10 @@ Robot descriptions in the wild differ from ours; each difference is supported or
   definition of another look renamed (`_ResolveMaterials`);
 - no ``<transmission>`` (Drake then adds no actuator): every 1-DOF joint without an
   actuator gets one, its effort limit from the joint's ``<limit effort=...>`` (none: no limit);
-- a ``<transmission>`` of a joint the file does not have (an arm cut out of a robot,
-  ``talos_left_arm.urdf``): dropped;
+- transmissions in another order than the joints' velocities (``so101.urdf``): reordered,
+  so the actuators follow the velocities (B = I: a torque in velocity order drives the
+  joint it is computed for); a ``<transmission>`` of a joint the file does not have (an arm
+  cut out of a robot, ``talos_left_arm.urdf``): dropped;
 - continuous joints: revolute joints without position limits, supported;
 - fixed joints and extra links (flanges, tool frames): supported;
 - gripper fingers and mimic joints: a mimic joint cannot be simulated by Drake's continuous
@@ -282,20 +284,27 @@ def _VelocityOrder(text: str, base_frame: str) -> list[str]:
     ConfigurePackages(parser)
     try:
         (instance,) = parser.AddModelsFromString(text, "urdf")
-        joints = [scratch.get_joint(index) for index in scratch.GetJointIndices(instance)]
         if scratch.HasFrameNamed(base_frame, instance):
-            base = scratch.GetFrameByName(base_frame, instance).body()
-            world = scratch.world_body().index()
-            if not any(
-                j.parent_body().index() == world and j.child_body().index() == base.index()
-                for j in joints
-            ):
-                scratch.WeldFrames(scratch.world_frame(), base.body_frame())
+            base = scratch.GetFrameByName(base_frame, instance)
+            if not _JointsToWorld(scratch, instance, base):
+                scratch.WeldFrames(scratch.world_frame(), base)
         scratch.Finalize()
     except (RuntimeError, ValueError):
         return []
+    joints = [scratch.get_joint(index) for index in scratch.GetJointIndices(instance)]
     joints = sorted(joints, key=lambda joint: joint.velocity_start())
     return [joint.name() for joint in joints if joint.num_velocities() == 1]
+
+
+def _JointsToWorld(plant: MultibodyPlant, instance, base) -> list:
+    """The model's joints from the world to the `base` frame's body (the file welds it)."""
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices(instance)]
+    return [
+        joint
+        for joint in joints
+        if joint.parent_body().index() == plant.world_body().index()
+        and joint.child_body().index() == base.body().index()
+    ]
 
 
 def _TransmissionsInOrder(text: str, order: list[str]) -> tuple[str, list[str]]:
@@ -392,12 +401,7 @@ def AddArmFromFile(
     base = frame_named(base_frame, "arm.base_frame")
     end_effector = frame_named(end_effector_frame, "arm.end_effector_frame")
     joints = [plant.get_joint(index) for index in plant.GetJointIndices(instance)]
-    welded_to_world = [
-        joint
-        for joint in joints
-        if joint.parent_body().index() == plant.world_body().index()
-        and joint.child_body().index() == base.body().index()
-    ]
+    welded_to_world = _JointsToWorld(plant, instance, base)
     if welded_to_world:
         if X_WB is not None and not X_WB.IsExactlyIdentity():
             raise ArmModelError(
