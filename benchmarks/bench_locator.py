@@ -31,7 +31,6 @@ import time
 import numpy as np
 
 from polystab_drake.geometry import Polytope
-from polystab_drake.geometry import _locator_kernels as kernels
 from polystab_drake.geometry.locator import FacetLocator, PolytopeArrays
 
 CENTRE = np.array([0.45, 0.0, 0.25])
@@ -143,8 +142,6 @@ def coal_query(vertices, triangles):
 
 def numba_call_floor() -> float:
     """Median microseconds of calling a do-nothing numba function with a query's arguments."""
-    if not kernels.HAVE_NUMBA:
-        return float("nan")
     from numba import njit
 
     @njit
@@ -163,7 +160,7 @@ def main() -> None:
     parser.add_argument("--passes", type=int, default=3)
     arguments = parser.parse_args()
     rng = np.random.default_rng(7)
-    print(f"numba: {kernels.HAVE_NUMBA}; load average: {os.getloadavg()[0]:.1f}")
+    print(f"load average: {os.getloadavg()[0]:.1f}")
     print(f"numba call floor: {numba_call_floor():.2f} us")
     header = (
         f"{'facets':>7} {'part ms':>8} {'build ms':>9} {'numpy brute':>12} {'independent':>12} "

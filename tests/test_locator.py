@@ -5,9 +5,6 @@ quads, a hexagonal prism (triangles would do, so it mixes hexagons and quads), a
 sphere approximations of radius 0.05 m from scipy's ConvexHull.
 """
 
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -460,50 +457,6 @@ def test_locator_pickles(sphere):
     copy = pickle.loads(pickle.dumps(sphere))
     y = np.array([0.47, 0.01, 0.26])
     assert copy.query(y)[:2] == sphere.query(y)[:2]
-
-
-# The fallback without numba (the same algorithm, interpreted; the build in numpy).
-
-FALLBACK = """
-import sys
-sys.modules["numba"] = None  # import numba now fails
-sys.path.insert(0, {tests!r})
-import numpy as np
-from test_locator import sphere_shape
-from polystab_drake.geometry import _locator_kernels
-from polystab_drake.geometry.locator import FacetLocator
-assert not _locator_kernels.HAVE_NUMBA
-locator = FacetLocator(*sphere_shape(300))
-rng = np.random.default_rng(6)
-for y in np.array([0.45, 0.0, 0.25]) + rng.uniform(-0.1, 0.1, size=(40, 3)):
-    index, signed, closest = locator.query(y)
-    expected = locator.brute_force(y)
-    assert index == expected[0] and abs(signed - expected[1]) <= 1e-9, (y, index, expected)
-    assert np.linalg.norm(closest - expected[2]) <= 1e-9
-    distance, plane, _ = locator.facet_distances(y)
-    within = np.flatnonzero(distance <= distance.min() + 0.002 + 1e-12)
-    assert np.array_equal(locator.nearest_facets(y, 0.002), within)
-    assert np.array_equal(locator.facets_within(y, 0.01), np.flatnonzero(distance <= 0.01))
-    assert locator.contains(y) == bool(plane.max() <= 0.0)
-points = np.array([0.45, 0.0, 0.25]) + rng.uniform(-0.1, 0.1, size=(20, 3))
-indices, signed, closest = locator.query_many(points)
-indptr, facets = locator.nearest_facets_many(points, 0.001)
-inside = locator.contains_many(points)
-for k, y in enumerate(points):
-    assert (indices[k], signed[k]) == locator.query(y)[:2]
-    assert np.array_equal(facets[indptr[k] : indptr[k + 1]], locator.nearest_facets(y, 0.001))
-    assert inside[k] == locator.contains(y)
-print("ok")
-"""
-
-
-def test_fallback_without_numba():
-    script = FALLBACK.format(tests=os.path.dirname(__file__))
-    result = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
-    )
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.strip() == "ok"
 
 
 def test_polytope_nearest_facet_agrees_with_the_exact_method():

@@ -1,4 +1,4 @@
-"""Compiled search kernels of `FacetLocator` (numba when it imports, plain Python otherwise).
+"""Compiled search kernels of `FacetLocator` (numba, cached on disk).
 
 The kernels read two flat arrays built by `locator.py`, one of floats and one of integers.
 The layouts are:
@@ -25,21 +25,12 @@ of a few microseconds.
 import math
 
 import numpy as np
+from numba import njit, prange
 
-try:
-    from numba import njit, prange
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    HAVE_NUMBA = False
-    prange = range
-
-    def njit(*args, **kwargs):
-        """Stand-in for `numba.njit`: leave the function as plain Python."""
-        if args and callable(args[0]):
-            return args[0]
-        return lambda function: function
-
+TIE_TOLERANCE = 1e-12
+"""Distances (and scores) within this many metres of the best tie; the lowest facet index
+wins. The one tie tolerance of the package: the index's queries (``floats[3]``), the
+selector's ridge rule and closest-facet rule, and the path-following routes read it."""
 
 # Node: centre c (3), frame rows n, u, v (9), half-extents (3), cos alpha, sin alpha, offset
 # range of a.o + b (2), then n.(c - o), u.(c - o), v.(c - o).
@@ -92,24 +83,36 @@ BAD_HINT = -3
 CHUNK_POINTS = 256
 
 
-@njit(cache=True)
-def _node_bound(floats, base, y0, y1, y2, z_norm):
-    """Lower bound on the distance from y to every facet polygon held by one node.
+# The small helpers below are inlined where they are called (``inline="always"``): numba does
+# not inline one compiled function into another, and a call per facet or tree node made the
+# queries 15-20 % slower (benchmarks/bench_locator.py).
 
-    The larger of two bounds: the distance to the node's oriented box, and the smallest
-    |a.y + b| over the normal cone {angle(a, n) <= alpha} and offset range of its facets
-    (a point-to-polygon distance is at least the point-to-plane distance).
-    """
-    dx = y0 - floats[base]
-    dy = y1 - floats[base + 1]
-    dz = y2 - floats[base + 2]
+
+@njit(cache=True, inline="always")
+def _node_local(floats, base, x0, x1, x2):
+    """The coordinates of x - c in the frame (n, u, v) of the node's record at base."""
+    dx = x0 - floats[base]
+    dy = x1 - floats[base + 1]
+    dz = x2 - floats[base + 2]
     l0 = floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz
     l1 = floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz
     l2 = floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz
+    return l0, l1, l2
+
+
+@njit(cache=True, inline="always")
+def _box_gap(floats, base, l0, l1, l2):
+    """Distance to the node's oriented box from the point at local coordinates l."""
     e0 = max(abs(l0) - floats[base + 12], 0.0)
     e1 = max(abs(l1) - floats[base + 13], 0.0)
     e2 = max(abs(l2) - floats[base + 14], 0.0)
-    box = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+
+
+@njit(cache=True, inline="always")
+def _plane_range(floats, base, l0, l1, l2, z_norm):
+    """(lowest, highest) a.(y - o) over the node's cone of normals {angle(a, n) <= alpha},
+    y at local coordinates l and |y - o| = z_norm (add the offset range for a.y + b)."""
     # z = y - o; its component along the cone axis n is n.(y - c) + n.(c - o).
     along = l0 + floats[base + 19]
     # |z - (n.z) n| from the in-frame components, without cancellation.
@@ -126,6 +129,20 @@ def _node_bound(floats, base, y0, y1, y2, z_norm):
         lowest = -z_norm
     else:
         lowest = along * cos_alpha - across * sin_alpha
+    return lowest, highest
+
+
+@njit(cache=True)
+def _node_bound(floats, base, y0, y1, y2, z_norm):
+    """Lower bound on the distance from y to every facet polygon held by one node.
+
+    The larger of two bounds: the distance to the node's oriented box, and the smallest
+    |a.y + b| over the normal cone {angle(a, n) <= alpha} and offset range of its facets
+    (a point-to-polygon distance is at least the point-to-plane distance).
+    """
+    l0, l1, l2 = _node_local(floats, base, y0, y1, y2)
+    box = _box_gap(floats, base, l0, l1, l2)
+    lowest, highest = _plane_range(floats, base, l0, l1, l2, z_norm)
     plane_low = lowest + floats[base + 17]
     plane_high = highest + floats[base + 18]
     plane = 0.0
@@ -136,64 +153,44 @@ def _node_bound(floats, base, y0, y1, y2, z_norm):
     return max(box, plane)
 
 
+@njit(cache=True, inline="always")
+def _plane_value(floats, f, x0, x1, x2):
+    """a.x + b for the facet record (`FACET_WIDTH` floats) at f."""
+    return floats[f] * x0 + floats[f + 1] * x1 + floats[f + 2] * x2 + floats[f + 3]
+
+
+@njit(cache=True, inline="always")
+def _depth_of_reference(floats, f):
+    """-(a.o + b): how far the reference point o lies below the plane of the facet at f."""
+    return -_plane_value(floats, f, floats[0], floats[1], floats[2])
+
+
 @njit(cache=True)
 def _facet_distance(floats, ints, position, y0, y1, y2, cutoff):
-    """(distance, a.y + b) from y to the facet polygon at a tree position.
-
-    The distance is inf when the facet's plane alone is farther than cutoff. The polygon's
-    closest point is the projection p of y when p passes every edge's outward test; otherwise
-    it lies on an edge whose outward test p fails (the polygon is convex).
-    """
-    facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
-    a0 = floats[facet]
-    a1 = floats[facet + 1]
-    a2 = floats[facet + 2]
-    plane = a0 * y0 + a1 * y1 + a2 * y2 + floats[facet + 3]
+    """(distance, a.y + b) from y to the facet polygon at a tree position (`_closest_feature`'s
+    first two); the distance is inf when the facet's plane alone is farther than cutoff."""
+    plane = _plane_value(floats, ints[H_FACET_FLOATS] + FACET_WIDTH * position, y0, y1, y2)
     if abs(plane) > cutoff:
         return np.inf, plane
-    p0 = y0 - plane * a0
-    p1 = y1 - plane * a1
-    p2 = y2 - plane * a2
-    first_edge = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position]
-    edge_count = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 1]
-    inside = True
-    nearest_squared = np.inf
-    for edge in range(first_edge, first_edge + edge_count):
-        e = ints[H_EDGE_FLOATS] + EDGE_WIDTH * edge
-        v0 = floats[e]
-        v1 = floats[e + 1]
-        v2 = floats[e + 2]
-        if (p0 - v0) * floats[e + 6] + (p1 - v1) * floats[e + 7] + (p2 - v2) * floats[e + 8] > 0.0:
-            inside = False
-            d0 = floats[e + 3]
-            d1 = floats[e + 4]
-            d2 = floats[e + 5]
-            t = ((y0 - v0) * d0 + (y1 - v1) * d1 + (y2 - v2) * d2) * floats[e + 9]
-            t = min(max(t, 0.0), 1.0)
-            r0 = y0 - (v0 + t * d0)
-            r1 = y1 - (v1 + t * d1)
-            r2 = y2 - (v2 + t * d2)
-            squared = r0 * r0 + r1 * r1 + r2 * r2
-            if squared < nearest_squared:
-                nearest_squared = squared
-    if inside:
-        return abs(plane), plane
-    return math.sqrt(nearest_squared), plane
+    distance, plane, _, _, _, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
+    return distance, plane
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _closest_feature(floats, ints, position, y0, y1, y2):
     """The point q of the facet polygon at a tree position closest to y, and where it lies.
 
     Returns (distance, a.y + b, q0, q1, q2, edge, where) with where 0 when q is the projection
     of y (inside the polygon), 1 when q is inside the edge `edge`, 2 and 3 when q is the start
-    and the end vertex of `edge`. Same arithmetic as `_facet_distance`.
+    and the end vertex of `edge`. The polygon's closest point is the projection p of y when p
+    passes every edge's outward test; otherwise it lies on an edge whose outward test p fails
+    (the polygon is convex).
     """
     facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
     a0 = floats[facet]
     a1 = floats[facet + 1]
     a2 = floats[facet + 2]
-    plane = a0 * y0 + a1 * y1 + a2 * y2 + floats[facet + 3]
+    plane = _plane_value(floats, facet, y0, y1, y2)
     p0 = y0 - plane * a0
     p1 = y1 - plane * a1
     p2 = y2 - plane * a2
@@ -235,12 +232,14 @@ def _closest_feature(floats, ints, position, y0, y1, y2):
     return math.sqrt(nearest_squared), plane, c0, c1, c2, nearest_edge, where
 
 
-@njit(cache=True)
-def _record(candidates, distances, planes, count, best, tolerance, position, distance, plane):
-    """Keep (position, distance) if it may end within the tie tolerance of the minimum.
+@njit(cache=True, inline="always")
+def _record(found, count, best, tolerance, position, distance, plane):
+    """Keep (position, distance) if it may end within the tie tolerance of the minimum, in
+    `found` = (candidates, distances, planes), the work space's candidate buffers.
 
     Returns (count, best); count is -1 once more candidates tie than the buffer holds.
     """
+    candidates, distances, planes = found
     if distance > best + tolerance:
         return count, best
     if distance < best:
@@ -263,35 +262,60 @@ def _record(candidates, distances, planes, count, best, tolerance, position, dis
 
 
 @njit(cache=True, inline="always")
-def _consider(
-    floats, ints, facet, y0, y1, y2, slack, tolerance, candidates, distances, planes, count, best
-):
+def _consider(floats, ints, facet, y0, y1, y2, slack, tolerance, found, count, best):
     """Evaluate facet `facet` and `_record` it if it can be (among) the nearest; with
     count < 0 only the best distance is kept. Returns (count, best) as `_record` does."""
     distance, plane = _facet_distance(floats, ints, facet, y0, y1, y2, best + slack)
     if distance <= best + tolerance:
         if count >= 0:
-            count, best = _record(
-                candidates, distances, planes, count, best, tolerance, facet, distance, plane
-            )
+            count, best = _record(found, count, best, tolerance, facet, distance, plane)
         elif distance < best:
             best = distance
+    return count, best
+
+
+@njit(cache=True, inline="always")
+def _leaf_positions(ints, leaf):
+    """(first, end): the facets of a leaf node are at tree positions first .. end - 1."""
+    first = ints[ints[H_NODE_INTS] + NODE_INT_WIDTH * leaf]
+    return first, first + ints[ints[H_NODE_INTS] + NODE_INT_WIDTH * leaf + 1]
+
+
+@njit(cache=True, inline="always")
+def _consider_leaf(floats, ints, leaf, y0, y1, y2, slack, found, count, best):
+    """`_consider` every facet of a leaf node. Returns (count, best) as `_record` does."""
+    tolerance = floats[3]
+    first, end = _leaf_positions(ints, leaf)
+    for facet in range(first, end):
+        count, best = _consider(
+            floats, ints, facet, y0, y1, y2, slack, tolerance, found, count, best
+        )
     return count, best
 
 
 @njit(cache=True)
 def _box_distance(floats, base, x0, x1, x2):
     """Distance from x to a node's oriented box."""
-    dx = x0 - floats[base]
-    dy = x1 - floats[base + 1]
-    dz = x2 - floats[base + 2]
-    e0 = abs(floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz)
-    e1 = abs(floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz)
-    e2 = abs(floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz)
-    e0 = max(e0 - floats[base + 12], 0.0)
-    e1 = max(e1 - floats[base + 13], 0.0)
-    e2 = max(e2 - floats[base + 14], 0.0)
+    l0, l1, l2 = _node_local(floats, base, x0, x1, x2)
+    return _box_gap(floats, base, l0, l1, l2)
+
+
+@njit(cache=True)
+def _far_corner(floats, base, y0, y1, y2):
+    """Distance from y to the farthest point of a node's oriented box."""
+    l0, l1, l2 = _node_local(floats, base, y0, y1, y2)
+    e0 = abs(l0) + floats[base + 12]
+    e1 = abs(l1) + floats[base + 13]
+    e2 = abs(l2) + floats[base + 14]
     return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+
+
+@njit(cache=True)
+def _plane_high(floats, base, y0, y1, y2, z_norm):
+    """Upper bound on a.y + b over a node's facets: the largest over its cone of normals and
+    range of offsets (the upper half of `_node_bound`'s plane bound)."""
+    l0, l1, l2 = _node_local(floats, base, y0, y1, y2)
+    return _plane_range(floats, base, l0, l1, l2, z_norm)[1] + floats[base + 18]
 
 
 @njit(cache=True)
@@ -375,13 +399,7 @@ def _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
     from q to F's boundary (so rho' >= rho - radius), the test below is therefore a
     certificate: a local one, three edges, instead of a ball query in the tree.
     """
-    facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
-    height = -(
-        floats[facet] * floats[0]
-        + floats[facet + 1] * floats[1]
-        + floats[facet + 2] * floats[2]
-        + floats[facet + 3]
-    )
+    height = _depth_of_reference(floats, ints[H_FACET_FLOATS] + FACET_WIDTH * position)
     if not height > 0.0:
         return False
     first_edge = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position]
@@ -428,6 +446,27 @@ def _side_clearance(floats, e, q0, q1, q2):
     )
 
 
+@njit(cache=True, inline="always")
+def _holding(ints, edge, where):
+    """The facets holding q, the closest point of a facet polygon inside its edge `edge`
+    (where 1) or at one of its ends (2, 3), as (twin edge or -1, vertex or -1, first, last):
+    facet s of them, for s in range(first, last), is `_holder` (s 0 of an edge: its own)."""
+    edge_ints = ints[H_EDGE_INTS]
+    if where == 1:
+        return ints[edge_ints + EDGE_INT_WIDTH * edge], -1, 0, 2
+    vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
+    star = ints[H_STAR_INDPTR] + vertex
+    return -1, vertex, ints[star], ints[star + 1]
+
+
+@njit(cache=True, inline="always")
+def _holder(ints, position, twin, where, s):
+    """Facet s (tree position) of `_holding`; `position` is the facet of the edge."""
+    if where == 1:
+        return position if s == 0 else ints[ints[H_EDGE_INTS] + EDGE_INT_WIDTH * twin + 3]
+    return ints[ints[H_STAR_INDICES] + s]
+
+
 @njit(cache=True)
 def _star_alone(floats, ints, position, edge, where, q0, q1, q2, radius):
     """Whether only the facets holding q can hold a point of P within `radius` of q, where q,
@@ -444,28 +483,10 @@ def _star_alone(floats, ints, position, edge, where, q0, q1, q2, radius):
     """
     edge_ints = ints[H_EDGE_INTS]
     facet_ints = ints[H_FACET_INTS]
-    facet_floats = ints[H_FACET_FLOATS]
-    if where == 1:
-        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
-        first_star = 0
-        last_star = 2
-        vertex = -1
-    else:
-        twin = -1
-        vertex = ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
-        star = ints[H_STAR_INDPTR] + vertex
-        first_star = ints[star]
-        last_star = ints[star + 1]
+    twin, vertex, first_star, last_star = _holding(ints, edge, where)
     for s in range(first_star, last_star):
-        if where == 1:
-            facet = position if s == 0 else ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
-        else:
-            facet = ints[ints[H_STAR_INDICES] + s]
-        f = facet_floats + FACET_WIDTH * facet
-        height = (
-            -(floats[f] * floats[0] + floats[f + 1] * floats[1] + floats[f + 2] * floats[2])
-            - floats[f + 3]
-        )
+        facet = _holder(ints, position, twin, where, s)
+        height = _depth_of_reference(floats, ints[H_FACET_FLOATS] + FACET_WIDTH * facet)
         if not height > 0.0:
             return False
         first = ints[facet_ints + FACET_INT_WIDTH * facet]
@@ -485,68 +506,23 @@ def _star_alone(floats, ints, position, edge, where, q0, q1, q2, radius):
 
 
 @njit(cache=True)
-def _record_star(
-    floats,
-    ints,
-    position,
-    edge,
-    where,
-    y0,
-    y1,
-    y2,
-    slack,
-    candidates,
-    distances,
-    planes,
-    count,
-    best,
-):
+def _record_star(floats, ints, position, edge, where, y0, y1, y2, slack, found, count, best):
     """Evaluate and `_record` the facets holding q (see `_star_alone`) other than the one at
     `position`, which is recorded already."""
     tolerance = floats[3]
-    edge_ints = ints[H_EDGE_INTS]
-    if where == 1:
-        twin = ints[edge_ints + EDGE_INT_WIDTH * edge]
-        first_star = 0
-        last_star = 1
-    else:
-        twin = -1
-        star = ints[H_STAR_INDPTR] + ints[edge_ints + EDGE_INT_WIDTH * edge + where - 1]
-        first_star = ints[star]
-        last_star = ints[star + 1]
+    twin, _, first_star, last_star = _holding(ints, edge, where)
     for s in range(first_star, last_star):
-        if where == 1:
-            facet = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
-        else:
-            facet = ints[ints[H_STAR_INDICES] + s]
-        if facet == position:
-            continue
-        count, best = _consider(
-            floats, ints, facet, y0, y1, y2, slack, tolerance, candidates, distances, planes,
-            count, best,
-        )  # fmt: skip
+        facet = _holder(ints, position, twin, where, s)
+        if facet != position:
+            count, best = _consider(
+                floats, ints, facet, y0, y1, y2, slack, tolerance, found, count, best
+            )
     return count, best
 
 
 @njit(cache=True)
 def _ball_query(
-    floats,
-    ints,
-    position,
-    q0,
-    q1,
-    q2,
-    radius,
-    y0,
-    y1,
-    y2,
-    slack,
-    stack,
-    candidates,
-    distances,
-    planes,
-    count,
-    best,
+    floats, ints, position, q0, q1, q2, radius, y0, y1, y2, slack, stack, found, count, best
 ):
     """Evaluate every facet in a tree node whose box meets the ball (q, radius).
 
@@ -554,9 +530,7 @@ def _ball_query(
     boxes do): each ancestor's other child is opened only if its box meets the ball.
     Returns (count, best) as `_record` does.
     """
-    tolerance = floats[3]
     node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
     first_leaf = ints[H_FIRST_LEAF]
     node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
     stack[0] = node
@@ -566,28 +540,24 @@ def _ball_query(
             top -= 1
             opened = stack[top]
             if opened >= first_leaf:
-                first = ints[node_ints + NODE_INT_WIDTH * opened]
-                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
-                for facet in range(first, first + leaf_size):
-                    count, best = _consider(
-                        floats, ints, facet, y0, y1, y2, slack, tolerance, candidates,
-                        distances, planes, count, best,
-                    )  # fmt: skip
+                count, best = _consider_leaf(
+                    floats, ints, opened, y0, y1, y2, slack, found, count, best
+                )
             else:
-                first = 2 * opened + 1
-                for child in range(first, first + 2):
-                    box = node_floats + NODE_WIDTH * child
-                    if _box_distance(floats, box, q0, q1, q2) <= radius:
+                for child in range(2 * opened + 1, 2 * opened + 3):
+                    if (
+                        _box_distance(floats, node_floats + NODE_WIDTH * child, q0, q1, q2)
+                        <= radius
+                    ):
                         stack[top] = child
                         top += 1
         if node == 0:
             return count, best
         sibling = node + 1 if node & 1 else node - 1
-        parent = (node - 1) >> 1
         if _box_distance(floats, node_floats + NODE_WIDTH * sibling, q0, q1, q2) <= radius:
             stack[0] = sibling
             top = 1
-        node = parent
+        node = (node - 1) >> 1  # the parent
 
 
 @njit(cache=True)
@@ -616,6 +586,15 @@ def _map_cell(floats, ints, y0, y1, y2):
     row = min(max(row, 0), size - 1)
     column = min(max(column, 0), size - 1)
     return (face * size + row) * size + column
+
+
+@njit(cache=True)
+def _exit_rate(floats, f, u0, u1, u2):
+    """(a.u) / h, h = -(a.o + b), for the facet at f: the largest over the facets is the one
+    through which the ray o + t u leaves P."""
+    return (floats[f] * u0 + floats[f + 1] * u1 + floats[f + 2] * u2) / max(
+        _depth_of_reference(floats, f), 1e-300
+    )
 
 
 @njit(cache=True)
@@ -648,16 +627,7 @@ def direction_map(floats, ints, size, cells):
                 u1 = w[1] / floats[F_MAP_SCALE + 1]
                 u2 = w[2] / floats[F_MAP_SCALE + 2]
                 for _ in range(facet_count):
-                    f = facet_floats + FACET_WIDTH * position
-                    height = -(
-                        floats[f] * floats[0]
-                        + floats[f + 1] * floats[1]
-                        + floats[f + 2] * floats[2]
-                        + floats[f + 3]
-                    )
-                    value = (floats[f] * u0 + floats[f + 1] * u1 + floats[f + 2] * u2) / max(
-                        height, 1e-300
-                    )
+                    value = _exit_rate(floats, facet_floats + FACET_WIDTH * position, u0, u1, u2)
                     better = -1
                     first = ints[facet_ints + FACET_INT_WIDTH * position]
                     for edge in range(
@@ -667,16 +637,9 @@ def direction_map(floats, ints, size, cells):
                         if twin < 0:
                             continue
                         other = ints[edge_ints + EDGE_INT_WIDTH * twin + 3]
-                        g = facet_floats + FACET_WIDTH * other
-                        other_height = -(
-                            floats[g] * floats[0]
-                            + floats[g + 1] * floats[1]
-                            + floats[g + 2] * floats[2]
-                            + floats[g + 3]
+                        other_value = _exit_rate(
+                            floats, facet_floats + FACET_WIDTH * other, u0, u1, u2
                         )
-                        other_value = (
-                            floats[g] * u0 + floats[g + 1] * u1 + floats[g + 2] * u2
-                        ) / max(other_height, 1e-300)
                         if other_value > value:
                             value = other_value
                             better = other
@@ -688,21 +651,7 @@ def direction_map(floats, ints, size, cells):
 
 @njit(cache=True)
 def _branch_and_bound(
-    floats,
-    ints,
-    position,
-    y0,
-    y1,
-    y2,
-    z_norm,
-    slack,
-    stack,
-    stack_bounds,
-    candidates,
-    distances,
-    planes,
-    count,
-    best,
+    floats, ints, position, y0, y1, y2, z_norm, slack, stack, stack_bounds, found, count, best
 ):
     """Evaluate every facet whose node bound does not exclude it, bottom-up from the leaf of
     the facet at a tree position: the leaf, then each ancestor's other child, each searched
@@ -712,9 +661,7 @@ def _branch_and_bound(
     at the walk's facet, whose distance is already near the best, most children are pruned
     by one bound each.
     """
-    tolerance = floats[3]
     node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
     first_leaf = ints[H_FIRST_LEAF]
     node = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 3]
     stack[0] = node
@@ -727,13 +674,9 @@ def _branch_and_bound(
                 continue
             opened = stack[top]
             if opened >= first_leaf:
-                first = ints[node_ints + NODE_INT_WIDTH * opened]
-                leaf_size = ints[node_ints + NODE_INT_WIDTH * opened + 1]
-                for facet in range(first, first + leaf_size):
-                    count, best = _consider(
-                        floats, ints, facet, y0, y1, y2, slack, tolerance, candidates,
-                        distances, planes, count, best,
-                    )  # fmt: skip
+                count, best = _consider_leaf(
+                    floats, ints, opened, y0, y1, y2, slack, found, count, best
+                )
             else:
                 first = 2 * opened + 1
                 near = _node_bound(floats, node_floats + NODE_WIDTH * first, y0, y1, y2, z_norm)
@@ -756,18 +699,36 @@ def _branch_and_bound(
         if node == 0:
             return count, best
         sibling = node + 1 if node & 1 else node - 1
-        parent = (node - 1) >> 1
         bound = _node_bound(floats, node_floats + NODE_WIDTH * sibling, y0, y1, y2, z_norm)
         if bound <= best + slack:
             stack[0] = sibling
             stack_bounds[0] = bound
             top = 1
-        node = parent
+        node = (node - 1) >> 1  # the parent
+
+
+@njit(cache=True, inline="always")
+def _rounding(floats, y0, y1, y2):
+    """(|y - o|, the rounding margin of the bounds at y: absolute plus relative to |y - o|)."""
+    z0 = y0 - floats[0]
+    z1 = y1 - floats[1]
+    z2 = y2 - floats[2]
+    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    return z_norm, floats[4] + floats[5] * z_norm
+
+
+@njit(cache=True, inline="always")
+def _push_children(stack, top, node):
+    """Push an inner node's two children on a depth-first stack; returns the new top."""
+    stack[top] = 2 * node + 1
+    stack[top + 1] = 2 * node + 2
+    return top + 2
 
 
 @njit(cache=True)
-def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes):
-    """(tree position, signed distance, candidate count) of the answer for y.
+def _search(floats, ints, y0, y1, y2, hint, work):
+    """(tree position, signed distance, candidate count) of the answer for y; `work` is a
+    work space (`_work_space`), whose candidate buffers hold the candidates afterwards.
 
     1. `_walk` from the hint, or (no hint) from the direction map's facet for y.
     2. If the walk certifies the closest point q of P (y outside P, distance d), every facet
@@ -780,11 +741,10 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     only when their bound exceeds the best distance by more than the tie tolerance plus a
     rounding margin, so every facet that could tie is evaluated.
     """
+    stack, stack_bounds, candidates, distances, planes = work
+    found = (candidates, distances, planes)
     tolerance = floats[3]
-    z0 = y0 - floats[0]
-    z1 = y1 - floats[1]
-    z2 = y2 - floats[2]
-    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    z_norm, _ = _rounding(floats, y0, y1, y2)
     slack = tolerance + floats[4] + floats[5] * z_norm
     facet_count = ints[H_FACETS]
     if 0 <= hint < facet_count:
@@ -794,71 +754,26 @@ def _search(floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, dis
     position, best, plane, q0, q1, q2, certified, edge, where = _walk(
         floats, ints, start, y0, y1, y2
     )
-    count, best = _record(
-        candidates, distances, planes, 0, np.inf, tolerance, position, best, plane
-    )
+    count, best = _record(found, 0, np.inf, tolerance, position, best, plane)
     radius = math.sqrt(2.0 * best * slack + slack * slack) + slack
     if not certified:
-        pass
+        count, best = _branch_and_bound(
+            floats, ints, position, y0, y1, y2, z_norm, slack, stack, stack_bounds, found,
+            count, best,
+        )  # fmt: skip
     elif where == 0 and _alone_near(floats, ints, position, q0, q1, q2, radius, slack):
         pass  # the only facet within reach
     elif where > 0 and _star_alone(
         floats, ints, position, edge, where, q0, q1, q2, 2.0 * radius + slack
     ):
         count, best = _record_star(
-            floats,
-            ints,
-            position,
-            edge,
-            where,
-            y0,
-            y1,
-            y2,
-            slack,
-            candidates,
-            distances,
-            planes,
-            count,
-            best,
+            floats, ints, position, edge, where, y0, y1, y2, slack, found, count, best
         )
     else:
         count, best = _ball_query(
-            floats,
-            ints,
-            position,
-            q0,
-            q1,
-            q2,
-            radius,
-            y0,
-            y1,
-            y2,
-            slack,
-            stack,
-            candidates,
-            distances,
-            planes,
-            count,
-            best,
-        )
-    if not certified:
-        count, best = _branch_and_bound(
-            floats,
-            ints,
-            position,
-            y0,
-            y1,
-            y2,
-            z_norm,
-            slack,
-            stack,
-            stack_bounds,
-            candidates,
-            distances,
-            planes,
-            count,
-            best,
-        )
+            floats, ints, position, q0, q1, q2, radius, y0, y1, y2, slack, stack, found,
+            count, best,
+        )  # fmt: skip
     # Tie rule: the lowest facet index among the facets within the tolerance of the minimum;
     # outside P iff one of them has a.y + b > 0 (some facet holding the closest point of P
     # does, since y - q is a nonnegative combination of their normals).
@@ -952,10 +867,7 @@ def _nearest(floats, ints, y0, y1, y2, hint, work):
 @njit(cache=True)
 def _nearest_and_ties(floats, ints, y0, y1, y2, hint, work):
     """`_nearest` and the number of candidates left in the work space (-1: overflowed)."""
-    stack, stack_bounds, candidates, distances, planes = work
-    position, signed, count = _search(
-        floats, ints, y0, y1, y2, hint, stack, stack_bounds, candidates, distances, planes
-    )
+    position, signed, count = _search(floats, ints, y0, y1, y2, hint, work)
     _, _, q0, q1, q2, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
     index = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 2]
     return index, signed, q0, q1, q2, count
@@ -1024,43 +936,6 @@ def query_points(points, hint, seed_step, data, indices, signed, closest):
 
 
 @njit(cache=True)
-def _far_corner(floats, base, y0, y1, y2):
-    """Distance from y to the farthest point of a node's oriented box."""
-    dx = y0 - floats[base]
-    dy = y1 - floats[base + 1]
-    dz = y2 - floats[base + 2]
-    e0 = abs(floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz)
-    e1 = abs(floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz)
-    e2 = abs(floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz)
-    e0 += floats[base + 12]
-    e1 += floats[base + 13]
-    e2 += floats[base + 14]
-    return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-
-
-@njit(cache=True)
-def _plane_high(floats, base, y0, y1, y2, z_norm):
-    """Upper bound on a.y + b over a node's facets: the largest over its cone of normals and
-    range of offsets (the upper half of `_node_bound`'s plane bound)."""
-    dx = y0 - floats[base]
-    dy = y1 - floats[base + 1]
-    dz = y2 - floats[base + 2]
-    along = floats[base + 3] * dx + floats[base + 4] * dy + floats[base + 5] * dz
-    along += floats[base + 19]
-    across_u = floats[base + 6] * dx + floats[base + 7] * dy + floats[base + 8] * dz
-    across_u += floats[base + 20]
-    across_v = floats[base + 9] * dx + floats[base + 10] * dy + floats[base + 11] * dz
-    across_v += floats[base + 21]
-    across = math.sqrt(across_u * across_u + across_v * across_v)
-    cos_alpha = floats[base + 15]
-    if along >= z_norm * cos_alpha:
-        highest = z_norm
-    else:
-        highest = along * cos_alpha + across * floats[base + 16]
-    return highest + floats[base + 18]
-
-
-@njit(cache=True)
 def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, start, fill):
     """The facets whose polygon is within `reach` of y: their indices go to out[start:] when
     `fill` is 1 (ascending) or 2 (in tree order; out grows when it must); returns (out,
@@ -1072,13 +947,8 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
     keep a rounding margin, so no facet within reach is missed. A node whose box lies within
     `reach` of y (minus the margin) is taken whole, its facets without a distance each.
     """
-    z0 = y0 - floats[0]
-    z1 = y1 - floats[1]
-    z2 = y2 - floats[2]
-    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
-    margin = floats[4] + floats[5] * z_norm
+    z_norm, margin = _rounding(floats, y0, y1, y2)
     node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
     facet_ints = ints[H_FACET_INTS]
     first_leaf = ints[H_FIRST_LEAF]
     node_ranges = ints[H_NODE_RANGES]
@@ -1088,18 +958,16 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
     while top > 0:
         top -= 1
         node = stack[top]
-        whole = False
         base = node_floats + NODE_WIDTH * node
-        if not whole:
-            # Cheapest tests first: the box from y, the ball around q, the box within reach;
-            # the full bound (its plane part prunes deep inside P) only for what is left.
-            if _box_distance(floats, base, y0, y1, y2) > reach + margin:
-                continue
-            if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
-                continue
-            whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
-            if not whole and _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
-                continue
+        # Cheapest tests first: the box from y, the ball around q, the box within reach; the
+        # full bound (its plane part prunes deep inside P) only for what is left.
+        if _box_distance(floats, base, y0, y1, y2) > reach + margin:
+            continue
+        if ball >= 0.0 and _box_distance(floats, base, q0, q1, q2) > ball + margin:
+            continue
+        whole = _far_corner(floats, base, y0, y1, y2) < reach - margin
+        if not whole and _node_bound(floats, base, y0, y1, y2, z_norm) > reach + margin:
+            continue
         if whole:  # every facet under the node, by its range of tree positions
             first = ints[node_ranges + 2 * node]
             size = ints[node_ranges + 2 * node + 1]
@@ -1111,12 +979,10 @@ def _collect(floats, ints, y0, y1, y2, reach, q0, q1, q2, ball, stack, out, star
             count += size
             continue
         if node < first_leaf:
-            stack[top] = 2 * node + 1
-            stack[top + 1] = 2 * node + 2
-            top += 2
+            top = _push_children(stack, top, node)
             continue
-        first = ints[node_ints + NODE_INT_WIDTH * node]
-        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
+        first, end = _leaf_positions(ints, node)
+        for position in range(first, end):
             distance, _ = _facet_distance(floats, ints, position, y0, y1, y2, reach)
             if not distance <= reach:
                 continue
@@ -1289,13 +1155,8 @@ def near_facets_many(points, tolerance, radius, data, indptr):
 def _exceeds(floats, ints, y0, y1, y2, tolerance, stack):
     """Whether a.y + b > tolerance for some facet: depth first over the facet tree, a node
     skipped when its upper bound (`_plane_high`, plus a rounding margin) is <= tolerance."""
-    z0 = y0 - floats[0]
-    z1 = y1 - floats[1]
-    z2 = y2 - floats[2]
-    z_norm = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
-    margin = floats[4] + floats[5] * z_norm
+    z_norm, margin = _rounding(floats, y0, y1, y2)
     node_floats = ints[H_NODE_FLOATS]
-    node_ints = ints[H_NODE_INTS]
     facet_floats = ints[H_FACET_FLOATS]
     first_leaf = ints[H_FIRST_LEAF]
     stack[0] = 0
@@ -1308,14 +1169,11 @@ def _exceeds(floats, ints, y0, y1, y2, tolerance, stack):
         ):
             continue
         if node < first_leaf:
-            stack[top] = 2 * node + 1
-            stack[top + 1] = 2 * node + 2
-            top += 2
+            top = _push_children(stack, top, node)
             continue
-        first = ints[node_ints + NODE_INT_WIDTH * node]
-        for position in range(first, first + ints[node_ints + NODE_INT_WIDTH * node + 1]):
-            f = facet_floats + FACET_WIDTH * position
-            plane = floats[f] * y0 + floats[f + 1] * y1 + floats[f + 2] * y2 + floats[f + 3]
+        first, end = _leaf_positions(ints, node)
+        for position in range(first, end):
+            plane = _plane_value(floats, facet_floats + FACET_WIDTH * position, y0, y1, y2)
             if plane > tolerance:
                 return True
     return False
@@ -1363,7 +1221,7 @@ def facet_distances(point, facets, data, distances, planes, closest):
 
 @njit(cache=True)
 def node_records(node_start, node_count, normals, offsets, points, corner_starts, records):
-    """Fill one `NODE_WIDTH` record per node (build; same rules as locator._node_records).
+    """Fill one `NODE_WIDTH` record per node (build).
 
     normals and offsets (a.o + b) are in tree order; points are the polygon corners in tree
     order, facet t owning points[corner_starts[t]:corner_starts[t + 1]].
