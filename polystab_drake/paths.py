@@ -17,6 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from polystab_drake.geometry.locator import TIE_TOLERANCE
+
 SURFACE_TOLERANCE = 1e-9
 """How far (m) a way-point may be from a facet's plane and still lie on it."""
 
@@ -161,7 +163,7 @@ class PolylinePiece:
             along = d0 * (e0 - s0) + d1 * (e1 - s1)
             clamped = min(max(along, 0.0), length)
             gap = math.hypot(e0 - (s0 + clamped * d0), e1 - (s1 + clamped * d1))
-            if best is None or gap < best[0] - 1e-12:
+            if best is None or gap < best[0] - TIE_TOLERANCE:
                 best = (gap, s0, s1, direction, along, arc0, left)
         _, s0, s1, direction, along, arc0, left = best
         zero = np.zeros((2, 2))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from polystab_drake.geometry._locator_kernels import TIE_TOLERANCE
 from polystab_drake.geometry._locator_kernels import near_facets as _near_facets
 
 
@@ -234,6 +235,60 @@ def NestedPathCommand(
 
 
 @numba.njit(cache=True)
+def RidgeRule(
+    y, ydot, near, restricted_speed, plane_margin, printed_score, normals, offsets, tangent_bases
+):
+    """Algorithm 3.2.3 on the facets J = `near` (any order) without hysteresis (the
+    selector's module docstring): the score of facet j is ||(a_j ydot, a_j y + b_j)||
+    (`printed_score`: ||(Q_j ydot, a_j y + b_j)||); ydot leaves through j if a_j ydot >
+    `restricted_speed` or a_j y + b_j > `plane_margin` (inf: no margin); ydot is restricted
+    to P (Lemma 3.2.2) if it leaves through no facet of J. Restricted, the smallest score
+    wins, else the largest among the facets it leaves through (`printed_score`: among all of
+    J); scores within `TIE_TOLERANCE` tie, to the lowest index.
+
+    Returns (slot in `near` of the chosen facet, -1 if J is empty; restricted; the scores in
+    J's order)."""
+    count = len(near)
+    scores = np.empty(count)
+    leaving = np.empty(count, dtype=np.bool_)
+    any_leaving = False
+    for s in range(count):
+        m = near[s]
+        plane = normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
+        rate = normals[m, 0] * ydot[0] + normals[m, 1] * ydot[1] + normals[m, 2] * ydot[2]
+        if printed_score:
+            t0 = tangent_bases[m, 0, 0] * ydot[0] + tangent_bases[m, 0, 1] * ydot[1]
+            t0 += tangent_bases[m, 0, 2] * ydot[2]
+            t1 = tangent_bases[m, 1, 0] * ydot[0] + tangent_bases[m, 1, 1] * ydot[1]
+            t1 += tangent_bases[m, 1, 2] * ydot[2]
+            scores[s] = np.sqrt(plane * plane + (t0 * t0 + t1 * t1))
+        else:
+            scores[s] = np.hypot(plane, rate)
+        leaving[s] = rate > restricted_speed or plane > plane_margin
+        any_leaving = any_leaving or leaving[s]
+    restricted = not any_leaving
+    if count <= 1:
+        return count - 1, restricted, scores
+    best = 0.0
+    found = False
+    for s in range(count):
+        eligible = restricted or printed_score or leaving[s]
+        if eligible and (not found or (scores[s] < best if restricted else scores[s] > best)):
+            best = scores[s]
+            found = True
+    choice_slot = -1
+    for s in range(count):  # ties to the lowest index
+        eligible = restricted or printed_score or leaving[s]
+        if (
+            eligible
+            and abs(scores[s] - best) <= TIE_TOLERANCE
+            and (choice_slot < 0 or near[s] < near[choice_slot])
+        ):
+            choice_slot = s
+    return choice_slot, restricted, scores
+
+
+@numba.njit(cache=True)
 def NearFacetChoice(
     y,
     ydot,
@@ -246,65 +301,33 @@ def NearFacetChoice(
     offsets,
     tangent_bases,
 ):
-    """The selector's near-surface decision around the current facet, in one compiled call:
-    Algorithm 3.2.3 on J = `near` (the facets within epsilon of y, from the polytope's facet
-    index), with the speed threshold and plane margin (`ChooseOnRidge`) and the hysteresis
-    rule around `current` (`FacetSelector.SelectFacet`).
+    """The selector's decision on J = `near` (the facets within epsilon of y), in one compiled
+    call: `RidgeRule` with the speed threshold `hysteresis_speed` and the plane margin
+    `hysteresis` (none if 0), then the hysteresis rule around `current`
+    (`FacetSelector.SelectFacet`): the current facet stays unless the choice's score beats
+    its own by more than `hysteresis`.
 
-    Returns the chosen facet, or -1 when J is empty or misses the current facet (farther
-    than epsilon: the caller then takes the general path)."""
-    count = len(near)
-    if count == 0:
-        return -1
-    scores = np.empty(count)
-    leaving = np.empty(count, dtype=np.bool_)
-    any_leaving = False
+    Returns (the chosen facet, whether `current` is in J); the facet is -1 when J is empty,
+    and the rule's choice without hysteresis when `current` (-1: none) is not in J."""
+    margin = hysteresis if hysteresis > 0 else np.inf
+    choice_slot, restricted, scores = RidgeRule(
+        y, ydot, near, hysteresis_speed, margin, printed_score, normals, offsets, tangent_bases
+    )
+    if choice_slot < 0:
+        return -1, False
     current_slot = -1
-    for s in range(count):
-        m = near[s]
-        if m == current:
+    for s in range(len(near)):
+        if near[s] == current:
             current_slot = s
-        plane = normals[m, 0] * y[0] + normals[m, 1] * y[1] + normals[m, 2] * y[2] + offsets[m]
-        rate = normals[m, 0] * ydot[0] + normals[m, 1] * ydot[1] + normals[m, 2] * ydot[2]
-        if printed_score:
-            t0 = tangent_bases[m, 0, 0] * ydot[0] + tangent_bases[m, 0, 1] * ydot[1]
-            t0 += tangent_bases[m, 0, 2] * ydot[2]
-            t1 = tangent_bases[m, 1, 0] * ydot[0] + tangent_bases[m, 1, 1] * ydot[1]
-            t1 += tangent_bases[m, 1, 2] * ydot[2]
-            scores[s] = np.sqrt(plane * plane + (t0 * t0 + t1 * t1))
-        else:
-            scores[s] = np.hypot(plane, rate)
-        leaving[s] = rate > hysteresis_speed or (hysteresis > 0 and plane > hysteresis)
-        any_leaving = any_leaving or leaving[s]
     if current_slot < 0:
-        return -1
-    restricted = not any_leaving
-    if count == 1:
-        choice_slot = 0
-    else:
-        best = 0.0
-        found = False
-        for s in range(count):
-            eligible = restricted or printed_score or leaving[s]
-            if eligible and (not found or (scores[s] < best if restricted else scores[s] > best)):
-                best = scores[s]
-                found = True
-        choice_slot = -1
-        for s in range(count):  # ties to the lowest index
-            eligible = restricted or printed_score or leaving[s]
-            if (
-                eligible
-                and abs(scores[s] - best) <= 1e-12
-                and (choice_slot < 0 or near[s] < near[choice_slot])
-            ):
-                choice_slot = s
+        return near[choice_slot], False
     if near[choice_slot] == current:
-        return current
+        return current, True
     if restricted:
         better = scores[choice_slot] < scores[current_slot] - hysteresis
     else:
         better = scores[choice_slot] > scores[current_slot] + hysteresis
-    return near[choice_slot] if better else current
+    return (near[choice_slot] if better else current), True
 
 
 @numba.njit(cache=True)
@@ -323,14 +346,16 @@ def NearFacetChoiceOnIndex(
 ):
     """`NearFacetChoice` with J asked of the facet index in the same compiled call: the
     facets within epsilon of y (`FacetLocator.facets_within`, unsorted; `index_data` is the
-    locator's `compiled_data`). -1 as `NearFacetChoice`, or when y is not finite."""
+    locator's `compiled_data`). The chosen facet, or -1 when J misses the current facet
+    (farther than epsilon: the caller then takes the general path) or y is not finite."""
     count, near = _near_facets(y, -1, 0.0, epsilon, False, index_data)
     if count < 0:
         return -1
-    return NearFacetChoice(
+    chosen, current_in_near = NearFacetChoice(
         y, ydot, current, near, hysteresis, hysteresis_speed, printed_score, normals, offsets,
         tangent_bases,
     )  # fmt: skip
+    return chosen if current_in_near else -1
 
 
 @numba.njit(cache=True)

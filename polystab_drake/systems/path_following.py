@@ -38,6 +38,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
+from polystab_drake.geometry.locator import TIE_TOLERANCE
 from polystab_drake.paths import SurfacePath
 from polystab_drake.systems._kernels import NestedPathCommand
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
@@ -284,7 +285,7 @@ class NestedPathFollowing(LeafSystem):
                     middle = self.polytope.ridge_midpoint(i, j)
                     length += np.linalg.norm(centroids[i] - middle)
                     length += np.linalg.norm(middle - centroids[j])
-                if best is None or length < best[0] - 1e-12:
+                if best is None or length < best[0] - TIE_TOLERANCE:
                     best = (length, route)
             route = best[1]
             self._routes[facet] = (route, self.polytope.ridge_midpoint(route[0], route[1]))

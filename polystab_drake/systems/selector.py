@@ -69,8 +69,10 @@ Algorithm 3.2.3 with the hysteresis rule runs on J, J and the rule in one compil
 Otherwise J comes from the index from scratch and, when it is empty (every facet farther
 than epsilon: Algorithm 3.2.1's coarse test would have sent the point to the same place, or
 found a plane but no polygon within epsilon), the index's nearest facets decide
-(`_LocateNearestFacets`). With the thesis's distance methods ("projection", "qp") the O(M)
-coarse test of Algorithm 3.2.1 screens first, as printed.
+(`_LocateNearestFacets`); when it is not, the same compiled rule decides on it
+(`NearFacetChoice`; `ChooseOnRidge` is that rule without hysteresis, for tests and plots).
+With the thesis's distance methods ("projection", "qp") the O(M) coarse test of Algorithm
+3.2.1 screens first, as printed.
 """
 
 from __future__ import annotations
@@ -80,7 +82,8 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from polystab_drake.systems._kernels import NearFacetChoiceOnIndex
+from polystab_drake.geometry.locator import TIE_TOLERANCE
+from polystab_drake.systems._kernels import NearFacetChoice, NearFacetChoiceOnIndex, RidgeRule
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 DISTANCE_METHODS = ("exact", "projection", "qp")
@@ -100,8 +103,6 @@ _SUCCEEDED = EventStatus.Succeeded()
 
 # "No switch yet": far enough in the past that the dwell test always passes.
 NEVER = -1e9
-# Scores closer than this are ties (broken to the lowest index).
-TIE_TOLERANCE = 1e-12
 # Settling on the surface (module docstring): off P by more than this, the selector moves to
 # the facet holding the closest point when the current one does not hold it (m).
 SETTLE_TOLERANCE = 1e-5
@@ -113,25 +114,6 @@ class RidgeChoice(NamedTuple):
     facet: int
     restricted: bool  # Lemma 3.2.2 (with the speed threshold)
     scores: np.ndarray  # score of each facet of J, in J's order
-
-
-def RidgeScores(
-    normals: np.ndarray,
-    offsets: np.ndarray,
-    tangent_bases: np.ndarray,
-    facets: np.ndarray,
-    y: np.ndarray,
-    ydot: np.ndarray,
-    ridge_score: str = "transversal",
-) -> np.ndarray:
-    """Score of each facet j in `facets`: ||(a_j ydot, a_j y + b_j)|| (or the printed
-    ||(Q_j ydot, a_j y + b_j)||)."""
-    facets = np.asarray(facets, dtype=int)
-    plane = normals[facets] @ y + offsets[facets]  # xi1_j
-    if ridge_score == "printed":
-        tangential = tangent_bases[facets] @ ydot  # Q_j ydot, (|J|, 2)
-        return np.sqrt(plane**2 + np.sum(tangential**2, axis=1))
-    return np.hypot(plane, normals[facets] @ ydot)  # ||(xi1_j, xi2_j)||
 
 
 def ChooseOnRidge(
@@ -146,37 +128,31 @@ def ChooseOnRidge(
     plane_margin: float | None = None,
     ridge_score: str = "transversal",
 ) -> RidgeChoice:
-    """Algorithm 3.2.3 on the facets J (`facets`, ascending) without hysteresis.
+    """Algorithm 3.2.3 on the facets J (`facets`, ascending) without hysteresis: the
+    compiled rule the selector runs (`_kernels.RidgeRule`), for tests and plots.
 
     ydot leaves through facet j if a_j ydot > `restricted_speed`, or (with `plane_margin`)
-    if y is outside j's plane by more than `plane_margin`; ydot is
-    restricted to P (Lemma 3.2.2) if it leaves through no facet of J (`restricted_speed` 0
-    and no margin is the lemma exactly); then the smallest score wins, else the largest (with
-    ``ridge_score="transversal"``, the largest among the facets ydot leaves through,
-    a_j ydot > `restricted_speed`); ties go to the lowest index.
+    if y is outside j's plane by more than `plane_margin`; ydot is restricted to P (Lemma
+    3.2.2) if it leaves through no facet of J (`restricted_speed` 0 and no margin is the
+    lemma exactly); then the smallest score wins, else the largest (with
+    ``ridge_score="transversal"``, the largest among the facets ydot leaves through); ties
+    (`TIE_TOLERANCE`) go to the lowest index.
     """
-    facets = np.asarray(facets, dtype=int)
-    y, ydot = np.asarray(y, dtype=float), np.asarray(ydot, dtype=float)
-    scores = RidgeScores(normals, offsets, tangent_bases, facets, y, ydot, ridge_score)
-    rates = normals[facets] @ ydot  # xi2_j
-    leaving = rates > restricted_speed
-    if plane_margin is not None:
-        # Outside a facet's plane by more than the margin counts as leaving through it
-        # whatever the velocity: creep (or rest) off a ridge must be corrected.
-        leaving |= normals[facets] @ y + offsets[facets] > plane_margin
-    restricted = not bool(np.any(leaving))
-    if len(facets) == 1:
-        return RidgeChoice(int(facets[0]), restricted, scores)
-    if restricted:
-        eligible = np.ones(len(facets), dtype=bool)
-        best = scores.min()
-    else:
-        # "transversal": the largest among the facets the motion leaves through (the ones
-        # whose plane must stop it); "printed": the largest over all of J.
-        eligible = leaving if ridge_score == "transversal" else np.ones(len(facets), dtype=bool)
-        best = scores[eligible].max()
-    tied = eligible & (np.abs(scores - best) <= TIE_TOLERANCE)
-    return RidgeChoice(int(facets[tied].min()), restricted, scores)
+    facets = np.ascontiguousarray(facets, dtype=np.int64)
+    if len(facets) == 0:
+        raise ValueError("ChooseOnRidge needs at least one facet")
+    slot, restricted, scores = RidgeRule(
+        np.ascontiguousarray(y, dtype=float),
+        np.ascontiguousarray(ydot, dtype=float),
+        facets,
+        float(restricted_speed),
+        np.inf if plane_margin is None else float(plane_margin),
+        ridge_score == "printed",
+        np.ascontiguousarray(normals, dtype=float),
+        np.ascontiguousarray(offsets, dtype=float),
+        np.ascontiguousarray(tangent_bases, dtype=float),
+    )
+    return RidgeChoice(int(facets[slot]), bool(restricted), scores)
 
 
 class FacetSelector(LeafSystem):
@@ -250,6 +226,10 @@ class FacetSelector(LeafSystem):
         self._normals = np.ascontiguousarray(polytope.normals, dtype=float)
         self._offsets = np.ascontiguousarray(polytope.offsets, dtype=float)
         self._tangent_bases = np.ascontiguousarray(polytope.tangent_bases, dtype=float)
+        # The compiled rule's parameters (`NearFacetChoice`, after y, ydot, current and J).
+        printed = self.ridge_score == "printed"
+        tables = (self._normals, self._offsets, self._tangent_bases)
+        self._rule = (self.hysteresis, self.hysteresis_speed, printed, *tables)
         self._signals = PackPolytopeFacets(polytope)
         # The facet index, built now (diagram construction), not in the simulator's
         # initialization event, which the run's wall time includes; a first query and a first
@@ -257,8 +237,10 @@ class FacetSelector(LeafSystem):
         # run: numba specializes on layout and writability).
         self._index = polytope.locator
         self._index_data = self._index.compiled_data
-        self._NearChoice(np.array(polytope.facet_centroids[0]), np.zeros(3), 0)
-        polytope.nearest_facet(np.array(polytope.facet_centroids[0]))
+        centroid = np.array(polytope.facet_centroids[0])
+        self._NearChoice(centroid, np.zeros(3), 0)
+        self._RidgeChoice(centroid, np.zeros(3), np.zeros(1, dtype=np.int64), 0)
+        polytope.nearest_facet(centroid)
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
         initial = np.array([0.0, NEVER, 0.0])
@@ -320,7 +302,8 @@ class FacetSelector(LeafSystem):
     def SelectFacet(self, y, ydot, current: int | None) -> int:
         """Algorithm 3.2.1 (lines 2-13; the dwell test is the update's) with hysteresis
         around `current` (None: no current facet, no hysteresis)."""
-        y, ydot = np.asarray(y, dtype=float), np.asarray(ydot, dtype=float)
+        y = np.ascontiguousarray(y, dtype=float)
+        ydot = np.ascontiguousarray(ydot, dtype=float)
         if current is not None:
             # The common case, near the surface around the current facet, compiled (the same
             # rule as below, which decides every other case).
@@ -346,26 +329,7 @@ class FacetSelector(LeafSystem):
         if len(near) == 0:
             # Near a facet's plane but not its polygon: use the closest point after all.
             return self._ClosestFacet(y, current)
-        choice = ChooseOnRidge(
-            self._normals,
-            self._offsets,
-            self._tangent_bases,
-            near,
-            y,
-            ydot,
-            restricted_speed=self.hysteresis_speed,
-            plane_margin=self.hysteresis if self.hysteresis > 0 else None,
-            ridge_score=self.ridge_score,
-        )
-        if current is None or current not in near or choice.facet == current:
-            return choice.facet
-        score_current = choice.scores[np.searchsorted(near, current)]
-        score_choice = choice.scores[np.searchsorted(near, choice.facet)]
-        if choice.restricted:
-            better = score_choice < score_current - self.hysteresis
-        else:
-            better = score_choice > score_current + self.hysteresis
-        return choice.facet if better else current
+        return self._RidgeChoice(y, ydot, near, current)
 
     def _NearChoice(self, y, ydot, current: int) -> int:
         """`SelectFacet`'s near case in one compiled call (`NearFacetChoiceOnIndex`: J from
@@ -373,19 +337,17 @@ class FacetSelector(LeafSystem):
         farther than epsilon (not in J): then the general path."""
         return int(
             NearFacetChoiceOnIndex(
-                np.ascontiguousarray(y, dtype=float),
-                np.ascontiguousarray(ydot, dtype=float),
-                int(current),
-                self._index_data,
-                self.epsilon,
-                self.hysteresis,
-                self.hysteresis_speed,
-                self.ridge_score == "printed",
-                self._normals,
-                self._offsets,
-                self._tangent_bases,
+                y, ydot, int(current), self._index_data, self.epsilon, *self._rule
             )
         )
+
+    def _RidgeChoice(self, y, ydot, near, current: int | None) -> int:
+        """Algorithm 3.2.3 on J = `near` (not empty) with the hysteresis rule around
+        `current` when J holds it (`NearFacetChoice`, the near case's kernel)."""
+        near = np.ascontiguousarray(near, dtype=np.int64)
+        facet = -1 if current is None else int(current)
+        chosen, _ = NearFacetChoice(y, ydot, facet, near, *self._rule)
+        return int(chosen)
 
     def _ClosestFacet(self, y, current: int | None) -> int:
         """The facet holding the closest point of P (Algorithm 3.2.1, line 7).
