@@ -179,6 +179,24 @@ def MidPeriodState(state, accelerations, period):
 
 
 @numba.njit(cache=True)
+def PIDCommand(error, rate, integral, kp, kd, ki, integral_limit):
+    """-kp e - kd e' - ki clamp(I), |clamp(I)| <= `integral_limit`: the transversal PID
+    (`robust.TransversalPID`, table 5.4) and the path's w_eps and w_speed (eq. 4.5)."""
+    limited = min(max(integral, -integral_limit), integral_limit)
+    return -kp * error - kd * rate - ki * limited
+
+
+@numba.njit(cache=True)
+def RedesignCommand(w, bound, boundary_layer):
+    """Khalil's Lyapunov redesign v_rob(w) with a boundary layer (eq. 3.23 as corrected in
+    docs/thesis_corrections.md): -rho sign(w) when rho |w| >= mu, else -rho^2 w / mu (rho =
+    `bound`, mu = `boundary_layer`); continuous at rho |w| = mu."""
+    if bound * abs(w) >= boundary_layer:
+        return -bound * np.sign(w)
+    return -(bound * bound) * w / boundary_layer
+
+
+@numba.njit(cache=True)
 def NestedPathCommand(
     eta2,
     transversal_error,
@@ -210,16 +228,13 @@ def NestedPathCommand(
     e0, e1 = eta2[0], eta2[1]
     eps2 = g0 * e0 + g1 * e1
     arc_rate = a0 * e0 + a1 * e1
-    limited = min(max(integral, -integral_limit), integral_limit)
-    w0 = -kp * transversal_error - kd * eps2 - ki * limited
+    w0 = PIDCommand(transversal_error, eps2, integral, kp, kd, ki, integral_limit)
     if bound > 0:
         w = gains[9] * transversal_error + gains[10] * eps2
-        if bound * abs(w) >= boundary_layer:
-            w0 += -bound * np.sign(w)
-        else:
-            w0 += -(bound * bound) * w / boundary_layer
-    limited_speed = min(max(speed_integral, -speed_limit), speed_limit)
-    w1 = -kd_speed * (arc_rate - speed_error_offset) - ki_speed * limited_speed
+        w0 += RedesignCommand(w, bound, boundary_layer)
+    # The speed loop: the PID law on the arc length without its position term.
+    speed_error = arc_rate - speed_error_offset
+    w1 = PIDCommand(0.0, speed_error, speed_integral, 0.0, kd_speed, ki_speed, speed_limit)
     h = transversal_error_hessian
     k = arc_length_hessian
     r0 = w0 - (e0 * (h[0, 0] * e0 + h[0, 1] * e1) + e1 * (h[1, 0] * e0 + h[1, 1] * e1))

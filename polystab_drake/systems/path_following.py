@@ -40,9 +40,9 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValuePro
 
 from polystab_drake.geometry.locator import TIE_TOLERANCE
 from polystab_drake.paths import SurfacePath
-from polystab_drake.systems._kernels import NestedPathCommand
+from polystab_drake.systems._kernels import NestedPathCommand, PIDCommand, RedesignCommand
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
-from polystab_drake.systems.robust import LyapunovRedesignCommand, NominalLyapunovMatrix
+from polystab_drake.systems.robust import ConditionalIntegralRate, NominalLyapunovMatrix
 
 _B = np.array([0.0, 1.0])
 
@@ -234,10 +234,12 @@ class NestedPathFollowing(LeafSystem):
         self._MutableIntegralVector(context).SetAtIndex(self._speed_index, float(value))
 
     def SpeedCommand(self, speed_error: float, speed_integral: float = 0.0) -> float:
-        """w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J) (varpi'' = w_speed)."""
-        limit = self.speed_integral_limit
-        limited = min(max(float(speed_integral), -limit), limit)  # np.clip on a float: ~10 us
-        return -self.kd_speed * speed_error - self.ki_speed * limited
+        """w_speed = -kd_speed (varpi_dot - speed) - ki_speed clamp(J) (varpi'' = w_speed):
+        the PID law (`PIDCommand`) on the arc length without its position term."""
+        return PIDCommand(
+            0.0, float(speed_error), float(speed_integral), 0.0, self.kd_speed, self.ki_speed,
+            self.speed_integral_limit,
+        )  # fmt: skip
 
     def SetIntegral(self, context: Context, value: float) -> None:
         if not self.has_integral():
@@ -249,14 +251,15 @@ class NestedPathFollowing(LeafSystem):
         return float(self._redesign_gain @ np.array([eps1, eps2], dtype=float))
 
     def PathTransversalCommand(self, eps1: float, eps2: float, integral: float = 0.0) -> float:
-        """w_eps = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B' P eps)] (eps'' = w_eps)."""
-        limited = min(max(float(integral), -self.integral_limit), self.integral_limit)
-        command = -self.kp * eps1 - self.kd * eps2 - self.ki * limited
+        """w_eps = -kp eps1 - kd eps2 - ki clamp(I) [+ v_rob(2 B' P eps)] (eps'' = w_eps):
+        the compiled laws `NestedPathCommand` applies (`PIDCommand`, `RedesignCommand`)."""
+        eps1, eps2 = float(eps1), float(eps2)
+        command = PIDCommand(
+            eps1, eps2, float(integral), self.kp, self.kd, self.ki, self.integral_limit
+        )
         if self.redesign_bound > 0:
-            command += LyapunovRedesignCommand(
-                self.RedesignSignal(eps1, eps2),
-                self.redesign_bound,
-                self.redesign_boundary_layer,
+            command += RedesignCommand(
+                self.RedesignSignal(eps1, eps2), self.redesign_bound, self.redesign_boundary_layer
             )
         return command
 
@@ -373,10 +376,8 @@ class NestedPathFollowing(LeafSystem):
 
     @staticmethod
     def _ConditionalRate(error: float, integral: float, limit: float) -> float:
-        """The integrator's rate: `error`, but 0 off the path (NaN) or while the integral sits
-        at its clamp and `error` pushes it outward (anti-windup); it may always unwind."""
-        winding_up = (integral >= limit and error > 0) or (integral <= -limit and error < 0)
-        return 0.0 if (math.isnan(error) or winding_up) else float(error)
+        """The integrator's rate: 0 off the path (NaN), else `ConditionalIntegralRate`."""
+        return 0.0 if math.isnan(error) else ConditionalIntegralRate(float(error), integral, limit)
 
     def IntegralRates(self, context: Context) -> np.ndarray:
         """(I', J') as stored (only the states that exist): I' = eps1 and J' = varpi_dot -

@@ -37,9 +37,11 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, EventStatus, LeafSystem, State
 from scipy.linalg import solve_continuous_lyapunov
 
+from polystab_drake.systems._kernels import PIDCommand, RedesignCommand
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
 __all__ = [
+    "ConditionalIntegralRate",
     "LyapunovRedesignCommand",
     "NominalLyapunovMatrix",
     "TransversalLyapunovRedesign",
@@ -58,10 +60,16 @@ def NominalLyapunovMatrix(kp: float, kd: float) -> np.ndarray:
 
 def LyapunovRedesignCommand(w: float, bound: float, boundary_layer: float) -> float:
     """v_rob(w): -rho sign(w) when rho |w| >= mu, else -rho^2 w / mu (rho = bound, mu =
-    boundary_layer); continuous at rho |w| = mu."""
-    if bound * abs(w) >= boundary_layer:
-        return -bound * float(np.sign(w))
-    return -(bound**2) * w / boundary_layer
+    boundary_layer); continuous at rho |w| = mu (the compiled `RedesignCommand`)."""
+    return RedesignCommand(float(w), float(bound), float(boundary_layer))
+
+
+def ConditionalIntegralRate(error: float, integral: float, limit: float) -> float:
+    """The rate of an integral kept to |I| <= limit by conditional integration (anti-windup):
+    `error`, but 0 while I sits at the clamp and `error` pushes it outward (it may always
+    unwind)."""
+    winding_up = (integral >= limit and error > 0) or (integral <= -limit and error < 0)
+    return 0.0 if winding_up else error
 
 
 class TransversalPID(LeafSystem):
@@ -177,11 +185,12 @@ class TransversalPID(LeafSystem):
             context.get_mutable_continuous_state_vector().SetAtIndex(0, float(value))
 
     def NominalCommand(self, transversal_state, integral: float) -> float:
-        """-kp xi1 - kd xi2 - ki clamp(I)."""
+        """-kp xi1 - kd xi2 - ki clamp(I) (the compiled `PIDCommand`)."""
         xi = np.asarray(transversal_state, dtype=float)
-        # A scalar clamp: np.clip on a float costs ~10 us, a tenth of the control step's budget.
-        limited = min(max(float(integral), -self.integral_limit), self.integral_limit)
-        return -self.kp * float(xi[0]) - self.kd * float(xi[1]) - self.ki * limited
+        return PIDCommand(
+            float(xi[0]), float(xi[1]), float(integral), self.kp, self.kd, self.ki,
+            self.integral_limit,
+        )  # fmt: skip
 
     def Command(self, transversal_state, integral: float) -> float:
         """The law this system outputs, as a plain function (for tests and plots)."""
@@ -195,11 +204,7 @@ class TransversalPID(LeafSystem):
     def IntegralRate(self, context: Context) -> float:
         """I' = xi1, or 0 at the clamp while xi1 pushes outward (conditional integration)."""
         error = float(self._state_port.Eval(context)[0])
-        integral = self.GetIntegral(context)
-        winding_up = (integral >= self.integral_limit and error > 0) or (
-            integral <= -self.integral_limit and error < 0
-        )
-        return 0.0 if winding_up else error
+        return ConditionalIntegralRate(error, self.GetIntegral(context), self.integral_limit)
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         if not self.is_discrete():
