@@ -27,7 +27,7 @@ import resource
 import time
 
 import numpy as np
-from bench_nearest_facet import CoalQuery  # coal's BVH, built as that table builds it
+from bench_nearest_facet import CoalQuery, Median  # coal's BVH, as that table builds it
 
 from polystab_drake.geometry import Polytope
 
@@ -47,15 +47,6 @@ def NearPoints(count: int, rng) -> np.ndarray:
 def ScatteredPoints(count: int, rng) -> np.ndarray:
     """Uniform in a box three times the part's size, centred on it."""
     return CENTER + rng.uniform(-3.0 * RADIUS, 3.0 * RADIUS, (count, 3))
-
-
-def Median(function, points) -> float:
-    times = []
-    for y in points:
-        start = time.perf_counter_ns()
-        function(y)
-        times.append(time.perf_counter_ns() - start)
-    return float(np.median(times)) / 1e3
 
 
 def PerPoint(function, points, passes: int = 5) -> float:

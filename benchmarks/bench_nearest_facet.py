@@ -65,6 +65,7 @@ def Trajectory(count: int) -> np.ndarray:
 
 
 def Median(function, points) -> float:
+    """Median microseconds of function(y) over the points y, each call timed on its own."""
     times = []
     for y in points:
         start = time.perf_counter_ns()
@@ -186,24 +187,26 @@ def main() -> None:
         row["ours, trajectory"] = (Median(hinted, trajectory), len(trajectory))
         rows[size] = row
         print(f"  {size} facets done")
+    PrintTable("median microseconds per query (queries timed)", rows, Timed)
+    PrintTable("ratio to ours (independent queries)", rows, RatioToOurs)
+
+
+def Timed(value, row) -> str:
+    return f"{value[0]:>9.1f}({value[1]})"
+
+
+def RatioToOurs(value, row) -> str:
+    return f"{value[0] / row['ours'][0]:.1f}"
+
+
+def PrintTable(title: str, rows: dict, cell) -> None:
+    """One line per method, one column per part size: cell(value, row), '-' where absent."""
     methods = list(dict.fromkeys(m for row in rows.values() for m in row))
-    header = f"{'method':<18}" + "".join(f"{size:>12}" for size in rows)
-    print("\nmedian microseconds per query (queries timed)")
-    print(header)
+    print(f"\n{title}")
+    print(f"{'method':<18}" + "".join(f"{size:>12}" for size in rows))
     for method in methods:
-        cells = []
-        for row in rows.values():
-            value = row.get(method)
-            cells.append(f"{value[0]:>9.1f}({value[1]})" if value else f"{'-':>12}")
+        cells = [cell(row[method], row) if method in row else "-" for row in rows.values()]
         print(f"{method:<18}" + "".join(f"{c:>12}" for c in cells))
-    print("\nratio to ours (independent queries)")
-    print(header)
-    for method in methods:
-        cells = []
-        for row in rows.values():
-            value = row.get(method)
-            cells.append(f"{value[0] / row['ours'][0]:>12.1f}" if value else f"{'-':>12}")
-        print(f"{method:<18}" + "".join(cells))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Compiled search kernels of `FacetLocator` (numba, cached on disk).
 
-The kernels read two flat arrays built by `locator.py`, one of floats and one of integers.
-The layouts are:
+The kernels read two flat arrays built by `_locator_layout.py`, one of floats and one of
+integers. The layouts are:
 
 floats: ``[0:3]`` the reference point o, ``[3]`` the tie tolerance, ``[4]`` and ``[5]`` the
 absolute and relative (times |y - o|) rounding margins of the bounds, ``[6:9]`` the direction
@@ -85,7 +85,7 @@ CHUNK_POINTS = 256
 
 # The small helpers below are inlined where they are called (``inline="always"``): numba does
 # not inline one compiled function into another, and a call per facet or tree node made the
-# queries 15-20 % slower (benchmarks/bench_locator.py).
+# queries 15-20 % slower (kernel time per query, measured against the same helpers not inlined).
 
 
 @njit(cache=True, inline="always")

@@ -73,6 +73,13 @@ def DoubleIntegratorGains(poles, dimension: int = 2) -> np.ndarray:
     return np.hstack([-np.diag(kp), -np.diag(kd)])
 
 
+def TangentialDoubleIntegrator() -> tuple[np.ndarray, np.ndarray]:
+    """(A1, B1) of the facet's tangential double integrator w1' = A1 w1 + B1 v, w1 = (eta1,
+    eta2) (eq. 3.8 on the two tangential axes)."""
+    A1 = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+    return A1, np.vstack([np.zeros((2, 2)), np.eye(2)])
+
+
 def StraightLineExosystem(dimension: int = 2):
     """(A2, D1, D2) of ex. 4.3.2 in our ordering w = (position, velocity): a reference moving
     at constant velocity, and e = w2 - w1 (D1 = -I, D2 = I)."""
@@ -102,8 +109,7 @@ class ExosystemTracking(LeafSystem):
 
     def __init__(self, exosystem_matrix, exosystem_initial_state, D1, D2, poles):
         super().__init__()
-        self.A1 = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
-        self.B1 = np.vstack([np.zeros((2, 2)), np.eye(2)])
+        self.A1, self.B1 = TangentialDoubleIntegrator()
         self.A2 = np.asarray(exosystem_matrix, dtype=float)
         self.D1, self.D2 = np.asarray(D1, dtype=float), np.asarray(D2, dtype=float)
         n2 = self.A2.shape[0]
@@ -338,8 +344,7 @@ class SurfaceExosystemTracking(LeafSystem):
         self.reference = reference
         self.F1 = DoubleIntegratorGains(poles)
         self.kp, self.kd = -np.diag(self.F1[:, :2]), -np.diag(self.F1[:, 2:])
-        A1 = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
-        B1 = np.vstack([np.zeros((2, 2)), np.eye(2)])
+        A1, B1 = TangentialDoubleIntegrator()
         self.closed_loop_poles = np.linalg.eigvals(A1 + B1 @ self.F1)
         self._state_port = self.DeclareVectorInputPort("tangential_state", 4)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
