@@ -167,13 +167,48 @@ def _depth_of_reference(floats, f):
 
 @njit(cache=True)
 def _facet_distance(floats, ints, position, y0, y1, y2, cutoff):
-    """(distance, a.y + b) from y to the facet polygon at a tree position (`_closest_feature`'s
-    first two); the distance is inf when the facet's plane alone is farther than cutoff."""
-    plane = _plane_value(floats, ints[H_FACET_FLOATS] + FACET_WIDTH * position, y0, y1, y2)
+    """(distance, a.y + b) from y to the facet polygon at a tree position; the distance is inf
+    when the facet's plane alone is farther than cutoff.
+
+    `_closest_feature`'s arithmetic without the closest point's bookkeeping: this
+    distance-only loop is what the radius and tie queries run per facet, and calling (or
+    inlining) `_closest_feature` here made the selector's J query 4-6 % slower (measured).
+    """
+    facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
+    a0 = floats[facet]
+    a1 = floats[facet + 1]
+    a2 = floats[facet + 2]
+    plane = _plane_value(floats, facet, y0, y1, y2)
     if abs(plane) > cutoff:
         return np.inf, plane
-    distance, plane, _, _, _, _, _ = _closest_feature(floats, ints, position, y0, y1, y2)
-    return distance, plane
+    p0 = y0 - plane * a0
+    p1 = y1 - plane * a1
+    p2 = y2 - plane * a2
+    first_edge = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position]
+    edge_count = ints[ints[H_FACET_INTS] + FACET_INT_WIDTH * position + 1]
+    inside = True
+    nearest_squared = np.inf
+    for edge in range(first_edge, first_edge + edge_count):
+        e = ints[H_EDGE_FLOATS] + EDGE_WIDTH * edge
+        v0 = floats[e]
+        v1 = floats[e + 1]
+        v2 = floats[e + 2]
+        if (p0 - v0) * floats[e + 6] + (p1 - v1) * floats[e + 7] + (p2 - v2) * floats[e + 8] > 0.0:
+            inside = False
+            d0 = floats[e + 3]
+            d1 = floats[e + 4]
+            d2 = floats[e + 5]
+            t = ((y0 - v0) * d0 + (y1 - v1) * d1 + (y2 - v2) * d2) * floats[e + 9]
+            t = min(max(t, 0.0), 1.0)
+            r0 = y0 - (v0 + t * d0)
+            r1 = y1 - (v1 + t * d1)
+            r2 = y2 - (v2 + t * d2)
+            squared = r0 * r0 + r1 * r1 + r2 * r2
+            if squared < nearest_squared:
+                nearest_squared = squared
+    if inside:
+        return abs(plane), plane
+    return math.sqrt(nearest_squared), plane
 
 
 @njit(cache=True, inline="always")
@@ -184,7 +219,7 @@ def _closest_feature(floats, ints, position, y0, y1, y2):
     of y (inside the polygon), 1 when q is inside the edge `edge`, 2 and 3 when q is the start
     and the end vertex of `edge`. The polygon's closest point is the projection p of y when p
     passes every edge's outward test; otherwise it lies on an edge whose outward test p fails
-    (the polygon is convex).
+    (the polygon is convex). The same arithmetic as `_facet_distance`.
     """
     facet = ints[H_FACET_FLOATS] + FACET_WIDTH * position
     a0 = floats[facet]
