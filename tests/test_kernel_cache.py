@@ -21,3 +21,17 @@ def test_an_empty_kernel_cache_is_announced(tmp_path):
     )
     assert result.stdout.startswith("polystab: compiling the numba kernels")
     assert len(result.stdout.splitlines()) == 1
+
+
+def test_the_notice_names_kernels_that_exist():
+    # A renamed kernel is skipped silently at run time (the notice must not fail a run);
+    # here it fails, so the lists follow the kernels.
+    from polystab_drake import kernel_cache
+
+    names = (
+        kernel_cache._FEEDBACK_KERNELS
+        + kernel_cache._SWITCHING_KERNELS
+        + kernel_cache._LOCATOR_KERNELS
+    )
+    found = [kernel.__name__ for kernel in kernel_cache._EntryKernels(switching=True)]
+    assert found == list(names)
