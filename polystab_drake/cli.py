@@ -316,11 +316,6 @@ def _Sweep(args) -> int:
     from polystab_drake.geometry import PolytopeError
     from polystab_drake.scenarios import ScenarioError
 
-    def fail(error) -> int:
-        message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
-        print(f"polystab: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
-
     try:
         from polystab_drake.sweeps import LoadSweep, PlotSweep, RunSweep, SummarizeSweep
 
@@ -341,7 +336,7 @@ def _Sweep(args) -> int:
             progress=not args.no_progress,
         )
     except (UsageError, ScenarioError, PolytopeError, OSError) as error:
-        return fail(error)
+        return _Fail(error)
     except KeyboardInterrupt:
         print("polystab: interrupted (rows finished so far are in --out)", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -353,7 +348,7 @@ def _Sweep(args) -> int:
             PlotSweep(table, path=plot)
             print(f"plot            {plot}")
     except OSError as error:
-        return fail(error)
+        return _Fail(error)
     return 0
 
 

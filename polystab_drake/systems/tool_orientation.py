@@ -480,17 +480,9 @@ class ToolAxisTask:
 
     def Terms(self, plant_context, signal, t: float, delay: float = 0.0) -> ToolAxisTerms:
         """`CalcToolAxisTerms` at the plant context's state, at time t + offset + delay."""
-        return CalcToolAxisTerms(
-            self._plant,
-            plant_context,
-            self._frame,
-            self._p_FE,
-            self.axis,
-            self._X_TW,
-            signal,
-            self.target,
-            t + self.time_offset + delay,
-        )
+        time = t + self.time_offset + delay
+        arguments = (self._plant, plant_context, self._frame, self._p_FE, self.axis, self._X_TW)
+        return CalcToolAxisTerms(*arguments, signal, self.target, time)
 
     @staticmethod
     def Stack(jacobian, jacobian_dot_times_v, position_command, terms, command) -> tuple:
