@@ -391,15 +391,15 @@ def AddArmFromFile(
     frames = [plant.get_frame(index) for index in plant.GetFrameIndices(instance)]
     frame_names = [frame.name() for frame in frames]
 
-    def frame_named(name: str, key: str):
+    def FrameNamed(name: str, key: str):
         if not plant.HasFrameNamed(name, instance):
             raise ArmModelError(
                 f"{key}: no frame {name!r} in {path.name}; its frames: {', '.join(frame_names)}"
             )
         return plant.GetFrameByName(name, instance)
 
-    base = frame_named(base_frame, "arm.base_frame")
-    end_effector = frame_named(end_effector_frame, "arm.end_effector_frame")
+    base = FrameNamed(base_frame, "arm.base_frame")
+    end_effector = FrameNamed(end_effector_frame, "arm.end_effector_frame")
     joints = [plant.get_joint(index) for index in plant.GetJointIndices(instance)]
     welded_to_world = _JointsToWorld(plant, instance, base)
     if welded_to_world:

@@ -150,7 +150,7 @@ def _MakeMonitor(built, diagram):
     next_check = [0.0]
     succeeded = EventStatus.Succeeded()
 
-    def monitor(context):
+    def Monitor(context):
         x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(context))
         t = context.get_time()
         if not ((x >= low).all() and (x <= high).all()):
@@ -190,7 +190,7 @@ def _MakeMonitor(built, diagram):
             )
         return succeeded
 
-    return monitor
+    return Monitor
 
 
 def ReadSignals(built, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:

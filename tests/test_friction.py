@@ -199,19 +199,19 @@ def test_symbolic_variant_matches_leaf_system(lugre):
 
 def test_steady_state_friction_function():
     p = friction.LuGreParameters()
-    assert friction.steady_state_friction(p, 0.0) == 0.0
-    assert friction.stribeck_function(p, 0.0) == pytest.approx(p.stiction, abs=1e-15)
+    assert friction.SteadyStateFriction(p, 0.0) == 0.0
+    assert friction.StribeckFunction(p, 0.0) == pytest.approx(p.stiction, abs=1e-15)
     # Far beyond v_s only Coulomb and viscous friction remain.
-    assert friction.steady_state_friction(p, 10.0) == pytest.approx(p.coulomb + p.viscous * 10.0)
+    assert friction.SteadyStateFriction(p, 10.0) == pytest.approx(p.coulomb + p.viscous * 10.0)
     velocities = np.array([-0.3, -0.05, -0.01, 0.01, 0.05, 0.3])
-    curve = friction.steady_state_friction(p, velocities)
+    curve = friction.SteadyStateFriction(p, velocities)
     np.testing.assert_allclose(curve, -curve[::-1], atol=1e-15)  # odd in v
     # exponent 1: s(v_s) = Fc + (Fs - Fc) / e
-    assert friction.stribeck_function(p, p.stribeck_velocity) == pytest.approx(
+    assert friction.StribeckFunction(p, p.stribeck_velocity) == pytest.approx(
         p.coulomb + (p.stiction - p.coulomb) / math.e, rel=1e-14
     )
     # The Stribeck dip: friction falls from Fs towards Fc before viscous friction takes over.
-    assert friction.steady_state_friction(p, 1e-4) > friction.steady_state_friction(p, 0.3)
+    assert friction.SteadyStateFriction(p, 1e-4) > friction.SteadyStateFriction(p, 0.3)
 
 
 # --- steady sliding --------------------------------------------------------------------------
@@ -222,7 +222,7 @@ VELOCITIES = np.array([0.01, -0.02, 0.2, 0.05])
 def test_equilibrium_is_on_stribeck_curve(lugre):
     equilibrium = np.array(
         [
-            friction.stribeck_function(p, v) * np.sign(v) / p.stiffness
+            friction.StribeckFunction(p, v) * np.sign(v) / p.stiffness
             for p, v in zip(JOINTS, VELOCITIES, strict=True)
         ]
     )
@@ -230,7 +230,7 @@ def test_equilibrium_is_on_stribeck_curve(lugre):
     np.testing.assert_allclose(lugre.EvalTimeDerivatives(context).CopyToVector(), 0.0, atol=1e-15)
     np.testing.assert_allclose(
         lugre.get_friction_torque_output_port().Eval(context),
-        [friction.steady_state_friction(p, v) for p, v in zip(JOINTS, VELOCITIES, strict=True)],
+        [friction.SteadyStateFriction(p, v) for p, v in zip(JOINTS, VELOCITIES, strict=True)],
         rtol=1e-13,
     )
 
@@ -266,7 +266,7 @@ def test_constant_velocity_relaxes_to_stribeck_curve(lugre):
         exact = settled * (1.0 - np.exp(-rate * times))
         np.testing.assert_allclose(deflections[:, j], exact, rtol=1e-7, atol=1e-12)
         # After 1.5 s (> 30 time constants for the slowest joint) friction is on the curve.
-        assert torques[-1, j] == pytest.approx(friction.steady_state_friction(p, v), abs=1e-6)
+        assert torques[-1, j] == pytest.approx(friction.SteadyStateFriction(p, v), abs=1e-6)
 
 
 def test_stiff_bristles_settle_with_implicit_integrator():
@@ -275,7 +275,7 @@ def test_stiff_bristles_settle_with_implicit_integrator():
     system = friction.LuGreFriction([stiff])
     config = SimulatorConfig(integration_scheme="implicit_euler", accuracy=1e-6)
     _, torques = simulate_constant_velocity(system, np.array([0.5]), [0.5], config)
-    assert torques[-1, 0] == pytest.approx(friction.steady_state_friction(stiff, 0.5), abs=1e-6)
+    assert torques[-1, 0] == pytest.approx(friction.SteadyStateFriction(stiff, 0.5), abs=1e-6)
 
 
 # --- pre-sliding -----------------------------------------------------------------------------
@@ -350,7 +350,7 @@ def test_large_displacement_slides():
     _, velocity, deflection, torque = simulate_sinusoidal_displacement(amplitude, times)
     settled = stribeck(p, velocity[0]) / p.stiffness
     assert deflection[0] == pytest.approx(settled, rel=1e-3)  # back at q = 0, z far from 0
-    assert torque[0] == pytest.approx(friction.steady_state_friction(p, velocity[0]), rel=1e-2)
+    assert torque[0] == pytest.approx(friction.SteadyStateFriction(p, velocity[0]), rel=1e-2)
 
 
 # --- parameters ------------------------------------------------------------------------------

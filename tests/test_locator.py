@@ -5,7 +5,6 @@ quads, a hexagonal prism (triangles would do, so it mixes hexagons and quads), a
 sphere approximations of radius 0.05 m from scipy's ConvexHull.
 """
 
-
 import numpy as np
 import pytest
 import scipy.sparse

@@ -337,7 +337,7 @@ def _CircleFriction(logs) -> list[Claim]:
     radial = {n: s[0].mean() for n, s in stats.items()}
     speed = {n: s[1].mean() for n, s in stats.items()}
 
-    def both(n):
+    def Both(n):
         return f"{n}: |eps| {_Mm(radial[n])}, speed error {speed[n]:.1%}"
 
     return [
@@ -346,7 +346,7 @@ def _CircleFriction(logs) -> list[Claim]:
             "Friction: uncompensated, larger errors and a non-smooth (stick-slip) path",
             "5.3.1, fig. 5.18-5.19",
             "last third: speed error > 20 % (the arm sticks)",
-            both("uncompensated"),
+            Both("uncompensated"),
             _Verdict(speed["uncompensated"] > 0.2),
         ),
         Claim(
@@ -354,7 +354,7 @@ def _CircleFriction(logs) -> list[Claim]:
             "Integral action (table 5.4) reduces the errors",
             "5.3.1, fig. 5.20-5.21, table 5.4",
             "last third: radial and speed error below the uncompensated's",
-            both("integral"),
+            Both("integral"),
             _Verdict(
                 radial["integral"] < radial["uncompensated"]
                 and speed["integral"] < speed["uncompensated"]
@@ -367,7 +367,7 @@ def _CircleFriction(logs) -> list[Claim]:
             "Integral action and Lyapunov redesign (table 5.5) reduce them further",
             "5.3.1, fig. 5.22-5.23, table 5.5",
             "last third: radial error below the integral's",
-            both("robust"),
+            Both("robust"),
             _Verdict(radial["robust"] < radial["integral"]),
         ),
     ]

@@ -95,7 +95,7 @@ def _ReadYaml(text: str, where: str) -> dict:
     class _Loader(yaml.SafeLoader):
         pass
 
-    def construct(loader, suffix, node):
+    def Construct(loader, suffix, node):
         if isinstance(node, yaml.MappingNode):
             value = loader.construct_mapping(node, deep=True)
         elif isinstance(node, yaml.SequenceNode):
@@ -104,7 +104,7 @@ def _ReadYaml(text: str, where: str) -> dict:
             value = loader.construct_scalar(node)
         return _Tagged("!" + suffix, value)
 
-    _Loader.add_multi_constructor("!", construct)
+    _Loader.add_multi_constructor("!", Construct)
     try:
         data = yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as error:

@@ -2,8 +2,8 @@ from polystab_drake.systems.friction import LuGreFriction as LuGreFriction
 from polystab_drake.systems.friction import LuGreParameters as LuGreParameters
 from polystab_drake.systems.friction import MakeLuGreFrictionSymbolic as MakeLuGreFrictionSymbolic
 from polystab_drake.systems.friction import MakeVelocitySelector as MakeVelocitySelector
-from polystab_drake.systems.friction import steady_state_friction as steady_state_friction
-from polystab_drake.systems.friction import stribeck_function as stribeck_function
+from polystab_drake.systems.friction import SteadyStateFriction as SteadyStateFriction
+from polystab_drake.systems.friction import StribeckFunction as StribeckFunction
 from polystab_drake.systems.path_following import NestedPathFollowing as NestedPathFollowing
 from polystab_drake.systems.robust import LyapunovRedesignCommand as LyapunovRedesignCommand
 from polystab_drake.systems.robust import NominalLyapunovMatrix as NominalLyapunovMatrix

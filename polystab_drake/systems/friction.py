@@ -42,26 +42,26 @@ __all__ = [
     "LuGreParameters",
     "MakeLuGreFrictionSymbolic",
     "MakeVelocitySelector",
-    "steady_state_friction",
-    "stribeck_function",
+    "SteadyStateFriction",
+    "StribeckFunction",
 ]
 
 
-def stribeck_function(parameters: LuGreParameters, velocity):
+def StribeckFunction(parameters: LuGreParameters, velocity):
     """s(v) = Fc + (Fs - Fc) exp(-(|v| / v_s)^exponent), eq. (3.22), in N m (array-friendly)."""
     p = parameters
     speed_ratio = np.abs(np.asarray(velocity, dtype=float)) / p.stribeck_velocity
     return p.coulomb + (p.stiction - p.coulomb) * np.exp(-(speed_ratio**p.stribeck_exponent))
 
 
-def steady_state_friction(parameters: LuGreParameters, velocity):
+def SteadyStateFriction(parameters: LuGreParameters, velocity):
     """Friction torque at constant velocity v: s(v) sign(v) + sigma2 v (the Stribeck curve).
 
     This is the limit of tau_F when v is held long enough for the bristle to settle at
     z* = s(v) sign(v) / sigma0. At v = 0 it returns 0 (the static torque is then set by z).
     """
     velocity = np.asarray(velocity, dtype=float)
-    return stribeck_function(parameters, velocity) * np.sign(velocity) + (
+    return StribeckFunction(parameters, velocity) * np.sign(velocity) + (
         parameters.viscous * velocity
     )
 
