@@ -1,7 +1,10 @@
 """Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE];
 polystab resolve SCENARIO (the scenario that runs, as YAML: placement, start, redundancy);
 polystab sweep FILE [--workers N] [--scheduler ADDRESS] [--out TABLE.parquet] [--plot FILE];
-polystab report [--quick] [--out DIR] [--only NAMES] (every shipped scenario, one page).
+polystab report [--quick] [--out DIR] [--only NAMES] (every shipped scenario, one page);
+polystab hardware SCENARIO [--lcm URL] (the controller against an arm's LCM driver);
+polystab sim-driver SCENARIO [--lcm URL] (the simulated arm behind its driver);
+polystab replay LOG --html FILE (an LCM log of polystab hardware, drawn in Meshcat).
 
 SCENARIO is a scenario file (diagrams/plane_point.yaml) or the bare name of a scenario
 shipped with the package (plane_point). Every mistake in the input is one line on stderr
@@ -136,7 +139,12 @@ def main(argv=None) -> int:
     _AddResolveCommand(commands)
     _AddSweepCommand(commands)
     _AddReportCommand(commands)
+    from polystab_drake.hardware.commands import AddHardwareCommands, RunHardwareCommand
+
+    AddHardwareCommands(commands)
     args = parser.parse_args(argv)
+    if args.command in ("hardware", "sim-driver", "replay"):
+        return RunHardwareCommand(args, CheckWritable, _Summary)
     if args.command == "resolve":
         return _Resolve(args)
     if args.command == "sweep":

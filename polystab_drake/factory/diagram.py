@@ -209,23 +209,32 @@ def _Build(resolution: Resolution, meshcat) -> StabilizationDiagram:
     )
 
 
-def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[str, OutputPort]:
-    """Everything between the plant's state and its actuation, in the order Drake adds the
+def _AddControlLoop(
+    builder, resolution, arm_plant, X_WT, log_period, driver_state: OutputPort | None = None
+) -> dict[str, OutputPort]:
+    """Everything between the arm's state and its actuation, in the order Drake adds the
     systems (the order is part of the diagram: it sets the state and event order). Returns
-    the logged signals by `SIGNALS` name, in the loggers' order."""
+    the logged signals by `SIGNALS` name, in the loggers' order.
+
+    With `driver_state` (an LCM driver's measured state, `BuildController`) there is no plant
+    in the diagram: the controller part only (linearization, selector, laws, hold, limits),
+    reading `driver_state`; the ``torque`` signal is the command, not connected."""
     scenario, polytope = resolution.resolved_scenario, resolution.polytope
     plant = arm_plant.plant
     signals: dict[str, OutputPort] = {}
     linearization = AddFeedbackLinearization(builder, scenario, arm_plant, X_WT, polytope)
-    measured_state = AddMeasurement(builder, scenario, plant, log_period)
-    if measured_state is not None:
-        signals["measured_state"] = measured_state
+    if driver_state is not None:
+        measured_state = driver_state
     else:
-        measured_state = plant.get_state_output_port()
+        measured_state = AddMeasurement(builder, scenario, plant, log_period)
+        if measured_state is not None:
+            signals["measured_state"] = measured_state
+        else:
+            measured_state = plant.get_state_output_port()
     held_torque = AddStatePredictor(
         builder, scenario, arm_plant.model, measured_state, linearization
     )
-    if "measured_state" in signals or held_torque is not None:
+    if driver_state is None and ("measured_state" in signals or held_torque is not None):
         # The controller's state is not the plant's: log the plant's true end-effector.
         signals["true_end_effector_position"] = AddTrueEndEffector(
             builder, plant, arm_plant.arm, X_WT
@@ -247,10 +256,17 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
     AddRedundantLaw(builder, scenario, linearization)
     if scenario.external_force is not None:
         AddExternalForce(builder, plant, arm_plant.arm, scenario.external_force, X_WT)
-    torque, actuation_signals = _AddActuation(builder, scenario, plant, linearization, held_torque)
+    torque, actuation_signals = _AddActuation(
+        builder,
+        scenario,
+        arm_plant.model if plant is None else plant,
+        linearization,
+        held_torque,
+        connect=driver_state is None,
+    )
     signals.update(actuation_signals)
     signals.update(
-        arm_state=plant.get_state_output_port(),
+        arm_state=measured_state if driver_state is not None else plant.get_state_output_port(),
         end_effector_state=linearization.get_end_effector_state_output_port(),
         facet=facet,
         torque=torque,
@@ -261,11 +277,13 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
 
 
 def _AddActuation(
-    builder, scenario, plant, linearization, held_torque
+    builder, scenario, plant, linearization, held_torque, connect: bool = True
 ) -> tuple[OutputPort, dict[str, OutputPort]]:
     """The linearization's torque to the plant's actuation: held (`AddControlHold`), limited
     (``torque_limits``) and through LuGre friction (``friction``). Returns the torque the
-    actuators apply and the logged signals (``commanded_torque``, ``friction_torque``)."""
+    actuators apply and the logged signals (``commanded_torque``, ``friction_torque``).
+    Without `connect` (an LCM driver: `plant` is the controller's model) the limited torque
+    is returned unconnected, the command to send."""
     signals = {}
     torque = AddControlHold(
         builder, scenario, plant, linearization.get_torque_output_port(), held_torque
@@ -273,6 +291,8 @@ def _AddActuation(
     if scenario.torque_limits:
         signals["commanded_torque"] = torque
         torque = AddTorqueLimits(builder, plant, torque)
+    if not connect:
+        return torque, signals
     actuation = torque
     if scenario.friction is not None:
         friction = PerturbedFriction(

@@ -11,6 +11,7 @@ from polystab_drake.scenarios.arms import (
     Uncertainty,
     Urdf,
 )
+from polystab_drake.scenarios.drivers import DriverConfig, Simulated
 from polystab_drake.scenarios.laws import (
     PD,
     DampedMotion,
@@ -118,6 +119,10 @@ class Scenario:
     uncertainty: Uncertainty | None = None
     """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
     and delay differ from the controller's model; None: a perfect model."""
+    driver: DriverConfig = dc.field(default_factory=Simulated)
+    """Who moves the arm: ``!Simulated {}`` (the plant in the same diagram), or a real arm's
+    LCM driver, ``!PandaLcm {...}`` or ``!IiwaLcm {...}`` (``polystab hardware``,
+    docs/hardware.md)."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths ("" for
     data: the working directory)."""

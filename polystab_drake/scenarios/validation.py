@@ -22,6 +22,7 @@ from polystab_drake.scenarios.arms import (
     Urdf,
 )
 from polystab_drake.scenarios.checker import Checker
+from polystab_drake.scenarios.drivers import LcmDriverConfig, Simulated
 from polystab_drake.scenarios.laws import (
     LQR,
     PD,
@@ -112,6 +113,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateRedundant(check, scenario.redundant)
     _ValidateToolOrientation(check, scenario)
     _ValidateSampledData(check, scenario)
+    _ValidateDriver(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
     elif scenario.initial_positions is not None:
@@ -476,3 +478,35 @@ def _ValidateSimulator(check: Checker, settings: SimulatorSettings) -> None:
     check.Positive("simulator.max_step_size", settings.max_step_size)
     check.Positive("simulator.accuracy", settings.accuracy)
     check.Nonnegative("simulator.target_realtime_rate", settings.target_realtime_rate)
+
+
+def _ValidateDriver(check: Checker, scenario: Scenario) -> None:
+    """``driver``: its kind and numbers; an LCM driver runs a real arm, so what describes a
+    simulated one (friction, model mismatch, a push) and a continuous controller are
+    refused."""
+    driver = scenario.driver
+    if isinstance(driver, Simulated):
+        return
+    if not isinstance(driver, LcmDriverConfig):
+        check.Fail("driver", f"unknown kind {type(driver).__name__}")
+    for key in ("status_channel", "command_channel", "lcm_url"):
+        if not isinstance(getattr(driver, key), str) or not getattr(driver, key):
+            check.Fail(
+                f"driver.{key}", f"must be a non-empty string, got {getattr(driver, key)!r}"
+            )
+    if not driver.lcm_url.startswith(("udpm://", "memq://")):
+        check.Fail("driver.lcm_url", f"must be a udpm:// or memq:// URL, got {driver.lcm_url!r}")
+    for key in ("status_period", "watchdog_periods", "startup_timeout", "start_tolerance"):
+        check.Positive(f"driver.{key}", getattr(driver, key))
+    check.Positive("driver.torque_rate_limit", driver.torque_rate_limit, allow_inf=True)
+    check.Gains("driver", driver, ("hold_kp", "hold_kd"))
+    if not isinstance(driver.gravity_compensation, bool):
+        check.Fail("driver.gravity_compensation", "must be true or false")
+    kind = type(driver).__name__
+    if not scenario.control_period > 0:
+        check.Fail("control_period", f"driver !{kind} needs a sampled controller (> 0)")
+    if not scenario.control_period >= driver.status_period:
+        check.Fail("control_period", f"must be at least driver.status_period with !{kind}")
+    for key in ("friction", "uncertainty", "external_force"):
+        if getattr(scenario, key) is not None:
+            check.Fail(key, f"describes a simulated arm: remove it to run with driver !{kind}")

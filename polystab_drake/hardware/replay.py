@@ -1,0 +1,58 @@
+"""``polystab replay LOG --html out.html``: an LCM log of ``polystab hardware`` drawn in
+Meshcat. The log's first event is the resolved scenario that ran; the arm is drawn at every
+control period's status (the measured joint positions), with the part, as a self-contained
+recording."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from pathlib import Path
+
+from polystab_drake.hardware.controller import SCENARIO_CHANNEL
+from polystab_drake.hardware.lcm_log import ReadLcmLog
+
+
+def ReplayLcmLog(log_path: str | Path, html_path: str | Path) -> int:
+    """Writes the recording of `log_path` to `html_path`; returns the number of statuses
+    drawn.
+
+    Raises:
+        ValueError: not an LCM log of polystab hardware (no scenario first), or no status.
+    """
+    from polystab_drake import scenarios as schema
+    from polystab_drake.factory import BuildPolytopeStabilization
+    from polystab_drake.factory.drivers import DriverMessages
+    from polystab_drake.visualization import SaveRecording, StartLocalMeshcat
+
+    events = ReadLcmLog(log_path)
+    if not events or events[0].channel != SCENARIO_CHANNEL:
+        raise ValueError(f"{log_path}: not a log of polystab hardware (no scenario first)")
+    scenario = schema.LoadScenario(data=events[0].data.decode())
+    driver = scenario.driver
+    messages = DriverMessages(driver)
+    statuses = [
+        messages.ReadStatus(messages.status_type.decode(event.data))
+        for event in events[1:]
+        if event.channel == driver.status_channel
+    ]
+    if not statuses:
+        raise ValueError(f"{log_path}: no status on {driver.status_channel}")
+    meshcat = StartLocalMeshcat()
+    # The simulated diagram draws the arm and the part; its plant is set to each status.
+    built = BuildPolytopeStabilization(dc.replace(scenario, driver=schema.Simulated()), meshcat)
+    context = built.diagram.CreateDefaultContext()
+    plant_context = built.plant.GetMyMutableContextFromRoot(context)
+    meshcat.StartRecording(set_visualizations_while_recording=True)
+    t0, period, last = statuses[0].utime, scenario.control_period, -float("inf")
+    drawn = 0
+    for status in statuses:
+        t = (status.utime - t0) * 1e-6
+        if t < last + period - 1e-9:
+            continue
+        last = t
+        context.SetTime(t)
+        built.plant.SetPositions(plant_context, status.positions)
+        built.diagram.ForcedPublish(context)
+        drawn += 1
+    SaveRecording(meshcat, html_path)
+    return drawn

@@ -1,0 +1,131 @@
+"""The pair as it runs on a real setup: `polystab sim-driver` and `polystab hardware` as two
+processes over udpm on this host (ttl=0: no packet leaves it), on a port of their own. Each
+test is bounded in time; the machine may be loaded, so the assertions are on facets, exit
+codes and bounds, not on latencies."""
+
+import dataclasses as dc
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import DIAGRAMS
+from pydrake.common.yaml import yaml_dump_typed
+
+from polystab_drake import scenarios as schema
+from polystab_drake.hardware import lcm_log
+
+TIMEOUT = 120  # s: any process still running then is killed and the test fails
+
+
+def _Url() -> str:
+    return f"udpm://239.255.76.68:{random.randint(20000, 40000)}?ttl=0"
+
+
+def _ScenarioFile(tmp_path, url, duration, **driver):
+    scenario = schema.LoadScenario(filename=DIAGRAMS / "cube_path.yaml")
+    driver = schema.PandaLcm(lcm_url=url, startup_timeout=60.0, **driver)
+    scenario = dc.replace(scenario, duration=duration, driver=driver)
+    path = tmp_path / "pair.yaml"
+    path.write_text(yaml_dump_typed(scenario))
+    assert "ttl=0" in path.read_text()
+    return path
+
+
+def _Start(*arguments) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-u", "-m", "polystab_drake.cli", *map(str, arguments)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+
+
+def _WaitForCommands(log_path, count: int, process) -> None:
+    """Until the controller's LCM log holds `count` commands (or the time is up)."""
+    deadline = time.monotonic() + TIMEOUT
+    while time.monotonic() < deadline and process.poll() is None:
+        if log_path.exists():
+            events = lcm_log.ReadLcmLog(log_path)
+            if sum(e.channel == "PANDA_COMMAND" for e in events) >= count:
+                return
+        time.sleep(0.2)
+    pytest.fail(f"the controller sent fewer than {count} commands")
+
+
+def _Finish(process, signal_number=None) -> tuple[int, str, str]:
+    if signal_number is not None and process.poll() is None:
+        process.send_signal(signal_number)
+    try:
+        out, err = process.communicate(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, err = process.communicate()
+        pytest.fail(f"still running after {TIMEOUT} s: {err[-500:]}")
+    return process.returncode, out, err
+
+
+def test_two_processes_run_the_facets_of_the_simulated_run(tmp_path):
+    # A loaded machine may starve either process for a while: a lenient watchdog here
+    # (the watchdog's own paths are the kill tests below and test_hardware.py).
+    scenario = _ScenarioFile(tmp_path, _Url(), 1.2, watchdog_periods=100.0)
+    driver = _Start("sim-driver", scenario, "--duration", 30)
+    log = tmp_path / "run.lcmlog"
+    try:
+        status, out, err = _Finish(_Start("hardware", scenario, "--log", log, "--no-progress"))
+    finally:
+        _Finish(driver, signal.SIGTERM)
+    assert status == 0, err
+    assert "facet switches  1; final facet 2" in out
+    assert "latency         status to command: median" in out
+    events = lcm_log.ReadLcmLog(log)
+    assert sum(e.channel == "PANDA_COMMAND" for e in events) == 121
+
+
+def test_killing_the_sim_driver_stops_the_controller_with_one_line(tmp_path):
+    scenario = _ScenarioFile(tmp_path, _Url(), 30.0)
+    driver = _Start("sim-driver", scenario, "--duration", 60)
+    log = tmp_path / "run.lcmlog"
+    controller = _Start("hardware", scenario, "--log", log, "--no-progress")
+    try:
+        _WaitForCommands(log, 20, controller)
+    finally:
+        driver.kill()
+        driver.communicate()
+    status, out, err = _Finish(controller)
+    assert status == 3
+    assert len(err.strip().splitlines()) == 1
+    assert err.startswith("polystab: stopped: status on PANDA_STATUS late: ")
+    last = lcm_log.ReadLcmLog(log)[-1]
+    assert last.channel == "PANDA_COMMAND"  # the safe command: zero torque
+    assert not any(schema_torque for schema_torque in _Torque(last))
+
+
+def _Torque(event):
+    from polystab_drake.hardware.messages import PandaMessages
+
+    return PandaMessages.ReadCommandTorque(PandaMessages.command_type.decode(event.data))
+
+
+def test_killing_the_controller_leaves_the_arm_held(tmp_path):
+    scenario = _ScenarioFile(tmp_path, _Url(), 30.0, watchdog_periods=100.0)
+    driver = _Start("sim-driver", scenario, "--duration", 1e9)
+    log = tmp_path / "run.lcmlog"
+    controller = _Start("hardware", scenario, "--log", log, "--no-progress")
+    try:
+        _WaitForCommands(log, 30, controller)
+    finally:
+        controller.kill()
+        controller.communicate()
+    # 1.5 s of the driver's time or more (it runs at most at real time; a loaded machine
+    # slows it), then SIGTERM: it reports its holds.
+    time.sleep(8.0)
+    status, out, err = _Finish(driver, signal.SIGTERM)
+    holds = [line for line in out.splitlines() if line.startswith("hold ")]
+    assert holds, out + err
+    moved = float(holds[-1].split("moved ")[1].split(" mm")[0])
+    assert moved < 1.0
