@@ -87,7 +87,9 @@ def test_two_processes_run_the_facets_of_the_simulated_run(tmp_path):
 
 
 def test_killing_the_sim_driver_stops_the_controller_with_one_line(tmp_path):
-    scenario = _ScenarioFile(tmp_path, _Url(), 30.0)
+    # 20 periods, not the default 3: on a loaded machine a starved pair trips 3 before the
+    # kill (the 3-period bound itself: test_hardware.py, on the driver's clock).
+    scenario = _ScenarioFile(tmp_path, _Url(), 30.0, watchdog_periods=20.0)
     driver = _Start("sim-driver", scenario, "--duration", 60)
     log = tmp_path / "run.lcmlog"
     controller = _Start("hardware", scenario, "--log", log, "--no-progress")
@@ -100,6 +102,7 @@ def test_killing_the_sim_driver_stops_the_controller_with_one_line(tmp_path):
     assert status == 3
     assert len(err.strip().splitlines()) == 1
     assert err.startswith("polystab: stopped: status on PANDA_STATUS late: ")
+    assert "bound 200.0 ms, 20 control periods" in err
     last = lcm_log.ReadLcmLog(log)[-1]
     assert last.channel == "PANDA_COMMAND"  # the safe command: zero torque
     assert not any(schema_torque for schema_torque in _Torque(last))
@@ -113,7 +116,7 @@ def _Torque(event):
 
 def test_killing_the_controller_leaves_the_arm_held(tmp_path):
     scenario = _ScenarioFile(tmp_path, _Url(), 30.0, watchdog_periods=100.0)
-    driver = _Start("sim-driver", scenario, "--duration", 1e9)
+    driver = _Start("sim-driver", scenario, "--duration", 60)
     log = tmp_path / "run.lcmlog"
     controller = _Start("hardware", scenario, "--log", log, "--no-progress")
     try:

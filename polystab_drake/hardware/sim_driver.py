@@ -78,8 +78,8 @@ def RunSimulatedDriver(
     start = wall_clock.perf_counter()
     try:
         simulator.Initialize()
-        for t in np.arange(0.1, duration + 1e-9, 0.1):
-            simulator.AdvanceTo(float(t))
+        while context.get_time() < duration:  # in pieces: Ctrl-C and SIGTERM stop it
+            simulator.AdvanceTo(min(duration, context.get_time() + 0.1))
     except KeyboardInterrupt:
         interrupted = True
     finally:
