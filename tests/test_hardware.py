@@ -231,3 +231,12 @@ def test_the_command_line_names_a_missing_driver(capsys):
     assert cli.main(["hardware", str(DIAGRAMS / "cube_path.yaml")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "give --driver panda" in err
+
+
+def test_replay_draws_the_log_in_meshcat(loopback, tmp_path, capsys):
+    html = tmp_path / "replay.html"
+    assert cli.main(["replay", str(loopback[1]), "--html", str(html)]) == 0
+    out = capsys.readouterr().out
+    assert f"replay          {round(DURATION / 0.01) + 1} statuses drawn" in out
+    assert html.stat().st_size > 10_000 and "<html" in html.read_text()[:2000].lower()
+    assert cli.main(["replay", str(tmp_path / "missing.lcmlog"), "--html", str(html)]) == 2

@@ -25,6 +25,26 @@ def _Url() -> str:
     return f"udpm://239.255.76.68:{random.randint(20000, 40000)}?ttl=0"
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _udpm_works():
+    """Skips the module where this host cannot loop udpm back to itself (no multicast
+    route): one message sent and received within 2 s."""
+    from pydrake.lcm import DrakeLcm
+
+    try:
+        lcm = DrakeLcm(_Url())
+    except RuntimeError as error:
+        pytest.skip(f"udpm unavailable: {error}")
+    received = []
+    lcm.Subscribe("PROBE", received.append)
+    lcm.Publish("PROBE", b"x")
+    deadline = time.monotonic() + 2.0
+    while not received and time.monotonic() < deadline:
+        lcm.HandleSubscriptions(100)
+    if not received:
+        pytest.skip("udpm on this host does not loop back (no multicast route)")
+
+
 def _ScenarioFile(tmp_path, url, duration, **driver):
     scenario = schema.LoadScenario(filename=DIAGRAMS / "cube_path.yaml")
     driver = schema.PandaLcm(lcm_url=url, startup_timeout=60.0, **driver)

@@ -216,7 +216,7 @@ def RunController(
             state_input.FixValue(context, status.state)
             simulator.AdvanceTo(tick)
             simulator.AdvancePendingEvents()
-            command = guard(torque_output.Eval(context), status.positions, tick)
+            command = guard(torque_output.Eval(context), status.positions, tick, status.velocities)
             send(status, command)
             now = clock()
             latency.append(now - inbox.wall)

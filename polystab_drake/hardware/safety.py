@@ -19,8 +19,10 @@ class CommandGuard:
     1. a non-finite torque stops the loop (`SafeStopError`);
     2. the torque is clipped at the model's effort limits (whatever ``torque_limits`` says:
        nothing beyond them is ever sent);
-    3. with `gravity_compensation` (the driver adds the arm's gravity torque itself) the
-       model's gravity torque at the measured positions is taken off;
+    3. with `gravity_compensation` (the driver adds the arm's gravity torque itself, at
+       its 1 kHz loop) the model's gravity torque is taken off, at the mid-period positions
+       q + v T/2: the driver's gravity then averages over the period what the held torque
+       (designed with mid-period terms, docs/sampled_data.md) contains;
     4. each joint's command moves by at most `rate_limit` N m/s times the period from the
        last one sent (starting from zero: the driver's own gravity-compensated rest).
 
@@ -42,6 +44,7 @@ class CommandGuard:
         for index in model.GetJointActuatorIndices():
             actuator = model.get_joint_actuator(index)
             self.effort_limits[actuator.input_start()] = actuator.effort_limit()
+        self._period = float(period)
         self._step = float(rate_limit) * float(period)
         self.last_command = np.zeros(n)
         self.clipped = 0
@@ -54,13 +57,19 @@ class CommandGuard:
         self._model.SetPositions(self._context, positions)
         return -self._model.CalcGravityGeneralizedForces(self._context)
 
-    def __call__(self, torque, positions, time: float) -> np.ndarray:
+    def __call__(self, torque, positions, time: float, velocities=None) -> np.ndarray:
         torque = np.asarray(torque, dtype=float)
         if not np.all(np.isfinite(torque)):
             raise SafeStopError(f"the controller's torque is not finite at t = {time:.3f} s")
         limited = np.clip(torque, -self.effort_limits, self.effort_limits)
         self.clipped += int(np.any(limited != torque))
-        command = limited - self.GravityTorque(positions) if self._gravity else limited
+        if self._gravity:
+            middle = np.asarray(positions, dtype=float)
+            if velocities is not None:
+                middle = middle + 0.5 * self._period * np.asarray(velocities, dtype=float)
+            command = limited - self.GravityTorque(middle)
+        else:
+            command = limited
         low, high = self.last_command - self._step, self.last_command + self._step
         rated = np.clip(command, low, high)
         self.rate_limited += int(np.any(rated != command))
