@@ -240,3 +240,18 @@ def test_replay_draws_the_log_in_meshcat(loopback, tmp_path, capsys):
     assert f"replay          {round(DURATION / 0.01) + 1} statuses drawn" in out
     assert html.stat().st_size > 10_000 and "<html" in html.read_text()[:2000].lower()
     assert cli.main(["replay", str(tmp_path / "missing.lcmlog"), "--html", str(html)]) == 2
+
+
+def test_the_computation_delay_and_its_compensation_run_on_hardware():
+    """With computation_delay 1 the controller's diagram holds each command one period more
+    (``computation_delay_hold``) and predicts the state (``state_predictor``), as in a
+    simulated run: the same facets as the simulated run with the delay."""
+    scenario = _CubePath(computation_delay=1)
+    names = {system.get_name() for system in BuildController(scenario).diagram.GetSystems()}
+    assert {"computation_delay_hold", "state_predictor"} <= names
+    run = RunLoopback(scenario).run
+    simulated = ps.simulate(_CubePath(driver="!Simulated {}", computation_delay=1))
+    assert run.stopped is None
+    assert [s[1:] for s in run.log.switches] == [s[1:] for s in simulated.switches] == [(1, 2)]
+    gap = np.linalg.norm(run.log.end_effector - simulated.end_effector, axis=1)
+    assert np.max(gap) < 2e-3
