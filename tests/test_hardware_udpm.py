@@ -103,7 +103,9 @@ def test_two_processes_run_the_facets_of_the_simulated_run(tmp_path):
     assert "facet switches  1; final facet 2" in out
     assert "latency         status to command: median" in out
     events = lcm_log.ReadLcmLog(log)
-    assert sum(e.channel == "PANDA_COMMAND" for e in events) == 121
+    # One command per control tick, but for the ticks a starved controller skipped.
+    missed = int(out.split(" control ticks missed")[0].rsplit(" ", 1)[1])
+    assert sum(e.channel == "PANDA_COMMAND" for e in events) + missed == 121
 
 
 def test_killing_the_sim_driver_stops_the_controller_with_one_line(tmp_path):
@@ -150,5 +152,6 @@ def test_killing_the_controller_leaves_the_arm_held(tmp_path):
     status, out, err = _Finish(driver, signal.SIGTERM)
     holds = [line for line in out.splitlines() if line.startswith("hold ")]
     assert holds, out + err
+    held = float(holds[-1].split(" for ")[1].split(" s")[0])
     moved = float(holds[-1].split("moved ")[1].split(" mm")[0])
-    assert moved < 1.0
+    assert held >= 1.0 and moved < 1.0  # < 1 mm in the second after the hold engaged

@@ -156,10 +156,11 @@ def _SimDriver(args) -> int:
         f"wall ({simulated / max(run.wall_time, 1e-9):.2f}x real time)"
         + ("  [interrupted]" if run.interrupted else "")
     )
-    for start, motion in run.Holds():
+    for start, held, motion in run.Holds():
         print(
-            f"hold            from t = {start:.3f} s (commands stopped): the end-effector "
-            f"moved {motion * 1e3:.4f} mm in the next {HOLD_WINDOW:g} s"
+            f"hold            from t = {start:.3f} s for {held:.3f} s (commands stopped): "
+            f"the end-effector moved {motion * 1e3:.4f} mm at most in its first "
+            f"{min(held, HOLD_WINDOW):.3f} s"
         )
     sys.stdout.flush()
     return EXIT_INTERRUPTED if run.interrupted else 0

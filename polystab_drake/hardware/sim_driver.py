@@ -39,18 +39,20 @@ class SimulatedDriverRun:
     wall_time: float
     interrupted: bool = False
 
-    def Holds(self) -> list[tuple[float, float]]:
-        """(start time, end-effector motion in the following `HOLD_WINDOW` (m)) of every hold
-        that started after commands had come (commands stopped)."""
+    def Holds(self) -> list[tuple[float, float, float]]:
+        """(start time, how long it held (s), the end-effector's largest motion (m) while
+        it held, within `HOLD_WINDOW` of the start) of every hold that started after
+        commands had come (commands stopped)."""
         holds = []
-        commanded = np.flatnonzero(self.holding == 0)
-        if len(commanded) == 0:
-            return holds
         starts = np.flatnonzero((self.holding[1:] == 1) & (self.holding[:-1] == 0)) + 1
         for k in starts:
-            window = (self.time >= self.time[k]) & (self.time <= self.time[k] + HOLD_WINDOW)
+            ends = np.flatnonzero(self.holding[k:] == 0)
+            end = self.time[k + ends[0]] if len(ends) else self.time[-1]
+            window = (self.time >= self.time[k]) & (
+                self.time <= min(end, self.time[k] + HOLD_WINDOW)
+            )
             motion = np.linalg.norm(self.end_effector[window] - self.end_effector[k], axis=1)
-            holds.append((float(self.time[k]), float(np.max(motion))))
+            holds.append((float(self.time[k]), float(end - self.time[k]), float(np.max(motion))))
         return holds
 
 
