@@ -182,7 +182,7 @@ def RunController(
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=duration, desc=f"{resolved.name} (hardware)", unit=" s")
+            bar = tqdm(total=duration, desc=f"{resolved.name} (hardware)", unit=" s", leave=False)
         tick_count = 0
         while tick_count * period <= duration + 1e-9:
             tick = tick_count * period
