@@ -3,7 +3,7 @@
 Switched transverse feedback linearization (Li, *Stabilization of Polytopes for Fully
 Actuated Euler-Lagrange Systems*) on Drake. The public API:
 
-- geometry: `Polytope`, `PolytopeError`;
+- geometry: `Polytope`, `MeshPart` (a non-convex or open CAD part), `PolytopeError`;
 - scenarios: `LoadScenario`, `Scenario`, `ScenarioError`;
 - diagrams (the factory): `ResolveScenario` (the scenario that runs, as plain numbers),
   `MakePolytopeStabilizationDiagram`, `BuildPolytopeStabilization`, `SetInitialState`;
@@ -15,7 +15,7 @@ Names are imported lazily, so ``import polystab_drake`` does not load Drake.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from polystab_drake.geometry import Polytope, PolytopeError
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
 
 try:
     __version__ = version("polystab_drake")
@@ -41,7 +41,7 @@ _LAZY = {
     "Sweep": "polystab_drake.sweeps",
 }
 
-__all__ = ["Polytope", "PolytopeError", "__version__", *_LAZY]
+__all__ = ["MeshPart", "Polytope", "PolytopeError", "__version__", *_LAZY]
 
 
 def __getattr__(name):

@@ -567,4 +567,4 @@ def route_length(polytope: Polytope, route: list[int]) -> float:
 
 
 def test_package_exports() -> None:
-    assert geometry.__all__ == ["Polytope", "PolytopeError"]
+    assert geometry.__all__ == ["MeshPart", "Polytope", "PolytopeError"]

@@ -59,7 +59,7 @@ def MakePolytope(scenario: Scenario) -> Polytope:
                 np.asarray(config.normals, dtype=float), np.asarray(config.offsets, dtype=float)
             )
         elif isinstance(config, schema.MeshFile):
-            polytope = Polytope.from_mesh(mesh_path)
+            polytope = Polytope.from_mesh(mesh_path, convex_hull=config.convex_hull)
             if config.scale != 1.0:
                 polytope = Polytope.from_vertices(polytope.vertices * config.scale)
         else:

@@ -179,11 +179,32 @@ class Polytope:
         return cls.from_vertices(center + radius * hull.fibonacci_sphere(num_points))
 
     @classmethod
-    def from_mesh(cls, path: str | Path, merge_tolerance: float = 1e-6) -> "Polytope":
-        """The convex hull of an OBJ or STL mesh's vertices.
+    def from_mesh(
+        cls, path: str | Path, merge_tolerance: float = 1e-6, convex_hull: bool = False
+    ) -> "Polytope":
+        """The convex part an OBJ or STL mesh bounds, never silently its hull.
 
+        The mesh is checked as a solid (`mesh_part.MeshPart`: closed, manifold, consistently
+        oriented, no degenerate triangles) and must be convex; its polytope is then the hull
+        of its vertices, the same facets as the mesh's merged triangles. ``convex_hull=True``
+        takes the hull of the vertices of any file, faces or not, unchecked.
         ``merge_tolerance`` defaults looser than ``from_vertices``: STL stores float32.
+
+        Raises
+        ------
+        PolytopeError
+            The file is unreadable, the mesh is not a valid solid, or it is not convex (the
+            message names a concave ridge; `MeshPart.from_file` takes it as it is).
         """
+        if not convex_hull:
+            from polystab_drake.geometry.mesh_part import MeshPart
+
+            part = MeshPart.from_file(path, merge_tolerance)
+            if not part.is_convex:
+                raise PolytopeError(
+                    f"mesh {path}: {part.convexity_problem()}; a polytope is convex "
+                    "(convex_hull: true holds the hull of its vertices instead)"
+                )
         return cls.from_vertices(read_mesh_vertices(path), merge_tolerance)
 
     # ------------------------------------------------------------------------- attributes

@@ -52,13 +52,17 @@ class Halfspaces:
 
 @dc.dataclass
 class MeshFile:
-    """The convex hull of an OBJ or STL file's vertices (a CAD part)."""
+    """A CAD part from an OBJ or STL file, taken as it is: a closed, convex triangle mesh
+    (checked: manifold, consistently oriented, no holes or degenerate triangles). A
+    non-convex or open mesh is an error naming why, never silently its hull."""
 
     filename: str = ""
     """The mesh file: an absolute path, or relative to the scenario file's folder."""
     scale: float = 1.0
     """The factor (dimensionless, > 0) from the file's units to metres: 0.001 for a file in
     millimetres."""
+    convex_hull: bool = False
+    """Hold the convex hull of the file's vertices instead (faces ignored, unchecked)."""
 
 
 PolytopeConfig = Union[Box, Sphere, Vertices, Halfspaces, MeshFile]  # noqa: UP007 (yaml_load_typed reads typing.Union variants)

@@ -151,8 +151,18 @@ def _ValidatePolytope(check: Checker, scenario: Scenario) -> None:
     elif isinstance(config, MeshFile):
         check.Positive("polytope.scale", config.scale)
         path = MeshPath(scenario)
+        if not isinstance(config.convex_hull, bool):
+            check.Fail(
+                "polytope.convex_hull", f"must be true or false, got {config.convex_hull!r}"
+            )
         if not path.is_file():
             check.Fail("polytope.filename", f"mesh file {path} does not exist")
+        elif isinstance(config.convex_hull, bool):
+            _Constructible(
+                check,
+                "polytope.filename",
+                lambda: Polytope.from_mesh(path, convex_hull=config.convex_hull),
+            )
     else:
         check.Fail("polytope", f"unknown polytope kind {type(config).__name__}")
 

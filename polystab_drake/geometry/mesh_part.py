@@ -1,0 +1,546 @@
+"""A CAD part as it is: a triangle mesh, convex or not, closed (a solid) or open (a surface).
+
+A closed mesh is a solid: its triangles, counter-clockwise seen from outside, bound the
+material. An open mesh (a panel, a section, a bowl) is a surface with a front side, the side
+its triangle normals face. Either way:
+
+- Neighbouring triangles whose planes agree to ``merge_tolerance`` (unit normals component
+  by component, offsets over the part's size: the rule of `hull.hull_polygons`) merge into
+  one planar facet; a facet is a set of triangles, its polygon need not be convex.
+- A ridge is the set of triangle edges between two facets. It is convex when the material
+  (the back side) is locally convex there, concave when the next facet rises in front of
+  the surface: with n_i, n_j the facets' normals and e the edge direction in facet i's
+  counter-clockwise order, convex iff (n_i x n_j) . e > 0.
+- The signed distance is the distance to the nearest triangle, positive on the front side
+  (outside a solid): the sign is that of (y - q) . N at the closest point q, N the
+  angle-weighted pseudo-normal of the feature holding q (a triangle's normal, the sum of an
+  edge's two triangle normals, the angle-weighted sum of a vertex's; Baerentzen and Aanaes,
+  IEEE TVCG 11(3), 2005), which is exact for a closed manifold mesh. ``contains`` is
+  signed distance <= tolerance.
+
+Named errors (`PolytopeError`): degenerate triangles, non-manifold edges (three or more
+triangles on one edge), inconsistently oriented neighbours, holes (boundary edges) in a mesh
+used as a solid, and a solid whose triangles face inward.
+
+Queries prune the triangles by a k-d tree of their centroids (scipy), then compute the
+point-triangle distances of the survivors exactly (Ericson, Real-Time Collision Detection,
+section 5.1.5); `brute_force_distance` is the independent check over every triangle.
+"""
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from scipy.sparse import coo_array, csr_array
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from polystab_drake.geometry import graph, hull
+from polystab_drake.geometry.errors import PolytopeError, as_finite_array
+from polystab_drake.geometry.mesh_io import read_mesh
+
+TIE_TOLERANCE = 1e-12
+"""Facets within this (m) of the nearest distance tie; the lowest index wins (as the
+facet index of a convex `Polytope`)."""
+
+DEGENERATE_TOLERANCE = 1e-12
+"""A triangle whose area is below this times the square of the part's size is degenerate."""
+
+_FACE, _VERTEX, _EDGE = 0, 1, 2
+
+
+class NearestAnswer(NamedTuple):
+    """Per point: nearest facet (N,), signed distance (N,), closest point (N, 3)."""
+
+    facets: np.ndarray
+    signed: np.ndarray
+    closest: np.ndarray
+
+
+def _fail_mesh(name: str, message: str) -> None:
+    raise PolytopeError(f"mesh {name}: {message}")
+
+
+def weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
+    """Merge vertices closer than ``tolerance`` (CAD exporters split them at seams)."""
+    pairs = cKDTree(vertices).query_pairs(tolerance, output_type="ndarray")
+    if len(pairs) == 0:
+        return vertices, triangles
+    size = len(vertices)
+    links = coo_array((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(size, size))
+    _, label = connected_components(links, directed=False)
+    _, first, new = np.unique(label, return_index=True, return_inverse=True)
+    return vertices[first], new[triangles].astype(np.int64)
+
+
+def closest_on_triangles(points, a, b, c):
+    """Closest points q (N, 3) of triangles (a, b, c) (N, 3 each) to points (N, 3), and the
+    feature holding q: kind (0 interior, 1 vertex, 2 edge) and which (the corner 0-2, or
+    the edge 0 = ab, 1 = bc, 2 = ca). Ericson's region tests, vectorized."""
+    ab, ac, ap = b - a, c - a, points - a
+    bp, cp = points - b, points - c
+
+    def dot(u, v):
+        return np.einsum("ij,ij->i", u, v)
+
+    d1, d2, d3, d4 = dot(ab, ap), dot(ac, ap), dot(ab, bp), dot(ac, bp)
+    d5, d6 = dot(ab, cp), dot(ac, cp)
+    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_ab = d1 / (d1 - d3)
+        t_ca = d2 / (d2 - d6)
+        t_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        denominator = 1.0 / (va + vb + vc)
+    cases = [
+        (d1 <= 0) & (d2 <= 0),
+        (d3 >= 0) & (d4 <= d3),
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
+        (d6 >= 0) & (d5 <= d6),
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
+        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),
+    ]
+    region = np.select(cases, range(6), 6)
+    q = a + ab * (vb * denominator)[:, None] + ac * (vc * denominator)[:, None]
+    choices = [
+        (0, a, (_VERTEX, 0)),
+        (1, b, (_VERTEX, 1)),
+        (2, a + ab * t_ab[:, None], (_EDGE, 0)),
+        (3, c, (_VERTEX, 2)),
+        (4, a + ac * t_ca[:, None], (_EDGE, 2)),
+        (5, b + (c - b) * t_bc[:, None], (_EDGE, 1)),
+    ]
+    kind = np.full(len(points), _FACE, dtype=np.int64)
+    which = np.zeros(len(points), dtype=np.int64)
+    for number, point, (feature, index) in choices:
+        chosen = region == number
+        q[chosen] = point[chosen]
+        kind[chosen], which[chosen] = feature, index
+    return q, kind, which
+
+
+def brute_force_distance(vertices, triangles, point) -> np.ndarray:
+    """The distance from one point (3,) to every triangle (T,), computed otherwise than
+    `closest_on_triangles`: the plane's foot when it falls inside the triangle, else the
+    nearest of the three edges (each a clamped segment projection)."""
+    a, b, c = (vertices[triangles[:, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    height = np.einsum("ij,ij->i", point - a, normal)
+    foot = point - height[:, None] * normal
+    inside = np.ones(len(a), dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, foot - u), normal) >= 0
+    best = np.where(inside, np.abs(height), np.inf)
+    for u, v in ((a, b), (b, c), (c, a)):
+        edge = v - u
+        t = np.clip(
+            np.einsum("ij,ij->i", point - u, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1
+        )
+        best = np.minimum(best, np.linalg.norm(point - (u + t[:, None] * edge), axis=1))
+    return best
+
+
+def winding_numbers(vertices, triangles, points) -> np.ndarray:
+    """The generalized winding number of a closed mesh around points (N, 3): 1 inside, 0
+    outside (Van Oosterom and Strackee's solid angles over 4 pi), to check containment."""
+    result = np.empty(len(points))
+    a0, b0, c0 = (vertices[triangles[:, k]] for k in range(3))
+    for n, point in enumerate(points):
+        a, b, c = a0 - point, b0 - point, c0 - point
+        la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+        numerator = np.einsum("ij,ij->i", a, np.cross(b, c))
+        denominator = (
+            la * lb * lc
+            + np.einsum("ij,ij->i", a, b) * lc
+            + np.einsum("ij,ij->i", b, c) * la
+            + np.einsum("ij,ij->i", c, a) * lb
+        )
+        result[n] = np.sum(np.arctan2(numerator, denominator)) / (2.0 * np.pi)
+    return result
+
+
+class MeshPart:
+    """A triangle-mesh part with planar facets, convex and concave ridges, and exact queries.
+
+    Build one with `MeshPart.from_file` or `MeshPart(vertices, triangles)`.
+
+    Attributes (read-only)
+    ----------------------
+    vertices (K, 3), triangles (T, 3): the welded mesh, counter-clockwise from the front.
+    is_solid: closed (a solid) or open (a surface with a front side).
+    triangle_facet (T,): each triangle's facet; normals (M, 3), offsets (M,): facet planes
+        (a_i y + b_i = 0, a_i towards the front); tangent_bases (M, 2, 3); facet_centroids
+        (M, 3); facet_areas (M,).
+    ridge_facets (R, 2): adjacent facet pairs (i < j), sorted; ridge_convex (R,) bool;
+        ridge_midpoints (R, 3); adjacency (M, M) sparse facet graph.
+    """
+
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        triangles: np.ndarray,
+        merge_tolerance: float = 1e-6,
+        solid: bool = True,
+        name: str = "part",
+    ) -> None:
+        vertices = as_finite_array(vertices, "vertices", (None, 3))
+        triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+        if triangles.ndim != 2 or triangles.shape[1] != 3 or len(triangles) == 0:
+            _fail_mesh(name, f"triangles must have shape (T, 3), T >= 1, got {triangles.shape}")
+        if triangles.min() < 0 or triangles.max() >= len(vertices):
+            _fail_mesh(name, "a triangle names a vertex that does not exist")
+        size = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+        if size == 0.0:
+            _fail_mesh(name, "all its vertices are equal")
+        vertices, triangles = weld(vertices, triangles, 1e-9 * size)
+        used = np.unique(triangles)
+        new = np.full(len(vertices), -1, dtype=np.int64)
+        new[used] = np.arange(len(used))
+        vertices, triangles = vertices[used], new[triangles]
+        self._name, self._size = name, size
+        self._vertices, self._triangles = vertices, triangles
+
+        a, b, c = (vertices[triangles[:, k]] for k in range(3))
+        cross = np.cross(b - a, c - a)
+        double_area = np.linalg.norm(cross, axis=1)
+        degenerate = np.flatnonzero(double_area <= 2.0 * DEGENERATE_TOLERANCE * size**2)
+        if len(degenerate):
+            t = int(degenerate[0])
+            _fail_mesh(
+                name,
+                f"{len(degenerate)} degenerate triangles (zero area or repeated corners), "
+                f"e.g. triangle {t} with corners {vertices[triangles[t]].tolist()}",
+            )
+        self._triangle_normals = cross / double_area[:, None]
+        self._triangle_areas = 0.5 * double_area
+
+        # Half-edge h = 3 t + k runs from corner k to corner k + 1 of triangle t.
+        head = triangles.ravel()
+        tail = triangles[:, [1, 2, 0]].ravel()
+        lo, hi = np.minimum(head, tail), np.maximum(head, tail)
+        key = lo * len(vertices) + hi
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+        starts = np.flatnonzero(np.concatenate([[True], sorted_key[1:] != sorted_key[:-1]]))
+        counts = np.diff(np.concatenate([starts, [len(key)]]))
+        if np.any(counts > 2):
+            e = order[starts[np.argmax(counts > 2)]]
+            _fail_mesh(
+                name,
+                f"{int(np.sum(counts > 2))} non-manifold edges (three or more triangles on one "
+                f"edge), e.g. the edge between {vertices[head[e]].tolist()} and "
+                f"{vertices[tail[e]].tolist()}",
+            )
+        twin = np.full(len(key), -1, dtype=np.int64)
+        paired = starts[counts == 2]
+        first, second = order[paired], order[paired + 1]
+        twin[first], twin[second] = second, first
+        same_direction = head[first] == head[second]
+        if np.any(same_direction):
+            e = first[np.argmax(same_direction)]
+            _fail_mesh(
+                name,
+                f"{int(np.sum(same_direction))} edges join inconsistently oriented triangles "
+                f"(both run the edge the same way), e.g. triangles {e // 3} and "
+                f"{second[np.argmax(same_direction)] // 3}",
+            )
+        self._twin = twin
+        boundary = twin < 0
+        self._is_solid = not boundary.any()
+        if solid and not self._is_solid:
+            e = int(np.argmax(boundary))
+            _fail_mesh(
+                name,
+                f"has holes: {int(boundary.sum())} boundary edges (one triangle each), e.g. "
+                f"the edge between {vertices[head[e]].tolist()} and "
+                f"{vertices[tail[e]].tolist()}; a solid must be closed (solid: false takes "
+                "it as an open surface)",
+            )
+        if self._is_solid:
+            volume = float(np.sum(np.einsum("ij,ij->i", a, np.cross(b, c)))) / 6.0
+            if volume <= 0.0:
+                _fail_mesh(name, f"its triangles face inward (enclosed volume {volume:.3g})")
+            self._volume = volume
+        else:
+            self._volume = float("nan")
+
+        # Facets: connected components of neighbours on one plane.
+        triangle_offsets = -np.einsum("ij,ij->i", self._triangle_normals, a)
+        h = np.flatnonzero(twin >= 0)
+        t, u = h // 3, twin[h] // 3
+        normal_gap = np.max(np.abs(self._triangle_normals[t] - self._triangle_normals[u]), axis=1)
+        offset_gap = np.abs(triangle_offsets[t] - triangle_offsets[u]) / size
+        same = (normal_gap <= merge_tolerance) & (offset_gap <= merge_tolerance)
+        links = coo_array(
+            (np.ones(int(same.sum())), (t[same], u[same])), shape=(len(triangles),) * 2
+        )
+        num_facets, label = connected_components(links, directed=False)
+        self._triangle_facet = label.astype(np.int64)
+        area = self._triangle_areas
+        weighted = np.stack(
+            [
+                np.bincount(label, area * self._triangle_normals[:, k], num_facets)
+                for k in range(3)
+            ],
+            axis=1,
+        )
+        normals = weighted / np.linalg.norm(weighted, axis=1)[:, None]
+        facet_area = np.bincount(label, area, num_facets)
+        centroid = (a + b + c) / 3.0
+        centroids = (
+            np.stack([np.bincount(label, area * centroid[:, k], num_facets) for k in range(3)], 1)
+            / facet_area[:, None]
+        )
+        self._normals = normals
+        self._offsets = -np.einsum("ij,ij->i", normals, centroids)
+        self._areas, self._centroids = facet_area, centroids
+        self._tangent_bases = hull.tangent_bases(normals)
+
+        # Ridges: half-edges between facets, grouped by facet pair.
+        h = np.flatnonzero(twin >= 0)
+        fi, fj = label[h // 3], label[twin[h] // 3]
+        h, fi, fj = h[fi < fj], fi[fi < fj], fj[fi < fj]
+        direction = vertices[tail[h]] - vertices[head[h]]
+        turn = np.einsum("ij,ij->i", np.cross(normals[fi], normals[fj]), direction)
+        pair = fi * num_facets + fj
+        keys, ridge_of = np.unique(pair, return_inverse=True)
+        self._ridge_facets = np.stack([keys // num_facets, keys % num_facets], axis=1)
+        self._ridge_convex = np.bincount(ridge_of, turn, len(keys)) > 0.0
+        length = np.linalg.norm(direction, axis=1)
+        middle = 0.5 * (vertices[tail[h]] + vertices[head[h]])
+        self._ridge_midpoints = (
+            np.stack(
+                [np.bincount(ridge_of, length * middle[:, k], len(keys)) for k in range(3)], axis=1
+            )
+            / np.bincount(ridge_of, length, len(keys))[:, None]
+        )
+        rows = np.concatenate([self._ridge_facets[:, 0], self._ridge_facets[:, 1]])
+        cols = np.concatenate([self._ridge_facets[:, 1], self._ridge_facets[:, 0]])
+        shape = (num_facets, num_facets)
+        self._adjacency = csr_array((np.ones(len(rows), dtype=np.int64), (rows, cols)), shape)
+        hops = np.linalg.norm(centroids[self._ridge_facets[:, 0]] - self._ridge_midpoints, axis=1)
+        hops += np.linalg.norm(self._ridge_midpoints - centroids[self._ridge_facets[:, 1]], axis=1)
+        self._route_graph = csr_array((np.concatenate([hops, hops]), (rows, cols)), shape)
+        self._num_components = connected_components(
+            coo_array((np.ones(len(h)), (h // 3, twin[h] // 3)), shape=(len(triangles),) * 2),
+            directed=False,
+        )[0]
+
+        # Pseudo-normals of edges (per half-edge) and vertices (angle-weighted).
+        n = self._triangle_normals
+        edge_normal = np.repeat(n, 3, axis=0)
+        has_twin = twin >= 0
+        edge_normal[has_twin] += n[twin[has_twin] // 3]
+        self._edge_normals = edge_normal
+        vertex_normal = np.zeros_like(vertices)
+        corners = (a, b, c)
+        for k in range(3):
+            u, v = corners[(k + 1) % 3] - corners[k], corners[(k + 2) % 3] - corners[k]
+            cosine = np.einsum("ij,ij->i", u, v) / (
+                np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+            )
+            angle = np.arccos(np.clip(cosine, -1.0, 1.0))
+            np.add.at(vertex_normal, triangles[:, k], angle[:, None] * n)
+        self._vertex_normals = vertex_normal
+        self._corners = np.stack(corners, axis=1)  # (T, 3 corners, 3)
+        self._tree = cKDTree(centroid)
+        self._radius = float(np.max(np.linalg.norm(self._corners - centroid[:, None], axis=2)))
+        self._convex = None
+
+    @classmethod
+    def from_file(
+        cls,
+        path: str | Path,
+        merge_tolerance: float = 1e-6,
+        solid: bool = True,
+        scale: float = 1.0,
+    ) -> "MeshPart":
+        """The part of an OBJ or STL file, its coordinates times ``scale``.
+
+        ``merge_tolerance`` defaults as `Polytope.from_mesh` (STL stores float32).
+        """
+        mesh = read_mesh(path)
+        return cls(mesh.vertices * scale, mesh.triangles, merge_tolerance, solid, str(path))
+
+    def __repr__(self) -> str:
+        kind = "solid" if self._is_solid else "surface"
+        return (
+            f"MeshPart({kind}, num_triangles={len(self._triangles)}, "
+            f"num_facets={self.num_facets}, concave_ridges={int((~self._ridge_convex).sum())})"
+        )
+
+    # ------------------------------------------------------------------------- attributes
+
+    vertices = property(lambda self: self._vertices, doc="(K, 3) welded vertex positions.")
+    triangles = property(lambda self: self._triangles, doc="(T, 3) triangles, ccw from front.")
+    is_solid = property(lambda self: self._is_solid, doc="Closed (a solid) or open (a surface).")
+    volume = property(lambda self: self._volume, doc="Enclosed volume of a solid (NaN if open).")
+    triangle_facet = property(lambda self: self._triangle_facet, doc="(T,) facet of each.")
+    normals = property(lambda self: self._normals, doc="(M, 3) unit facet normals a_i.")
+    offsets = property(lambda self: self._offsets, doc="(M,) offsets b_i.")
+    tangent_bases = property(lambda self: self._tangent_bases, doc="(M, 2, 3) Q_i.")
+    facet_centroids = property(lambda self: self._centroids, doc="(M, 3) area centroids.")
+    facet_areas = property(lambda self: self._areas, doc="(M,) facet areas.")
+    ridge_facets = property(lambda self: self._ridge_facets, doc="(R, 2) facet pairs i < j.")
+    ridge_convex = property(lambda self: self._ridge_convex, doc="(R,) convex (True) or not.")
+    ridge_midpoints = property(lambda self: self._ridge_midpoints, doc="(R, 3) midpoints.")
+    adjacency = property(lambda self: self._adjacency, doc="(M, M) sparse facet graph.")
+
+    @property
+    def num_facets(self) -> int:
+        """M, the number of planar facets."""
+        return len(self._offsets)
+
+    @property
+    def is_convex(self) -> bool:
+        """A closed, connected mesh with convex ridges only that fills its convex hull."""
+        if self._convex is None:
+            convex = (
+                self._is_solid and self._num_components == 1 and bool(self._ridge_convex.all())
+            )
+            if convex:
+                try:
+                    hull_volume = ConvexHull(self._vertices).volume
+                except QhullError:
+                    hull_volume = np.inf
+                convex = abs(hull_volume - self._volume) <= 1e-6 * hull_volume
+            self._convex = convex
+        return self._convex
+
+    def convexity_problem(self) -> str:
+        """Why the part is not convex, in one sentence ("" when it is)."""
+        if self.is_convex:
+            return ""
+        if not self._is_solid:
+            return "it is an open surface, not a convex solid"
+        concave = np.flatnonzero(~self._ridge_convex)
+        if len(concave):
+            i, j = self._ridge_facets[concave[0]]
+            return (
+                f"it is not convex: {len(concave)} concave ridges, e.g. between facets {i} and "
+                f"{j} at {np.round(self._ridge_midpoints[concave[0]], 6).tolist()}"
+            )
+        if self._num_components > 1:
+            return f"it is not convex: {self._num_components} separate pieces"
+        return "it is not convex: it does not fill its convex hull"
+
+    def triangles_of(self, facet: int) -> np.ndarray:
+        """The triangles of a facet, ascending."""
+        return np.flatnonzero(self._triangle_facet == facet)
+
+    def ridge_is_convex(self, i: int, j: int) -> bool:
+        """Whether the ridge between facets i and j is convex (PolytopeError: not adjacent)."""
+        return bool(
+            self._ridge_convex[graph.ridge_index(self._ridge_facets, self.num_facets, i, j)]
+        )
+
+    def route(self, from_facet: int, to_facet: int) -> list[int]:
+        """A shortest facet sequence (centroid -> ridge midpoint -> centroid lengths), as
+        `Polytope.route`."""
+        for name, facet in (("from_facet", from_facet), ("to_facet", to_facet)):
+            if not (isinstance(facet, int | np.integer) and 0 <= facet < self.num_facets):
+                raise PolytopeError(f"{name} must be a facet index in [0, {self.num_facets})")
+        return graph.shortest_route(self._route_graph, int(from_facet), int(to_facet))
+
+    # ---------------------------------------------------------------------------- queries
+
+    def _points(self, y) -> tuple[np.ndarray, bool]:
+        array = np.asarray(y)
+        if array.shape == (3,):
+            return as_finite_array(array, "y", (3,))[None], True
+        return as_finite_array(array, "y", (None, 3)), False
+
+    def _pairs(self, points: np.ndarray, reach: np.ndarray | None):
+        """(point, triangle) candidate pairs: every triangle within ``reach`` of each point,
+        or (reach None) every triangle that can hold the closest point."""
+        if reach is None:
+            k = min(8, len(self._triangles))
+            _, nearest = self._tree.query(points, k=k)
+            nearest = nearest.reshape(len(points), k)
+            rows = np.repeat(np.arange(len(points)), k)
+            distance = self._distances(rows, nearest.ravel(), points)
+            reach = distance.reshape(len(points), k).min(axis=1) + 2e-12 * max(self._size, 1.0)
+        lists = self._tree.query_ball_point(points, reach + self._radius)
+        counts = np.fromiter((len(x) for x in lists), np.int64, len(points))
+        rows = np.repeat(np.arange(len(points)), counts)
+        triangles = np.fromiter((t for x in lists for t in x), np.int64, int(counts.sum()))
+        return rows, triangles
+
+    def _distances(self, rows, triangles, points):
+        corners = self._corners[triangles]
+        q, _, _ = closest_on_triangles(points[rows], corners[:, 0], corners[:, 1], corners[:, 2])
+        return np.linalg.norm(points[rows] - q, axis=1)
+
+    def query_many(self, points: np.ndarray) -> NearestAnswer:
+        """Nearest facet, signed distance (positive in front of the surface) and closest
+        point for points (N, 3)."""
+        points, _ = self._points(points)
+        rows, triangles = self._pairs(points, None)
+        corners = self._corners[triangles]
+        q, kind, which = closest_on_triangles(
+            points[rows], corners[:, 0], corners[:, 1], corners[:, 2]
+        )
+        distance = np.linalg.norm(points[rows] - q, axis=1)
+        best = np.full(len(points), np.inf)
+        np.minimum.at(best, rows, distance)
+        # The closest triangle (for the point and its sign): the first at the minimum.
+        at_best = distance <= best[rows]
+        facet = self._triangle_facet[triangles]
+        tied = distance <= best[rows] + TIE_TOLERANCE
+        nearest_facet = np.full(len(points), np.iinfo(np.int64).max)
+        np.minimum.at(nearest_facet, rows[tied], facet[tied])
+        chosen = np.full(len(points), -1)
+        pick = np.flatnonzero(at_best)
+        chosen[rows[pick[::-1]]] = pick[::-1]  # the first pair at the minimum wins
+        closest = q[chosen]
+        t, k, w = triangles[chosen], kind[chosen], which[chosen]
+        pseudo = self._triangle_normals[t].copy()
+        on_vertex, on_edge = k == _VERTEX, k == _EDGE
+        pseudo[on_vertex] = self._vertex_normals[self._triangles[t[on_vertex], w[on_vertex]]]
+        pseudo[on_edge] = self._edge_normals[3 * t[on_edge] + w[on_edge]]
+        side = np.einsum("ij,ij->i", points - closest, pseudo)
+        signed = np.where(side < 0.0, -best, best)
+        return NearestAnswer(nearest_facet, signed, closest)
+
+    def query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
+        """(nearest facet, signed distance, closest point) for one point."""
+        answer = self.query_many(self._points(y)[0])
+        return int(answer.facets[0]), float(answer.signed[0]), answer.closest[0]
+
+    def signed_distance(self, y: np.ndarray) -> float | np.ndarray:
+        """Distance to the surface, positive in front (outside a solid), negative behind."""
+        points, single = self._points(y)
+        signed = self.query_many(points).signed
+        return float(signed[0]) if single else signed
+
+    def distance_to_surface(self, y: np.ndarray) -> float | np.ndarray:
+        """Distance (>= 0) from y to the surface."""
+        signed = self.signed_distance(y)
+        return abs(signed) if isinstance(signed, float) else np.abs(signed)
+
+    def closest_point(self, y: np.ndarray) -> np.ndarray:
+        """The point of the surface closest to y: (3,), or (N, 3)."""
+        points, single = self._points(y)
+        closest = self.query_many(points).closest
+        return closest[0] if single else closest
+
+    def nearest_facet(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
+        """As `Polytope.nearest_facet`: (facet, signed distance, closest point)."""
+        return self.query(y)
+
+    def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool | np.ndarray:
+        """Whether the signed distance is <= tolerance (inside a solid, behind a surface)."""
+        points, single = self._points(y)
+        inside = self.query_many(points).signed <= tolerance
+        return bool(inside[0]) if single else inside
+
+    def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
+        """The facets with a triangle within ``radius`` of y (closed), ascending."""
+        points, single = self._points(y)
+        if not (np.isfinite(radius) and radius >= 0.0):
+            raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
+        rows, triangles = self._pairs(points, np.full(len(points), float(radius)))
+        near = self._distances(rows, triangles, points) <= radius
+        rows, facets = rows[near], self._triangle_facet[triangles[near]]
+        found = [np.unique(facets[rows == n]) for n in range(len(points))]
+        return found[0] if single else found

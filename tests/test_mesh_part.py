@@ -1,0 +1,210 @@
+"""Non-convex CAD parts (issue 23, part 1): meshes as they are, facets, ridges, named errors,
+and exact distance, closest point and containment against brute force."""
+
+import dataclasses as dc
+import struct
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import polystab_drake as ps
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
+from polystab_drake.geometry import mesh_part as mesh_part_module
+
+CUBE_CORNERS = np.array([[x, y, z] for x in (0.1, 0.2) for y in (0.1, 0.2) for z in (0.1, 0.2)])
+CUBE_FACES = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1)]
+CUBE_FACES += [(2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+
+
+def WriteObj(path, vertices, faces):
+    path.write_text(
+        "".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in np.asarray(vertices, float).tolist())
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces)
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def parts(diagrams_dir):
+    meshes = diagrams_dir / "meshes"
+    return {
+        "l_bracket": MeshPart.from_file(meshes / "l_bracket.obj"),
+        "u_channel": MeshPart.from_file(meshes / "u_channel.obj"),
+        "stepped": MeshPart.from_file(meshes / "stepped.obj"),
+        "bowl": MeshPart.from_file(meshes / "bowl.obj", solid=False),
+    }
+
+
+# ----------------------------------------------------------------------- facets and ridges
+
+
+def test_the_l_bracket_has_its_eight_faces_and_one_concave_ridge(parts, diagrams_dir):
+    bracket = parts["l_bracket"]
+    assert bracket.is_solid and not bracket.is_convex
+    assert bracket.num_facets == 8  # the hull has 7: the notch's two faces become one
+    assert (
+        Polytope.from_mesh(diagrams_dir / "meshes/l_bracket.obj", convex_hull=True).num_facets == 7
+    )
+    assert bracket.volume == pytest.approx(0.2 * (0.2 * 0.04 + 0.04 * 0.16), rel=1e-12)
+    concave = bracket.ridge_facets[~bracket.ridge_convex]
+    assert len(concave) == 1
+    i, j = concave[0]
+    # The notch: the foot's top (z = 0.04, normal +z) and the wall's inner face (x = 0.04, +x).
+    normals = {tuple(np.round(bracket.normals[k], 12)) for k in (i, j)}
+    assert normals == {(0.0, 0.0, 1.0), (1.0, 0.0, 0.0)}
+    np.testing.assert_allclose(
+        bracket.ridge_midpoints[~bracket.ridge_convex][0], [0.04, 0.1, 0.04]
+    )
+    assert not bracket.ridge_is_convex(int(i), int(j))
+
+
+def test_the_channel_steps_and_bowl(parts):
+    assert (parts["u_channel"].num_facets, int((~parts["u_channel"].ridge_convex).sum())) == (
+        10,
+        2,
+    )
+    assert (parts["stepped"].num_facets, int((~parts["stepped"].ridge_convex).sum())) == (10, 2)
+    bowl = parts["bowl"]
+    assert not bowl.is_solid and np.isnan(bowl.volume)
+    assert bool(np.all(~bowl.ridge_convex))  # worked from inside, every ridge is concave
+    assert bowl.num_facets == 12 * 4  # no two neighbouring triangles of the cap are coplanar
+
+
+def test_routing_crosses_the_notch(parts):
+    bracket = parts["l_bracket"]
+    normals = np.round(bracket.normals, 12)
+    foot_top = int(
+        np.flatnonzero((normals == [0, 0, 1]).all(1) & np.isclose(bracket.offsets, -0.04))[0]
+    )
+    wall_inner = int(
+        np.flatnonzero((normals == [1, 0, 0]).all(1) & np.isclose(bracket.offsets, -0.04))[0]
+    )
+    assert bracket.route(foot_top, wall_inner) == [foot_top, wall_inner]  # across the notch
+
+
+def test_a_convex_mesh_gives_the_same_polytope_as_its_hull(tmp_path):
+    path = WriteObj(tmp_path / "cube.obj", CUBE_CORNERS, CUBE_FACES)
+    part = MeshPart.from_file(path)
+    assert part.is_convex and part.num_facets == 6 and bool(part.ridge_convex.all())
+    as_is, hull = Polytope.from_mesh(path), Polytope.from_mesh(path, convex_hull=True)
+    for name in ("vertices", "normals", "offsets", "ridge_facets"):
+        np.testing.assert_array_equal(getattr(as_is, name), getattr(hull, name))
+
+
+def test_a_binary_stl_with_shared_corners_is_one_closed_solid(tmp_path):
+    path = tmp_path / "cube.stl"
+    path.write_bytes(
+        b"\0" * 80
+        + struct.pack("<I", len(CUBE_FACES))
+        + b"".join(
+            struct.pack("<12fH", 0, 0, 0, *CUBE_CORNERS[list(face)].ravel(), 0)
+            for face in CUBE_FACES
+        )
+    )
+    part = MeshPart.from_file(path)
+    assert part.is_solid and part.is_convex and len(part.vertices) == 8
+
+
+# ---------------------------------------------------------------------------- named errors
+
+
+def test_bad_meshes_are_named(tmp_path):
+    faces = list(CUBE_FACES)
+    cases = {
+        "holes": (faces[:-1], "has holes: 3 boundary edges"),
+        "flipped": ([faces[0][::-1], *faces[1:]], "inconsistently oriented"),
+        "inward": ([face[::-1] for face in faces], "face inward"),
+        "degenerate": ([*faces, (0, 1, 1)], "degenerate triangles"),
+        "fin": ([*faces, (0, 1, 7)], "non-manifold edges"),
+    }
+    for name, (case_faces, message) in cases.items():
+        path = WriteObj(tmp_path / f"{name}.obj", CUBE_CORNERS, case_faces)
+        with pytest.raises(PolytopeError, match=message):
+            MeshPart.from_file(path)
+    open_box = WriteObj(tmp_path / "holes.obj", CUBE_CORNERS, faces[:-2])
+    assert not MeshPart.from_file(open_box, solid=False).is_solid  # a surface: no error
+    with pytest.raises(PolytopeError, match="holds no faces"):
+        MeshPart.from_file(WriteObj(tmp_path / "points.obj", CUBE_CORNERS, []))
+
+
+def test_polytope_from_mesh_never_takes_a_silent_hull(diagrams_dir):
+    with pytest.raises(PolytopeError, match=r"not convex: 1 concave ridges.*convex_hull: true"):
+        Polytope.from_mesh(diagrams_dir / "meshes/l_bracket.obj")
+
+
+def test_scenario_mesh_file_takes_the_mesh_as_it_is(diagrams_dir):
+    base = "polytope: !MeshFile {filename: %s%s}\nselection: {fixed_facet: 0}"
+    bracket = diagrams_dir / "meshes/l_bracket.obj"
+    with pytest.raises(ps.ScenarioError, match=r"polytope.filename: .*not convex"):
+        ps.LoadScenario(data=base % (bracket, ""))
+    with pytest.raises(ps.ScenarioError, match="convex_hull"):
+        ps.LoadScenario(data=base % (bracket, ", convex_hull: 3"))
+    scenario = ps.LoadScenario(data=base % (bracket, ", convex_hull: true"))
+    assert scenario.polytope.convex_hull is True
+    assert dc.fields(type(scenario.polytope))[-1].default is False
+
+
+# ------------------------------------------------------------- queries against brute force
+
+
+def Reference(part: MeshPart, point: np.ndarray) -> float:
+    return float(brute(part, point).min())
+
+
+def brute(part, point):
+    return mesh_part_module.brute_force_distance(part.vertices, part.triangles, point)
+
+
+coordinates = st.floats(-0.6, 0.6, allow_nan=False)
+near = st.floats(-0.03, 0.03, allow_nan=False)
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    name=st.sampled_from(["l_bracket", "u_channel", "stepped", "bowl"]),
+    where=st.sampled_from(["far", "near"]),
+    seed=st.integers(0, 2**31 - 1),
+    offset=st.tuples(near, near, near),
+    far=st.tuples(coordinates, coordinates, coordinates),
+)
+def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
+    part = parts[name]
+    rng = np.random.default_rng(seed)
+    if where == "near":  # about a random surface point, concave ridges and corners included
+        t = rng.integers(len(part.triangles))
+        weights = rng.dirichlet([0.3, 0.3, 0.3])
+        point = weights @ part.vertices[part.triangles[t]] + np.array(offset)
+    else:
+        point = np.array(far) + [0.1, 0.1, 0.1]
+    facet, signed, closest = part.query(point)
+    distances = brute(part, point)
+    assert abs(abs(signed) - distances.min()) <= 1e-9
+    assert abs(np.linalg.norm(point - closest) - abs(signed)) <= 1e-9
+    assert brute(part, closest).min() <= 1e-9  # on the surface
+    facet_distance = np.full(part.num_facets, np.inf)
+    np.minimum.at(facet_distance, part.triangle_facet, distances)
+    assert facet_distance[facet] <= distances.min() + 1e-9
+    assert facet == np.flatnonzero(facet_distance <= distances.min() + 1e-12).min() or (
+        facet_distance[facet] - distances.min() <= 1e-12
+    )
+    within = part.facets_within(point, 0.05)
+    np.testing.assert_array_equal(within, np.flatnonzero(facet_distance <= 0.05))
+    if part.is_solid and abs(signed) > 1e-9:
+        winding = mesh_part_module.winding_numbers(part.vertices, part.triangles, point[None])[0]
+        assert round(winding) in (0, 1)
+        assert part.contains(point) == (round(winding) == 1)
+        assert (signed < 0) == (round(winding) == 1)
+
+
+def test_the_bowl_is_worked_from_inside(parts):
+    bowl = parts["bowl"]
+    above = bowl.signed_distance([0.0, 0.0, 0.05])  # in front (inside), over the bottom fan
+    assert 0.049 < above < 0.05
+    assert bowl.signed_distance([0.0, 0.0, -0.02]) == pytest.approx(-0.02, abs=1e-15)  # behind
+    assert bowl.contains([0.0, 0.0, -0.02]) and not bowl.contains([0.0, 0.0, 0.05])
+    many = bowl.query_many(np.array([[0.0, 0.0, 0.05], [0.0, 0.0, -0.02]]))
+    np.testing.assert_allclose(many.signed, [above, -0.02])
