@@ -208,3 +208,32 @@ def test_the_bowl_is_worked_from_inside(parts):
     assert bowl.contains([0.0, 0.0, -0.02]) and not bowl.contains([0.0, 0.0, 0.05])
     many = bowl.query_many(np.array([[0.0, 0.0, 0.05], [0.0, 0.0, -0.02]]))
     np.testing.assert_allclose(many.signed, [above, -0.02])
+
+
+def test_a_real_cad_link_agrees_with_brute_force():
+    from polystab_drake.arm_model import ExampleRobotDataRoot
+
+    root = ExampleRobotDataRoot()
+    if root is None:
+        pytest.skip("example-robot-data is not installed")
+    ur5 = root / "robots/ur_description/meshes/ur5/collision"
+    with pytest.raises(PolytopeError, match="its 6 shells overlap"):  # cylinders, unmerged
+        MeshPart.from_file(ur5 / "forearm.stl")
+    panda = root / "robots/panda_description/meshes/collision"
+    forearm = MeshPart.from_file(panda / "link4.stl")  # one shell, 15 concave ridges
+    assert forearm.is_solid and not forearm.is_convex and not forearm.ridge_convex.all()
+    rng = np.random.default_rng(23)
+    surface = rng.integers(len(forearm.triangles), size=60)
+    weights = rng.dirichlet([0.5, 0.5, 0.5], size=60)
+    near = np.einsum("nk,nkj->nj", weights, forearm.vertices[forearm.triangles[surface]])
+    near += rng.normal(scale=0.005, size=near.shape)
+    lower, upper = forearm.vertices.min(axis=0), forearm.vertices.max(axis=0)
+    far = rng.uniform(lower - 0.1, upper + 0.1, size=(40, 3))
+    points = np.vstack([near, far])
+    answer = forearm.query_many(points)
+    reference = np.array([brute(forearm, point).min() for point in points])
+    np.testing.assert_allclose(np.abs(answer.signed), reference, rtol=0, atol=1e-9)
+    winding = mesh_part_module.winding_numbers(forearm.vertices, forearm.triangles, points)
+    clear = np.abs(answer.signed) > 1e-9
+    np.testing.assert_array_equal((answer.signed < 0)[clear], (np.round(winding) == 1)[clear])
+    assert 0 < np.count_nonzero(answer.signed < 0) < len(points)  # both sides sampled

@@ -20,11 +20,12 @@ its triangle normals face. Either way:
 
 Named errors (`PolytopeError`): degenerate triangles, non-manifold edges (three or more
 triangles on one edge), inconsistently oriented neighbours, holes (boundary edges) in a mesh
-used as a solid, and a solid whose triangles face inward.
+used as a solid, a solid whose triangles face inward, and a solid of several shells that
+overlap.
 
-Queries prune the triangles by a k-d tree of their centroids (scipy), then compute the
-point-triangle distances of the survivors exactly (Ericson, Real-Time Collision Detection,
-section 5.1.5); `brute_force_distance` is the independent check over every triangle.
+Queries go through a compiled bounding-box tree of the triangles (`_mesh_kernels`: exact
+branch and bound, Ericson's point-triangle closest point); `brute_force_distance` and
+`winding_numbers` are the independent checks over every triangle.
 """
 
 from pathlib import Path
@@ -35,6 +36,7 @@ from scipy.sparse import coo_array, csr_array
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from polystab_drake.geometry import _mesh_kernels as kernels
 from polystab_drake.geometry import graph, hull
 from polystab_drake.geometry.errors import PolytopeError, as_finite_array
 from polystab_drake.geometry.mesh_io import read_mesh
@@ -45,8 +47,6 @@ facet index of a convex `Polytope`)."""
 
 DEGENERATE_TOLERANCE = 1e-12
 """A triangle whose area is below this times the square of the part's size is degenerate."""
-
-_FACE, _VERTEX, _EDGE = 0, 1, 2
 
 
 class NearestAnswer(NamedTuple):
@@ -73,54 +73,9 @@ def weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
     return vertices[first], new[triangles].astype(np.int64)
 
 
-def closest_on_triangles(points, a, b, c):
-    """Closest points q (N, 3) of triangles (a, b, c) (N, 3 each) to points (N, 3), and the
-    feature holding q: kind (0 interior, 1 vertex, 2 edge) and which (the corner 0-2, or
-    the edge 0 = ab, 1 = bc, 2 = ca). Ericson's region tests, vectorized."""
-    ab, ac, ap = b - a, c - a, points - a
-    bp, cp = points - b, points - c
-
-    def dot(u, v):
-        return np.einsum("ij,ij->i", u, v)
-
-    d1, d2, d3, d4 = dot(ab, ap), dot(ac, ap), dot(ab, bp), dot(ac, bp)
-    d5, d6 = dot(ab, cp), dot(ac, cp)
-    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_ab = d1 / (d1 - d3)
-        t_ca = d2 / (d2 - d6)
-        t_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        denominator = 1.0 / (va + vb + vc)
-    cases = [
-        (d1 <= 0) & (d2 <= 0),
-        (d3 >= 0) & (d4 <= d3),
-        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
-        (d6 >= 0) & (d5 <= d6),
-        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
-        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),
-    ]
-    region = np.select(cases, range(6), 6)
-    q = a + ab * (vb * denominator)[:, None] + ac * (vc * denominator)[:, None]
-    choices = [
-        (0, a, (_VERTEX, 0)),
-        (1, b, (_VERTEX, 1)),
-        (2, a + ab * t_ab[:, None], (_EDGE, 0)),
-        (3, c, (_VERTEX, 2)),
-        (4, a + ac * t_ca[:, None], (_EDGE, 2)),
-        (5, b + (c - b) * t_bc[:, None], (_EDGE, 1)),
-    ]
-    kind = np.full(len(points), _FACE, dtype=np.int64)
-    which = np.zeros(len(points), dtype=np.int64)
-    for number, point, (feature, index) in choices:
-        chosen = region == number
-        q[chosen] = point[chosen]
-        kind[chosen], which[chosen] = feature, index
-    return q, kind, which
-
-
 def brute_force_distance(vertices, triangles, point) -> np.ndarray:
-    """The distance from one point (3,) to every triangle (T,), computed otherwise than
-    `closest_on_triangles`: the plane's foot when it falls inside the triangle, else the
+    """The distance from one point (3,) to every triangle (T,), computed otherwise than the
+    compiled index (`_mesh_kernels`): the plane's foot when it falls inside the triangle, else the
     nearest of the three edges (each a clamped segment projection)."""
     a, b, c = (vertices[triangles[:, k]] for k in range(3))
     normal = np.cross(b - a, c - a)
@@ -326,6 +281,9 @@ class MeshPart:
             directed=False,
         )[0]
 
+        if self._is_solid and self._num_components > 1:
+            self._check_shells_apart()
+
         # Pseudo-normals of edges (per half-edge) and vertices (angle-weighted).
         n = self._triangle_normals
         edge_normal = np.repeat(n, 3, axis=0)
@@ -342,10 +300,25 @@ class MeshPart:
             angle = np.arccos(np.clip(cosine, -1.0, 1.0))
             np.add.at(vertex_normal, triangles[:, k], angle[:, None] * n)
         self._vertex_normals = vertex_normal
-        self._corners = np.stack(corners, axis=1)  # (T, 3 corners, 3)
-        self._tree = cKDTree(centroid)
-        self._radius = float(np.max(np.linalg.norm(self._corners - centroid[:, None], axis=2)))
+        self._corners = np.ascontiguousarray(np.stack(corners, axis=1))  # (T, 3 corners, 3)
+        self._tree = kernels.build_tree(self._corners)
         self._convex = None
+
+    def _check_shells_apart(self) -> None:
+        """A solid of several closed shells (a hollow part, separate bodies) is fine; shells
+        that overlap (a union never merged by a boolean, common in collision meshes) are
+        not: their inner sheets are no surface and the pseudo-normal sign fails there. A
+        vertex of a shell lies on it (winding number 1/2), so more than 1/2 + 1/4 means it is
+        inside another shell. Costs a winding number per vertex (only with several shells)."""
+        winding = winding_numbers(self._vertices, self._triangles, self._vertices)
+        inside = np.flatnonzero(winding > 0.75)
+        if len(inside):
+            _fail_mesh(
+                self._name,
+                f"its {self._num_components} shells overlap ({len(inside)} vertices of one "
+                f"lie inside another, e.g. {self._vertices[inside[0]].tolist()}): merge them "
+                "with a boolean union, or take the convex hull (convex_hull: true)",
+            )
 
     @classmethod
     def from_file(
@@ -374,6 +347,7 @@ class MeshPart:
     vertices = property(lambda self: self._vertices, doc="(K, 3) welded vertex positions.")
     triangles = property(lambda self: self._triangles, doc="(T, 3) triangles, ccw from front.")
     is_solid = property(lambda self: self._is_solid, doc="Closed (a solid) or open (a surface).")
+    num_shells = property(lambda self: self._num_components, doc="Connected pieces of the mesh.")
     volume = property(lambda self: self._volume, doc="Enclosed volume of a solid (NaN if open).")
     triangle_facet = property(lambda self: self._triangle_facet, doc="(T,) facet of each.")
     normals = property(lambda self: self._normals, doc="(M, 3) unit facet normals a_i.")
@@ -450,57 +424,19 @@ class MeshPart:
             return as_finite_array(array, "y", (3,))[None], True
         return as_finite_array(array, "y", (None, 3)), False
 
-    def _pairs(self, points: np.ndarray, reach: np.ndarray | None):
-        """(point, triangle) candidate pairs: every triangle within ``reach`` of each point,
-        or (reach None) every triangle that can hold the closest point."""
-        if reach is None:
-            k = min(8, len(self._triangles))
-            _, nearest = self._tree.query(points, k=k)
-            nearest = nearest.reshape(len(points), k)
-            rows = np.repeat(np.arange(len(points)), k)
-            distance = self._distances(rows, nearest.ravel(), points)
-            reach = distance.reshape(len(points), k).min(axis=1) + 2e-12 * max(self._size, 1.0)
-        lists = self._tree.query_ball_point(points, reach + self._radius)
-        counts = np.fromiter((len(x) for x in lists), np.int64, len(points))
-        rows = np.repeat(np.arange(len(points)), counts)
-        triangles = np.fromiter((t for x in lists for t in x), np.int64, int(counts.sum()))
-        return rows, triangles
-
-    def _distances(self, rows, triangles, points):
-        corners = self._corners[triangles]
-        q, _, _ = closest_on_triangles(points[rows], corners[:, 0], corners[:, 1], corners[:, 2])
-        return np.linalg.norm(points[rows] - q, axis=1)
-
     def query_many(self, points: np.ndarray) -> NearestAnswer:
         """Nearest facet, signed distance (positive in front of the surface) and closest
-        point for points (N, 3)."""
+        point for points (N, 3). The facet holds the closest point (ties within
+        `TIE_TOLERANCE`: the lowest index)."""
         points, _ = self._points(points)
-        rows, triangles = self._pairs(points, None)
-        corners = self._corners[triangles]
-        q, kind, which = closest_on_triangles(
-            points[rows], corners[:, 0], corners[:, 1], corners[:, 2]
-        )
-        distance = np.linalg.norm(points[rows] - q, axis=1)
-        best = np.full(len(points), np.inf)
-        np.minimum.at(best, rows, distance)
-        # The closest triangle (for the point and its sign): the first at the minimum.
-        at_best = distance <= best[rows]
-        facet = self._triangle_facet[triangles]
-        tied = distance <= best[rows] + TIE_TOLERANCE
-        nearest_facet = np.full(len(points), np.iinfo(np.int64).max)
-        np.minimum.at(nearest_facet, rows[tied], facet[tied])
-        chosen = np.full(len(points), -1)
-        pick = np.flatnonzero(at_best)
-        chosen[rows[pick[::-1]]] = pick[::-1]  # the first pair at the minimum wins
-        closest = q[chosen]
-        t, k, w = triangles[chosen], kind[chosen], which[chosen]
-        pseudo = self._triangle_normals[t].copy()
-        on_vertex, on_edge = k == _VERTEX, k == _EDGE
-        pseudo[on_vertex] = self._vertex_normals[self._triangles[t[on_vertex], w[on_vertex]]]
-        pseudo[on_edge] = self._edge_normals[3 * t[on_edge] + w[on_edge]]
-        side = np.einsum("ij,ij->i", points - closest, pseudo)
-        signed = np.where(side < 0.0, -best, best)
-        return NearestAnswer(nearest_facet, signed, closest)
+        facets = np.empty(len(points), dtype=np.int64)
+        signed, closest = np.empty(len(points)), np.empty((len(points), 3))
+        kernels.query_points(
+            points, self._corners, *self._tree, self._triangle_facet, self._triangles,
+            self._triangle_normals, self._edge_normals, self._vertex_normals, TIE_TOLERANCE,
+            facets, signed, closest,
+        )  # fmt: skip
+        return NearestAnswer(facets, signed, closest)
 
     def query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
         """(nearest facet, signed distance, closest point) for one point."""
@@ -539,8 +475,11 @@ class MeshPart:
         points, single = self._points(y)
         if not (np.isfinite(radius) and radius >= 0.0):
             raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
-        rows, triangles = self._pairs(points, np.full(len(points), float(radius)))
-        near = self._distances(rows, triangles, points) <= radius
-        rows, facets = rows[near], self._triangle_facet[triangles[near]]
-        found = [np.unique(facets[rows == n]) for n in range(len(points))]
+        found, out = [], np.empty(64, dtype=np.int64)
+        for point in points:
+            count = kernels.triangles_within(point, float(radius), self._corners, *self._tree, out)
+            if count > len(out):
+                out = np.empty(2 * count, dtype=np.int64)
+                kernels.triangles_within(point, float(radius), self._corners, *self._tree, out)
+            found.append(np.unique(self._triangle_facet[out[:count]]))
         return found[0] if single else found
