@@ -8,6 +8,8 @@ Ericson's (Real-Time Collision Detection, section 5.1.5), which also names the f
 (interior, edge or vertex) whose pseudo-normal gives the sign.
 """
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -54,42 +56,54 @@ def build_tree(corners: np.ndarray, leaf_size: int = 8):
 @njit(cache=True, inline="always")
 def _box_distance_squared(boxes, node, y0, y1, y2):
     total = 0.0
-    for k, value in ((0, y0), (1, y1), (2, y2)):
-        low, high = boxes[node, 0, k], boxes[node, 1, k]
-        if value < low:
-            total += (low - value) ** 2
-        elif value > high:
-            total += (value - high) ** 2
-    return total
+    gap = max(boxes[node, 0, 0] - y0, y0 - boxes[node, 1, 0], 0.0)
+    total += gap * gap
+    gap = max(boxes[node, 0, 1] - y1, y1 - boxes[node, 1, 1], 0.0)
+    total += gap * gap
+    gap = max(boxes[node, 0, 2] - y2, y2 - boxes[node, 1, 2], 0.0)
+    return total + gap * gap
 
 
-@njit(cache=True)
-def _closest_on_triangle(corners, t, p):
-    """(q (3,), kind, which) of triangle t; as `mesh_part.closest_on_triangles`."""
-    a, b, c = corners[t, 0], corners[t, 1], corners[t, 2]
-    ab, ac, ap = b - a, c - a, p - a
-    d1, d2 = ab @ ap, ac @ ap
+@njit(cache=True, inline="always")
+def _closest_on_triangle(corners, t, p0, p1, p2):
+    """(q0, q1, q2, kind, which) of triangle t; scalars only (no allocation per triangle)."""
+    a0, a1, a2 = corners[t, 0, 0], corners[t, 0, 1], corners[t, 0, 2]
+    b0, b1, b2 = corners[t, 1, 0], corners[t, 1, 1], corners[t, 1, 2]
+    c0, c1, c2 = corners[t, 2, 0], corners[t, 2, 1], corners[t, 2, 2]
+    ab0, ab1, ab2 = b0 - a0, b1 - a1, b2 - a2
+    ac0, ac1, ac2 = c0 - a0, c1 - a1, c2 - a2
+    ap0, ap1, ap2 = p0 - a0, p1 - a1, p2 - a2
+    d1 = ab0 * ap0 + ab1 * ap1 + ab2 * ap2
+    d2 = ac0 * ap0 + ac1 * ap1 + ac2 * ap2
     if d1 <= 0.0 and d2 <= 0.0:
-        return a.copy(), _VERTEX, 0
-    bp = p - b
-    d3, d4 = ab @ bp, ac @ bp
+        return a0, a1, a2, _VERTEX, 0
+    bp0, bp1, bp2 = p0 - b0, p1 - b1, p2 - b2
+    d3 = ab0 * bp0 + ab1 * bp1 + ab2 * bp2
+    d4 = ac0 * bp0 + ac1 * bp1 + ac2 * bp2
     if d3 >= 0.0 and d4 <= d3:
-        return b.copy(), _VERTEX, 1
+        return b0, b1, b2, _VERTEX, 1
     vc = d1 * d4 - d3 * d2
     if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-        return a + ab * (d1 / (d1 - d3)), _EDGE, 0
-    cp = p - c
-    d5, d6 = ab @ cp, ac @ cp
+        v = d1 / (d1 - d3)
+        return a0 + v * ab0, a1 + v * ab1, a2 + v * ab2, _EDGE, 0
+    cp0, cp1, cp2 = p0 - c0, p1 - c1, p2 - c2
+    d5 = ab0 * cp0 + ab1 * cp1 + ab2 * cp2
+    d6 = ac0 * cp0 + ac1 * cp1 + ac2 * cp2
     if d6 >= 0.0 and d5 <= d6:
-        return c.copy(), _VERTEX, 2
+        return c0, c1, c2, _VERTEX, 2
     vb = d5 * d2 - d1 * d6
     if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-        return a + ac * (d2 / (d2 - d6)), _EDGE, 2
+        w = d2 / (d2 - d6)
+        return a0 + w * ac0, a1 + w * ac1, a2 + w * ac2, _EDGE, 2
     va = d3 * d6 - d5 * d4
     if va <= 0.0 and d4 - d3 >= 0.0 and d5 - d6 >= 0.0:
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))), _EDGE, 1
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return b0 + w * (c0 - b0), b1 + w * (c1 - b1), b2 + w * (c2 - b2), _EDGE, 1
     denominator = 1.0 / (va + vb + vc)
-    return a + ab * (vb * denominator) + ac * (vc * denominator), _FACE, 0
+    v, w = vb * denominator, vc * denominator
+    return (
+        a0 + ab0 * v + ac0 * w, a1 + ab1 * v + ac1 * w, a2 + ab2 * v + ac2 * w, _FACE, 0
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -108,14 +122,14 @@ def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest)
         if left < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
                 t = order[position]
-                q, kind, which = _closest_on_triangle(corners, t, p)
-                distance = np.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
+                q0, q1, q2, kind, which = _closest_on_triangle(corners, t, p[0], p[1], p[2])
+                distance = math.sqrt((p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2)
                 facet = facet_of[t]
                 if distance < best - tie or (distance <= best + tie and facet < best_facet):
                     best_facet = facet
                 if distance < best:
                     best, best_triangle, best_kind, best_which = distance, t, kind, which
-                    closest[:] = q
+                    closest[0], closest[1], closest[2] = q0, q1, q2
             continue
         near_left = _box_distance_squared(boxes, left, p[0], p[1], p[2])
         near_right = _box_distance_squared(boxes, right, p[0], p[1], p[2])
@@ -127,33 +141,85 @@ def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest)
     return best_facet, best, best_triangle, best_kind, best_which
 
 
-@njit(cache=True, parallel=True)
-def query_points(
-    points, corners, order, boxes, children, ranges, facet_of, triangles,
-    triangle_normals, edge_normals, vertex_normals, tie, facets, signed, closest,
-):  # fmt: skip
-    """Nearest facet, signed distance (pseudo-normal sign) and closest point per point."""
-    for n in prange(len(points)):
-        p = points[n]
-        q = closest[n]
-        facet, distance, t, kind, which = _nearest(
-            p, corners, order, boxes, children, ranges, facet_of, tie, q
-        )
-        if kind == _VERTEX:
-            normal = vertex_normals[triangles[t, which]]
-        elif kind == _EDGE:
-            normal = edge_normals[3 * t + which]
-        else:
-            normal = triangle_normals[t]
-        side = (p[0] - q[0]) * normal[0] + (p[1] - q[1]) * normal[1] + (p[2] - q[2]) * normal[2]
-        facets[n] = facet
-        signed[n] = -distance if side < 0.0 else distance
+def pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, vertex_normals):
+    """The index as two flat arrays (one float64, one int64): a compiled call unboxes each
+    argument at a cost (about 0.3 us an array), so a query passes two, not thirteen."""
+    order, boxes, children, ranges = tree
+    sizes = np.array([len(corners), len(boxes), len(vertex_normals)], dtype=np.int64)
+    floats = np.concatenate(
+        [a.ravel() for a in (corners, boxes, triangle_normals, edge_normals, vertex_normals)]
+    )
+    ints = np.concatenate(
+        [sizes, order, children.ravel(), ranges.ravel(), facet_of, triangles.ravel()]
+    )
+    return np.ascontiguousarray(floats), np.ascontiguousarray(ints, dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
+def _unpack(floats, ints):
+    t, n, k = ints[0], ints[1], ints[2]
+    corners = floats[: 9 * t].reshape((t, 3, 3))
+    at = 9 * t
+    boxes = floats[at : at + 6 * n].reshape((n, 2, 3))
+    at += 6 * n
+    triangle_normals = floats[at : at + 3 * t].reshape((t, 3))
+    at += 3 * t
+    edge_normals = floats[at : at + 9 * t].reshape((3 * t, 3))
+    at += 9 * t
+    vertex_normals = floats[at : at + 3 * k].reshape((k, 3))
+    at = 3
+    order = ints[at : at + t]
+    at += t
+    children = ints[at : at + 2 * n].reshape((n, 2))
+    at += 2 * n
+    ranges = ints[at : at + 2 * n].reshape((n, 2))
+    at += 2 * n
+    facet_of = ints[at : at + t]
+    at += t
+    triangles = ints[at : at + 3 * t].reshape((t, 3))
+    return (corners, boxes, triangle_normals, edge_normals, vertex_normals, order, children,
+            ranges, facet_of, triangles)  # fmt: skip
 
 
 @njit(cache=True)
-def triangles_within(p, radius, corners, order, boxes, children, ranges, out):
+def _answer(p, floats, ints, tie, q):
+    """(facet, signed distance) of one point; writes its closest point into q. A point that
+    is not finite gives facet -1."""
+    if not (np.isfinite(p[0]) and np.isfinite(p[1]) and np.isfinite(p[2])):
+        return -1, np.nan
+    (corners, boxes, triangle_normals, edge_normals, vertex_normals, order, children,
+     ranges, facet_of, triangles) = _unpack(floats, ints)  # fmt: skip
+    facet, distance, t, kind, which = _nearest(
+        p, corners, order, boxes, children, ranges, facet_of, tie, q
+    )
+    if kind == _VERTEX:
+        normal = vertex_normals[triangles[t, which]]
+    elif kind == _EDGE:
+        normal = edge_normals[3 * t + which]
+    else:
+        normal = triangle_normals[t]
+    side = (p[0] - q[0]) * normal[0] + (p[1] - q[1]) * normal[1] + (p[2] - q[2]) * normal[2]
+    return facet, -distance if side < 0.0 else distance
+
+
+@njit(cache=True)
+def query_point(point, floats, ints, tie, closest):
+    """Nearest facet and signed distance of one point (3,); its closest point into closest."""
+    return _answer(point, floats, ints, tie, closest)
+
+
+@njit(cache=True, parallel=True)
+def query_points(points, floats, ints, tie, facets, signed, closest):
+    """Nearest facet, signed distance (pseudo-normal sign) and closest point per point."""
+    for n in prange(len(points)):
+        facets[n], signed[n] = _answer(points[n], floats, ints, tie, closest[n])
+
+
+@njit(cache=True)
+def triangles_within(p, radius, floats, ints, out):
     """The triangles within ``radius`` of p (closed) into ``out``; returns how many (a
     count above len(out) means out was too short: call again with a longer one)."""
+    corners, boxes, _, _, _, order, children, ranges, _, _ = _unpack(floats, ints)
     stack = np.empty(_STACK, dtype=np.int64)
     stack[0], top, count = 0, 1, 0
     while top > 0:
@@ -164,8 +230,8 @@ def triangles_within(p, radius, corners, order, boxes, children, ranges, out):
         if children[node, 0] < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
                 t = order[position]
-                q, _, _ = _closest_on_triangle(corners, t, p)
-                if (p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2 <= radius**2:
+                q0, q1, q2, _, _ = _closest_on_triangle(corners, t, p[0], p[1], p[2])
+                if (p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2 <= radius * radius:
                     if count < len(out):
                         out[count] = t
                     count += 1

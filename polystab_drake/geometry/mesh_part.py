@@ -45,6 +45,8 @@ TIE_TOLERANCE = 1e-12
 """Facets within this (m) of the nearest distance tie; the lowest index wins (as the
 facet index of a convex `Polytope`)."""
 
+_FLOAT64 = np.dtype(np.float64)
+
 DEGENERATE_TOLERANCE = 1e-12
 """A triangle whose area is below this times the square of the part's size is degenerate."""
 
@@ -230,7 +232,8 @@ class MeshPart:
             (np.ones(int(same.sum())), (t[same], u[same])), shape=(len(triangles),) * 2
         )
         num_facets, label = connected_components(links, directed=False)
-        self._triangle_facet = label.astype(np.int64)
+        label = label.astype(np.int64)  # int32 from scipy: the pair keys below would overflow
+        self._triangle_facet = label
         area = self._triangle_areas
         weighted = np.stack(
             [
@@ -302,6 +305,10 @@ class MeshPart:
         self._vertex_normals = vertex_normal
         self._corners = np.ascontiguousarray(np.stack(corners, axis=1))  # (T, 3 corners, 3)
         self._tree = kernels.build_tree(self._corners)
+        self._floats, self._ints = kernels.pack(
+            self._corners, self._tree, self._triangle_facet, self._triangles,
+            self._triangle_normals, self._edge_normals, self._vertex_normals,
+        )  # fmt: skip
         self._convex = None
 
     def _check_shells_apart(self) -> None:
@@ -432,22 +439,28 @@ class MeshPart:
         facets = np.empty(len(points), dtype=np.int64)
         signed, closest = np.empty(len(points)), np.empty((len(points), 3))
         kernels.query_points(
-            points, self._corners, *self._tree, self._triangle_facet, self._triangles,
-            self._triangle_normals, self._edge_normals, self._vertex_normals, TIE_TOLERANCE,
-            facets, signed, closest,
-        )  # fmt: skip
+            points, self._floats, self._ints, TIE_TOLERANCE, facets, signed, closest
+        )
         return NearestAnswer(facets, signed, closest)
 
     def query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
-        """(nearest facet, signed distance, closest point) for one point."""
-        answer = self.query_many(self._points(y)[0])
-        return int(answer.facets[0]), float(answer.signed[0]), answer.closest[0]
+        """(nearest facet, signed distance, closest point) for one point (3,)."""
+        if not (type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,)):
+            y = self._points(y)[0][0]
+        closest = np.empty(3)
+        facet, signed = kernels.query_point(y, self._floats, self._ints, TIE_TOLERANCE, closest)
+        if facet < 0:
+            raise PolytopeError("y holds NaN or infinite values")
+        return facet, signed, closest
 
     def signed_distance(self, y: np.ndarray) -> float | np.ndarray:
         """Distance to the surface, positive in front (outside a solid), negative behind."""
+        if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
+            return self.query(y)[1]
         points, single = self._points(y)
-        signed = self.query_many(points).signed
-        return float(signed[0]) if single else signed
+        if single:
+            return self.query(points[0])[1]
+        return self.query_many(points).signed
 
     def distance_to_surface(self, y: np.ndarray) -> float | np.ndarray:
         """Distance (>= 0) from y to the surface."""
@@ -457,8 +470,7 @@ class MeshPart:
     def closest_point(self, y: np.ndarray) -> np.ndarray:
         """The point of the surface closest to y: (3,), or (N, 3)."""
         points, single = self._points(y)
-        closest = self.query_many(points).closest
-        return closest[0] if single else closest
+        return self.query(points[0])[2] if single else self.query_many(points).closest
 
     def nearest_facet(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
         """As `Polytope.nearest_facet`: (facet, signed distance, closest point)."""
@@ -466,9 +478,12 @@ class MeshPart:
 
     def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool | np.ndarray:
         """Whether the signed distance is <= tolerance (inside a solid, behind a surface)."""
+        if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
+            return bool(self.query(y)[1] <= tolerance)
         points, single = self._points(y)
-        inside = self.query_many(points).signed <= tolerance
-        return bool(inside[0]) if single else inside
+        if single:
+            return bool(self.query(points[0])[1] <= tolerance)
+        return self.query_many(points).signed <= tolerance
 
     def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
         """The facets with a triangle within ``radius`` of y (closed), ascending."""
@@ -477,9 +492,9 @@ class MeshPart:
             raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
         found, out = [], np.empty(64, dtype=np.int64)
         for point in points:
-            count = kernels.triangles_within(point, float(radius), self._corners, *self._tree, out)
+            count = kernels.triangles_within(point, float(radius), self._floats, self._ints, out)
             if count > len(out):
                 out = np.empty(2 * count, dtype=np.int64)
-                kernels.triangles_within(point, float(radius), self._corners, *self._tree, out)
+                kernels.triangles_within(point, float(radius), self._floats, self._ints, out)
             found.append(np.unique(self._triangle_facet[out[:count]]))
         return found[0] if single else found
