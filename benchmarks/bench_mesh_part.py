@@ -76,7 +76,7 @@ def main() -> None:
     _, mesh = parts(args.facets)
     mesh_build = time.perf_counter() - start
     queries, array = points(args.queries), points(20_000, seed=1)
-    mesh.query(queries[0]), mesh.query_many(array[:2]), mesh.facets_within(queries[0], 0.01)
+    mesh.Query(queries[0]), mesh.QueryMany(array[:2]), mesh.facets_within(queries[0], 0.01)
     print(f"{mesh!r}; build s: convex {convex_build:.2f}, mesh {mesh_build:.2f}")
     rows = [
         ("nearest facet, signed distance, closest point", convex.nearest_facet, mesh.query),
@@ -91,7 +91,7 @@ def main() -> None:
         b = median_us(mesh_call, queries, args.passes)
         print(f"| {name} | {a:.1f} | {b:.1f} | {b / a:.2f} |")
     a = per_point_us(convex.distance_to_surface, array, args.passes)
-    b = per_point_us(lambda y: mesh.query_many(y), array, args.passes)
+    b = per_point_us(lambda y: mesh.QueryMany(y), array, args.passes)
     print(f"| array of 20 000, per point | {a:.2f} | {b:.2f} | {b / a:.2f} |")
 
 

@@ -30,10 +30,10 @@ def WriteObj(path, vertices, faces):
 def parts(diagrams_dir):
     meshes = diagrams_dir / "meshes"
     return {
-        "l_bracket": MeshPart.from_file(meshes / "l_bracket.obj"),
-        "u_channel": MeshPart.from_file(meshes / "u_channel.obj"),
-        "stepped": MeshPart.from_file(meshes / "stepped.obj"),
-        "bowl": MeshPart.from_file(meshes / "bowl.obj", solid=False),
+        "l_bracket": MeshPart.FromFile(meshes / "l_bracket.obj"),
+        "u_channel": MeshPart.FromFile(meshes / "u_channel.obj"),
+        "stepped": MeshPart.FromFile(meshes / "stepped.obj"),
+        "bowl": MeshPart.FromFile(meshes / "bowl.obj", solid=False),
     }
 
 
@@ -57,7 +57,7 @@ def test_the_l_bracket_has_its_eight_faces_and_one_concave_ridge(parts, diagrams
     np.testing.assert_allclose(
         bracket.ridge_midpoints[~bracket.ridge_convex][0], [0.04, 0.1, 0.04]
     )
-    assert not bracket.ridge_is_convex(int(i), int(j))
+    assert not bracket.RidgeIsConvex(int(i), int(j))
 
 
 def test_the_channel_steps_and_bowl(parts):
@@ -86,7 +86,7 @@ def test_routing_crosses_the_notch(parts):
 
 def test_a_convex_mesh_gives_the_same_polytope_as_its_hull(tmp_path):
     path = WriteObj(tmp_path / "cube.obj", CUBE_CORNERS, CUBE_FACES)
-    part = MeshPart.from_file(path)
+    part = MeshPart.FromFile(path)
     assert part.is_convex and part.num_facets == 6 and bool(part.ridge_convex.all())
     as_is, hull = Polytope.from_mesh(path), Polytope.from_mesh(path, convex_hull=True)
     for name in ("vertices", "normals", "offsets", "ridge_facets"):
@@ -103,7 +103,7 @@ def test_a_binary_stl_with_shared_corners_is_one_closed_solid(tmp_path):
             for face in CUBE_FACES
         )
     )
-    part = MeshPart.from_file(path)
+    part = MeshPart.FromFile(path)
     assert part.is_solid and part.is_convex and len(part.vertices) == 8
 
 
@@ -122,11 +122,11 @@ def test_bad_meshes_are_named(tmp_path):
     for name, (case_faces, message) in cases.items():
         path = WriteObj(tmp_path / f"{name}.obj", CUBE_CORNERS, case_faces)
         with pytest.raises(PolytopeError, match=message):
-            MeshPart.from_file(path)
+            MeshPart.FromFile(path)
     open_box = WriteObj(tmp_path / "holes.obj", CUBE_CORNERS, faces[:-2])
-    assert not MeshPart.from_file(open_box, solid=False).is_solid  # a surface: no error
+    assert not MeshPart.FromFile(open_box, solid=False).is_solid  # a surface: no error
     with pytest.raises(PolytopeError, match="holds no faces"):
-        MeshPart.from_file(WriteObj(tmp_path / "points.obj", CUBE_CORNERS, []))
+        MeshPart.FromFile(WriteObj(tmp_path / "points.obj", CUBE_CORNERS, []))
 
 
 def test_polytope_from_mesh_never_takes_a_silent_hull(diagrams_dir):
@@ -154,7 +154,7 @@ def Reference(part: MeshPart, point: np.ndarray) -> float:
 
 
 def brute(part, point):
-    return mesh_part_module.brute_force_distance(part.vertices, part.triangles, point)
+    return mesh_part_module.BruteForceDistance(part.vertices, part.triangles, point)
 
 
 coordinates = st.floats(-0.6, 0.6, allow_nan=False)
@@ -180,7 +180,7 @@ def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
         point = weights @ part.vertices[part.triangles[t]] + np.array(offset)
     else:
         point = np.array(far) + [0.1, 0.1, 0.1]
-    facet, signed, closest = part.query(point)
+    facet, signed, closest = part.Query(point)
     distances = brute(part, point)
     assert abs(abs(signed) - distances.min()) <= 1e-9
     assert abs(np.linalg.norm(point - closest) - abs(signed)) <= 1e-9
@@ -194,7 +194,7 @@ def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
     within = part.facets_within(point, 0.05)
     np.testing.assert_array_equal(within, np.flatnonzero(facet_distance <= 0.05))
     if part.is_solid and abs(signed) > 1e-9:
-        winding = mesh_part_module.winding_numbers(part.vertices, part.triangles, point[None])[0]
+        winding = mesh_part_module.WindingNumbers(part.vertices, part.triangles, point[None])[0]
         assert round(winding) in (0, 1)
         assert part.contains(point) == (round(winding) == 1)
         assert (signed < 0) == (round(winding) == 1)
@@ -202,11 +202,11 @@ def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
 
 def test_the_bowl_is_worked_from_inside(parts):
     bowl = parts["bowl"]
-    above = bowl.signed_distance([0.0, 0.0, 0.05])  # in front (inside), over the bottom fan
+    above = bowl.SignedDistance([0.0, 0.0, 0.05])  # in front (inside), over the bottom fan
     assert 0.049 < above < 0.05
-    assert bowl.signed_distance([0.0, 0.0, -0.02]) == pytest.approx(-0.02, abs=1e-15)  # behind
+    assert bowl.SignedDistance([0.0, 0.0, -0.02]) == pytest.approx(-0.02, abs=1e-15)  # behind
     assert bowl.contains([0.0, 0.0, -0.02]) and not bowl.contains([0.0, 0.0, 0.05])
-    many = bowl.query_many(np.array([[0.0, 0.0, 0.05], [0.0, 0.0, -0.02]]))
+    many = bowl.QueryMany(np.array([[0.0, 0.0, 0.05], [0.0, 0.0, -0.02]]))
     np.testing.assert_allclose(many.signed, [above, -0.02])
 
 
@@ -218,9 +218,9 @@ def test_a_real_cad_link_agrees_with_brute_force():
         pytest.skip("example-robot-data is not installed")
     ur5 = root / "robots/ur_description/meshes/ur5/collision"
     with pytest.raises(PolytopeError, match="its 6 shells overlap"):  # cylinders, unmerged
-        MeshPart.from_file(ur5 / "forearm.stl")
+        MeshPart.FromFile(ur5 / "forearm.stl")
     panda = root / "robots/panda_description/meshes/collision"
-    forearm = MeshPart.from_file(panda / "link4.stl")  # one shell, 15 concave ridges
+    forearm = MeshPart.FromFile(panda / "link4.stl")  # one shell, 15 concave ridges
     assert forearm.is_solid and not forearm.is_convex and not forearm.ridge_convex.all()
     rng = np.random.default_rng(23)
     surface = rng.integers(len(forearm.triangles), size=60)
@@ -230,10 +230,10 @@ def test_a_real_cad_link_agrees_with_brute_force():
     lower, upper = forearm.vertices.min(axis=0), forearm.vertices.max(axis=0)
     far = rng.uniform(lower - 0.1, upper + 0.1, size=(40, 3))
     points = np.vstack([near, far])
-    answer = forearm.query_many(points)
+    answer = forearm.QueryMany(points)
     reference = np.array([brute(forearm, point).min() for point in points])
     np.testing.assert_allclose(np.abs(answer.signed), reference, rtol=0, atol=1e-9)
-    winding = mesh_part_module.winding_numbers(forearm.vertices, forearm.triangles, points)
+    winding = mesh_part_module.WindingNumbers(forearm.vertices, forearm.triangles, points)
     clear = np.abs(answer.signed) > 1e-9
     np.testing.assert_array_equal((answer.signed < 0)[clear], (np.round(winding) == 1)[clear])
     assert 0 < np.count_nonzero(answer.signed < 0) < len(points)  # both sides sampled

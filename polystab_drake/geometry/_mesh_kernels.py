@@ -1,6 +1,6 @@
 """Compiled queries of `MeshPart` (numba, cached on disk): a bounding-box tree of triangles.
 
-The tree (`build_tree`, numpy) splits the triangles at the median centroid along the widest
+The tree (`BuildTree`, numpy) splits the triangles at the median centroid along the widest
 axis until a leaf holds at most ``leaf_size``; a node is its axis-aligned box. A query
 descends nearer child first and prunes a node whose box lies farther than the best distance
 plus the tie tolerance, so the answer is exact. At a leaf each triangle's closest point is
@@ -17,7 +17,7 @@ _FACE, _VERTEX, _EDGE = 0, 1, 2
 _STACK = 128
 
 
-def build_tree(corners: np.ndarray, leaf_size: int = 8):
+def BuildTree(corners: np.ndarray, leaf_size: int = 8):
     """(order, node boxes (N, 2, 3), children (N, 2), leaf ranges (N, 2)) of triangles
     given by their corners (T, 3, 3); a leaf has children (-1, -1) and holds the triangles
     order[start:end]; an inner node has an empty range."""
@@ -54,7 +54,7 @@ def build_tree(corners: np.ndarray, leaf_size: int = 8):
 
 
 @njit(cache=True, inline="always")
-def _box_distance_squared(boxes, node, y0, y1, y2):
+def _BoxDistanceSquared(boxes, node, y0, y1, y2):
     total = 0.0
     gap = max(boxes[node, 0, 0] - y0, y0 - boxes[node, 1, 0], 0.0)
     total += gap * gap
@@ -65,7 +65,7 @@ def _box_distance_squared(boxes, node, y0, y1, y2):
 
 
 @njit(cache=True, inline="always")
-def _closest_on_triangle(corners, t, p0, p1, p2):
+def _ClosestOnTriangle(corners, t, p0, p1, p2):
     """(q0, q1, q2, kind, which) of triangle t; scalars only (no allocation per triangle)."""
     a0, a1, a2 = corners[t, 0, 0], corners[t, 0, 1], corners[t, 0, 2]
     b0, b1, b2 = corners[t, 1, 0], corners[t, 1, 1], corners[t, 1, 2]
@@ -107,7 +107,7 @@ def _closest_on_triangle(corners, t, p0, p1, p2):
 
 
 @njit(cache=True)
-def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest):
+def _Nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest):
     """(facet, distance, triangle, kind, which) nearest p; writes the closest point."""
     stack = np.empty(_STACK, dtype=np.int64)
     stack[0], top = 0, 1
@@ -116,13 +116,13 @@ def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest)
         top -= 1
         node = stack[top]
         reach = best + tie
-        if _box_distance_squared(boxes, node, p[0], p[1], p[2]) > reach * reach:
+        if _BoxDistanceSquared(boxes, node, p[0], p[1], p[2]) > reach * reach:
             continue
         left, right = children[node, 0], children[node, 1]
         if left < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
                 t = order[position]
-                q0, q1, q2, kind, which = _closest_on_triangle(corners, t, p[0], p[1], p[2])
+                q0, q1, q2, kind, which = _ClosestOnTriangle(corners, t, p[0], p[1], p[2])
                 distance = math.sqrt((p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2)
                 facet = facet_of[t]
                 if distance < best - tie or (distance <= best + tie and facet < best_facet):
@@ -131,8 +131,8 @@ def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest)
                     best, best_triangle, best_kind, best_which = distance, t, kind, which
                     closest[0], closest[1], closest[2] = q0, q1, q2
             continue
-        near_left = _box_distance_squared(boxes, left, p[0], p[1], p[2])
-        near_right = _box_distance_squared(boxes, right, p[0], p[1], p[2])
+        near_left = _BoxDistanceSquared(boxes, left, p[0], p[1], p[2])
+        near_right = _BoxDistanceSquared(boxes, right, p[0], p[1], p[2])
         if near_left <= near_right:  # the nearer child is popped first
             stack[top], stack[top + 1] = right, left
         else:
@@ -141,7 +141,7 @@ def _nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest)
     return best_facet, best, best_triangle, best_kind, best_which
 
 
-def pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, vertex_normals):
+def Pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, vertex_normals):
     """The index as two flat arrays (one float64, one int64): a compiled call unboxes each
     argument at a cost (about 0.3 us an array), so a query passes two, not thirteen."""
     order, boxes, children, ranges = tree
@@ -156,7 +156,7 @@ def pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, ver
 
 
 @njit(cache=True, inline="always")
-def _unpack(floats, ints):
+def _Unpack(floats, ints):
     t, n, k = ints[0], ints[1], ints[2]
     corners = floats[: 9 * t].reshape((t, 3, 3))
     at = 9 * t
@@ -182,14 +182,14 @@ def _unpack(floats, ints):
 
 
 @njit(cache=True)
-def _answer(p, floats, ints, tie, q):
+def _Answer(p, floats, ints, tie, q):
     """(facet, signed distance) of one point; writes its closest point into q. A point that
     is not finite gives facet -1."""
     if not (np.isfinite(p[0]) and np.isfinite(p[1]) and np.isfinite(p[2])):
         return -1, np.nan
     (corners, boxes, triangle_normals, edge_normals, vertex_normals, order, children,
-     ranges, facet_of, triangles) = _unpack(floats, ints)  # fmt: skip
-    facet, distance, t, kind, which = _nearest(
+     ranges, facet_of, triangles) = _Unpack(floats, ints)  # fmt: skip
+    facet, distance, t, kind, which = _Nearest(
         p, corners, order, boxes, children, ranges, facet_of, tie, q
     )
     if kind == _VERTEX:
@@ -203,34 +203,34 @@ def _answer(p, floats, ints, tie, q):
 
 
 @njit(cache=True)
-def query_point(point, floats, ints, tie, closest):
+def QueryPoint(point, floats, ints, tie, closest):
     """Nearest facet and signed distance of one point (3,); its closest point into closest."""
-    return _answer(point, floats, ints, tie, closest)
+    return _Answer(point, floats, ints, tie, closest)
 
 
 @njit(cache=True, parallel=True)
-def query_points(points, floats, ints, tie, facets, signed, closest):
+def QueryPoints(points, floats, ints, tie, facets, signed, closest):
     """Nearest facet, signed distance (pseudo-normal sign) and closest point per point."""
     for n in prange(len(points)):
-        facets[n], signed[n] = _answer(points[n], floats, ints, tie, closest[n])
+        facets[n], signed[n] = _Answer(points[n], floats, ints, tie, closest[n])
 
 
 @njit(cache=True)
-def triangles_within(p, radius, floats, ints, out):
+def TrianglesWithin(p, radius, floats, ints, out):
     """The triangles within ``radius`` of p (closed) into ``out``; returns how many (a
     count above len(out) means out was too short: call again with a longer one)."""
-    corners, boxes, _, _, _, order, children, ranges, _, _ = _unpack(floats, ints)
+    corners, boxes, _, _, _, order, children, ranges, _, _ = _Unpack(floats, ints)
     stack = np.empty(_STACK, dtype=np.int64)
     stack[0], top, count = 0, 1, 0
     while top > 0:
         top -= 1
         node = stack[top]
-        if _box_distance_squared(boxes, node, p[0], p[1], p[2]) > radius * radius:
+        if _BoxDistanceSquared(boxes, node, p[0], p[1], p[2]) > radius * radius:
             continue
         if children[node, 0] < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
                 t = order[position]
-                q0, q1, q2, _, _ = _closest_on_triangle(corners, t, p[0], p[1], p[2])
+                q0, q1, q2, _, _ = _ClosestOnTriangle(corners, t, p[0], p[1], p[2])
                 if (p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2 <= radius * radius:
                     if count < len(out):
                         out[count] = t

@@ -24,8 +24,8 @@ used as a solid, a solid whose triangles face inward, and a solid of several she
 overlap.
 
 Queries go through a compiled bounding-box tree of the triangles (`_mesh_kernels`: exact
-branch and bound, Ericson's point-triangle closest point); `brute_force_distance` and
-`winding_numbers` are the independent checks over every triangle.
+branch and bound, Ericson's point-triangle closest point); `BruteForceDistance` and
+`WindingNumbers` are the independent checks over every triangle.
 """
 
 from pathlib import Path
@@ -59,11 +59,11 @@ class NearestAnswer(NamedTuple):
     closest: np.ndarray
 
 
-def _fail_mesh(name: str, message: str) -> None:
+def _FailMesh(name: str, message: str) -> None:
     raise PolytopeError(f"mesh {name}: {message}")
 
 
-def weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
+def Weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
     """Merge vertices closer than ``tolerance`` (CAD exporters split them at seams)."""
     pairs = cKDTree(vertices).query_pairs(tolerance, output_type="ndarray")
     if len(pairs) == 0:
@@ -75,7 +75,7 @@ def weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
     return vertices[first], new[triangles].astype(np.int64)
 
 
-def brute_force_distance(vertices, triangles, point) -> np.ndarray:
+def BruteForceDistance(vertices, triangles, point) -> np.ndarray:
     """The distance from one point (3,) to every triangle (T,), computed otherwise than the
     compiled index (`_mesh_kernels`): the plane's foot when it falls inside the triangle, else the
     nearest of the three edges (each a clamped segment projection)."""
@@ -97,7 +97,7 @@ def brute_force_distance(vertices, triangles, point) -> np.ndarray:
     return best
 
 
-def winding_numbers(vertices, triangles, points) -> np.ndarray:
+def WindingNumbers(vertices, triangles, points) -> np.ndarray:
     """The generalized winding number of a closed mesh around points (N, 3): 1 inside, 0
     outside (Van Oosterom and Strackee's solid angles over 4 pi), to check containment."""
     result = np.empty(len(points))
@@ -119,7 +119,7 @@ def winding_numbers(vertices, triangles, points) -> np.ndarray:
 class MeshPart:
     """A triangle-mesh part with planar facets, convex and concave ridges, and exact queries.
 
-    Build one with `MeshPart.from_file` or `MeshPart(vertices, triangles)`.
+    Build one with `MeshPart.FromFile` or `MeshPart(vertices, triangles)`.
 
     Attributes (read-only)
     ----------------------
@@ -143,13 +143,13 @@ class MeshPart:
         vertices = as_finite_array(vertices, "vertices", (None, 3))
         triangles = np.ascontiguousarray(triangles, dtype=np.int64)
         if triangles.ndim != 2 or triangles.shape[1] != 3 or len(triangles) == 0:
-            _fail_mesh(name, f"triangles must have shape (T, 3), T >= 1, got {triangles.shape}")
+            _FailMesh(name, f"triangles must have shape (T, 3), T >= 1, got {triangles.shape}")
         if triangles.min() < 0 or triangles.max() >= len(vertices):
-            _fail_mesh(name, "a triangle names a vertex that does not exist")
+            _FailMesh(name, "a triangle names a vertex that does not exist")
         size = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
         if size == 0.0:
-            _fail_mesh(name, "all its vertices are equal")
-        vertices, triangles = weld(vertices, triangles, 1e-9 * size)
+            _FailMesh(name, "all its vertices are equal")
+        vertices, triangles = Weld(vertices, triangles, 1e-9 * size)
         used = np.unique(triangles)
         new = np.full(len(vertices), -1, dtype=np.int64)
         new[used] = np.arange(len(used))
@@ -163,7 +163,7 @@ class MeshPart:
         degenerate = np.flatnonzero(double_area <= 2.0 * DEGENERATE_TOLERANCE * size**2)
         if len(degenerate):
             t = int(degenerate[0])
-            _fail_mesh(
+            _FailMesh(
                 name,
                 f"{len(degenerate)} degenerate triangles (zero area or repeated corners), "
                 f"e.g. triangle {t} with corners {vertices[triangles[t]].tolist()}",
@@ -182,7 +182,7 @@ class MeshPart:
         counts = np.diff(np.concatenate([starts, [len(key)]]))
         if np.any(counts > 2):
             e = order[starts[np.argmax(counts > 2)]]
-            _fail_mesh(
+            _FailMesh(
                 name,
                 f"{int(np.sum(counts > 2))} non-manifold edges (three or more triangles on one "
                 f"edge), e.g. the edge between {vertices[head[e]].tolist()} and "
@@ -195,7 +195,7 @@ class MeshPart:
         same_direction = head[first] == head[second]
         if np.any(same_direction):
             e = first[np.argmax(same_direction)]
-            _fail_mesh(
+            _FailMesh(
                 name,
                 f"{int(np.sum(same_direction))} edges join inconsistently oriented triangles "
                 f"(both run the edge the same way), e.g. triangles {e // 3} and "
@@ -206,7 +206,7 @@ class MeshPart:
         self._is_solid = not boundary.any()
         if solid and not self._is_solid:
             e = int(np.argmax(boundary))
-            _fail_mesh(
+            _FailMesh(
                 name,
                 f"has holes: {int(boundary.sum())} boundary edges (one triangle each), e.g. "
                 f"the edge between {vertices[head[e]].tolist()} and "
@@ -216,7 +216,7 @@ class MeshPart:
         if self._is_solid:
             volume = float(np.sum(np.einsum("ij,ij->i", a, np.cross(b, c)))) / 6.0
             if volume <= 0.0:
-                _fail_mesh(name, f"its triangles face inward (enclosed volume {volume:.3g})")
+                _FailMesh(name, f"its triangles face inward (enclosed volume {volume:.3g})")
             self._volume = volume
         else:
             self._volume = float("nan")
@@ -285,7 +285,7 @@ class MeshPart:
         )[0]
 
         if self._is_solid and self._num_components > 1:
-            self._check_shells_apart()
+            self._CheckShellsApart()
 
         # Pseudo-normals of edges (per half-edge) and vertices (angle-weighted).
         n = self._triangle_normals
@@ -304,23 +304,23 @@ class MeshPart:
             np.add.at(vertex_normal, triangles[:, k], angle[:, None] * n)
         self._vertex_normals = vertex_normal
         self._corners = np.ascontiguousarray(np.stack(corners, axis=1))  # (T, 3 corners, 3)
-        self._tree = kernels.build_tree(self._corners)
-        self._floats, self._ints = kernels.pack(
+        self._tree = kernels.BuildTree(self._corners)
+        self._floats, self._ints = kernels.Pack(
             self._corners, self._tree, self._triangle_facet, self._triangles,
             self._triangle_normals, self._edge_normals, self._vertex_normals,
         )  # fmt: skip
         self._convex = None
 
-    def _check_shells_apart(self) -> None:
+    def _CheckShellsApart(self) -> None:
         """A solid of several closed shells (a hollow part, separate bodies) is fine; shells
         that overlap (a union never merged by a boolean, common in collision meshes) are
         not: their inner sheets are no surface and the pseudo-normal sign fails there. A
         vertex of a shell lies on it (winding number 1/2), so more than 1/2 + 1/4 means it is
         inside another shell. Costs a winding number per vertex (only with several shells)."""
-        winding = winding_numbers(self._vertices, self._triangles, self._vertices)
+        winding = WindingNumbers(self._vertices, self._triangles, self._vertices)
         inside = np.flatnonzero(winding > 0.75)
         if len(inside):
-            _fail_mesh(
+            _FailMesh(
                 self._name,
                 f"its {self._num_components} shells overlap ({len(inside)} vertices of one "
                 f"lie inside another, e.g. {self._vertices[inside[0]].tolist()}): merge them "
@@ -328,7 +328,7 @@ class MeshPart:
             )
 
     @classmethod
-    def from_file(
+    def FromFile(
         cls,
         path: str | Path,
         merge_tolerance: float = 1e-6,
@@ -388,7 +388,7 @@ class MeshPart:
             self._convex = convex
         return self._convex
 
-    def convexity_problem(self) -> str:
+    def ConvexityProblem(self) -> str:
         """Why the part is not convex, in one sentence ("" when it is)."""
         if self.is_convex:
             return ""
@@ -405,11 +405,11 @@ class MeshPart:
             return f"it is not convex: {self._num_components} separate pieces"
         return "it is not convex: it does not fill its convex hull"
 
-    def triangles_of(self, facet: int) -> np.ndarray:
+    def TrianglesOf(self, facet: int) -> np.ndarray:
         """The triangles of a facet, ascending."""
         return np.flatnonzero(self._triangle_facet == facet)
 
-    def ridge_is_convex(self, i: int, j: int) -> bool:
+    def RidgeIsConvex(self, i: int, j: int) -> bool:
         """Whether the ridge between facets i and j is convex (PolytopeError: not adjacent)."""
         return bool(
             self._ridge_convex[graph.ridge_index(self._ridge_facets, self.num_facets, i, j)]
@@ -431,59 +431,59 @@ class MeshPart:
             return as_finite_array(array, "y", (3,))[None], True
         return as_finite_array(array, "y", (None, 3)), False
 
-    def query_many(self, points: np.ndarray) -> NearestAnswer:
+    def QueryMany(self, points: np.ndarray) -> NearestAnswer:
         """Nearest facet, signed distance (positive in front of the surface) and closest
         point for points (N, 3). The facet holds the closest point (ties within
         `TIE_TOLERANCE`: the lowest index)."""
         points, _ = self._points(points)
         facets = np.empty(len(points), dtype=np.int64)
         signed, closest = np.empty(len(points)), np.empty((len(points), 3))
-        kernels.query_points(
+        kernels.QueryPoints(
             points, self._floats, self._ints, TIE_TOLERANCE, facets, signed, closest
         )
         return NearestAnswer(facets, signed, closest)
 
-    def query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
+    def Query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
         """(nearest facet, signed distance, closest point) for one point (3,)."""
         if not (type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,)):
             y = self._points(y)[0][0]
         closest = np.empty(3)
-        facet, signed = kernels.query_point(y, self._floats, self._ints, TIE_TOLERANCE, closest)
+        facet, signed = kernels.QueryPoint(y, self._floats, self._ints, TIE_TOLERANCE, closest)
         if facet < 0:
             raise PolytopeError("y holds NaN or infinite values")
         return facet, signed, closest
 
-    def signed_distance(self, y: np.ndarray) -> float | np.ndarray:
+    def SignedDistance(self, y: np.ndarray) -> float | np.ndarray:
         """Distance to the surface, positive in front (outside a solid), negative behind."""
         if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
-            return self.query(y)[1]
+            return self.Query(y)[1]
         points, single = self._points(y)
         if single:
-            return self.query(points[0])[1]
-        return self.query_many(points).signed
+            return self.Query(points[0])[1]
+        return self.QueryMany(points).signed
 
     def distance_to_surface(self, y: np.ndarray) -> float | np.ndarray:
         """Distance (>= 0) from y to the surface."""
-        signed = self.signed_distance(y)
+        signed = self.SignedDistance(y)
         return abs(signed) if isinstance(signed, float) else np.abs(signed)
 
     def closest_point(self, y: np.ndarray) -> np.ndarray:
         """The point of the surface closest to y: (3,), or (N, 3)."""
         points, single = self._points(y)
-        return self.query(points[0])[2] if single else self.query_many(points).closest
+        return self.Query(points[0])[2] if single else self.QueryMany(points).closest
 
     def nearest_facet(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
         """As `Polytope.nearest_facet`: (facet, signed distance, closest point)."""
-        return self.query(y)
+        return self.Query(y)
 
     def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool | np.ndarray:
         """Whether the signed distance is <= tolerance (inside a solid, behind a surface)."""
         if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
-            return bool(self.query(y)[1] <= tolerance)
+            return bool(self.Query(y)[1] <= tolerance)
         points, single = self._points(y)
         if single:
-            return bool(self.query(points[0])[1] <= tolerance)
-        return self.query_many(points).signed <= tolerance
+            return bool(self.Query(points[0])[1] <= tolerance)
+        return self.QueryMany(points).signed <= tolerance
 
     def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
         """The facets with a triangle within ``radius`` of y (closed), ascending."""
@@ -492,9 +492,9 @@ class MeshPart:
             raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
         found, out = [], np.empty(64, dtype=np.int64)
         for point in points:
-            count = kernels.triangles_within(point, float(radius), self._floats, self._ints, out)
+            count = kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
             if count > len(out):
                 out = np.empty(2 * count, dtype=np.int64)
-                kernels.triangles_within(point, float(radius), self._floats, self._ints, out)
+                kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
             found.append(np.unique(self._triangle_facet[out[:count]]))
         return found[0] if single else found

@@ -194,15 +194,15 @@ class Polytope:
         ------
         PolytopeError
             The file is unreadable, the mesh is not a valid solid, or it is not convex (the
-            message names a concave ridge; `MeshPart.from_file` takes it as it is).
+            message names a concave ridge; `MeshPart.FromFile` takes it as it is).
         """
         if not convex_hull:
             from polystab_drake.geometry.mesh_part import MeshPart
 
-            part = MeshPart.from_file(path, merge_tolerance)
+            part = MeshPart.FromFile(path, merge_tolerance)
             if not part.is_convex:
                 raise PolytopeError(
-                    f"mesh {path}: {part.convexity_problem()}; a polytope is convex "
+                    f"mesh {path}: {part.ConvexityProblem()}; a polytope is convex "
                     "(convex_hull: true holds the hull of its vertices instead)"
                 )
         return cls.from_vertices(read_mesh_vertices(path), merge_tolerance)
