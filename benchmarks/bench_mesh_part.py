@@ -5,7 +5,8 @@ Run: ``python benchmarks/bench_mesh_part.py [--facets 100000] [--queries 2000]``
 The convex part is `Polytope.sphere(CENTRE, 0.05, n)`; the non-convex one is the same
 triangles with every vertex pushed radially by r = 0.05 (1 + 0.2 sin 5 theta sin 5 phi)
 (star-shaped, so still a closed manifold mesh; thousands of concave ridges), as a `MeshPart`.
-Queries: random points within 5 cm of the surface (half inside), one per call, timed with
+Queries: random points within 5 cm of the surface (half inside; a row within 5 mm), one per
+call, timed with
 ``time.perf_counter_ns`` each (median of the smallest of the passes, the machine is shared),
 and arrays of 20 000 points (time per point).
 """
@@ -34,11 +35,12 @@ def parts(facets: int) -> tuple[Polytope, MeshPart]:
     return convex, MeshPart(CENTRE + radius[:, None] * direction, triangles)
 
 
-def points(count: int, seed: int = 0) -> np.ndarray:
+def points(count: int, seed: int = 0, band: float = 0.05) -> np.ndarray:
+    """Random points within ``band`` of the unperturbed sphere, half inside."""
     rng = np.random.default_rng(seed)
     direction = rng.normal(size=(count, 3))
     direction /= np.linalg.norm(direction, axis=1)[:, None]
-    return CENTRE + (RADIUS + rng.uniform(-0.05, 0.05, count))[:, None] * direction
+    return CENTRE + (RADIUS + rng.uniform(-band, band, count))[:, None] * direction
 
 
 def median_us(call, queries: np.ndarray, passes: int) -> float:
@@ -79,7 +81,7 @@ def main() -> None:
     mesh.Query(queries[0]), mesh.QueryMany(array[:2]), mesh.facets_within(queries[0], 0.01)
     print(f"{mesh!r}; build s: convex {convex_build:.2f}, mesh {mesh_build:.2f}")
     rows = [
-        ("nearest facet, signed distance, closest point", convex.nearest_facet, mesh.query),
+        ("nearest facet, signed distance, closest point", convex.nearest_facet, mesh.Query),
         ("distance_to_surface", convex.distance_to_surface, mesh.distance_to_surface),
         ("contains", convex.contains, mesh.contains),
         ("facets_within(y, 0.01)", lambda y: convex.facets_within(y, 0.01),
@@ -90,6 +92,10 @@ def main() -> None:
         a = median_us(convex_call, queries, args.passes)
         b = median_us(mesh_call, queries, args.passes)
         print(f"| {name} | {a:.1f} | {b:.1f} | {b / a:.2f} |")
+    near = points(args.queries, seed=2, band=0.005)
+    a = median_us(convex.nearest_facet, near, args.passes)
+    b = median_us(mesh.Query, near, args.passes)
+    print(f"| nearest facet, points within 5 mm | {a:.1f} | {b:.1f} | {b / a:.2f} |")
     a = per_point_us(convex.distance_to_surface, array, args.passes)
     b = per_point_us(lambda y: mesh.QueryMany(y), array, args.passes)
     print(f"| array of 20 000, per point | {a:.2f} | {b:.2f} | {b / a:.2f} |")
