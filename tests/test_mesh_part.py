@@ -237,3 +237,21 @@ def test_a_real_cad_link_agrees_with_brute_force():
     clear = np.abs(answer.signed) > 1e-9
     np.testing.assert_array_equal((answer.signed < 0)[clear], (np.round(winding) == 1)[clear])
     assert 0 < np.count_nonzero(answer.signed < 0) < len(points)  # both sides sampled
+
+
+def test_a_hollow_solid_of_two_shells_is_one_part(tmp_path):
+    # A box [0, 0.3]^3 with a cavity [0.1, 0.2]^3: the inner shell faces the cavity.
+    outer = CUBE_CORNERS * 3.0 - 0.3
+    inner_faces = [tuple(f + 8 for f in face[::-1]) for face in CUBE_FACES]
+    path = WriteObj(
+        tmp_path / "hollow.obj", np.vstack([outer, CUBE_CORNERS]), CUBE_FACES + inner_faces
+    )
+    hollow = MeshPart.FromFile(path)
+    assert hollow.num_shells == 2 and hollow.num_facets == 12 and not hollow.is_convex
+    assert hollow.volume == pytest.approx(0.3**3 - 0.1**3, rel=1e-12)
+    assert int((~hollow.ridge_convex).sum()) == 12  # the cavity's edges, seen from the cavity
+    assert not hollow.contains(np.array([0.15, 0.15, 0.15]))  # in the cavity: outside
+    assert hollow.SignedDistance([0.15, 0.15, 0.15]) == pytest.approx(0.05)
+    assert hollow.contains(np.array([0.05, 0.15, 0.15]))  # in the wall
+    with pytest.raises(PolytopeError, match="not convex"):
+        Polytope.from_mesh(path)

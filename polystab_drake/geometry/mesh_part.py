@@ -312,19 +312,29 @@ class MeshPart:
         self._convex = None
 
     def _CheckShellsApart(self) -> None:
-        """A solid of several closed shells (a hollow part, separate bodies) is fine; shells
-        that overlap (a union never merged by a boolean, common in collision meshes) are
-        not: their inner sheets are no surface and the pseudo-normal sign fails there. A
-        vertex of a shell lies on it (winding number 1/2), so more than 1/2 + 1/4 means it is
-        inside another shell. Costs a winding number per vertex (only with several shells)."""
-        winding = WindingNumbers(self._vertices, self._triangles, self._vertices)
-        inside = np.flatnonzero(winding > 0.75)
-        if len(inside):
+        """A solid of several closed shells (a hollow part whose cavity shell faces inward,
+        separate bodies) is fine; shells that overlap (a union never merged by a boolean,
+        common in collision meshes) are not: their inner sheets are no surface and the
+        pseudo-normal sign fails there. The test: just in front of a triangle the mesh's
+        winding number must be 0, just behind it 1 (overlapping material reads 2 behind an
+        inner sheet, 1 in front). Costs two winding numbers per triangle (only with several
+        shells), on at most 4000 triangles (evenly spaced beyond)."""
+        count = len(self._triangles)
+        sample = np.unique(np.linspace(0, count - 1, min(count, 4000)).astype(np.int64))
+        corners = self._vertices[self._triangles[sample]]
+        centroid = corners.mean(axis=1)
+        step = 1e-6 * self._size * self._triangle_normals[sample]
+        winding = WindingNumbers(
+            self._vertices, self._triangles, np.vstack([centroid + step, centroid - step])
+        )
+        front, behind = winding[: len(sample)], winding[len(sample) :]
+        wrong = np.flatnonzero((np.abs(front) > 0.5) | (np.abs(behind - 1.0) > 0.5))
+        if len(wrong):
             _FailMesh(
                 self._name,
-                f"its {self._num_components} shells overlap ({len(inside)} vertices of one "
-                f"lie inside another, e.g. {self._vertices[inside[0]].tolist()}): merge them "
-                "with a boolean union, or take the convex hull (convex_hull: true)",
+                f"its {self._num_components} shells overlap (triangle {int(sample[wrong[0]])} "
+                f"lies inside another shell, at {np.round(centroid[wrong[0]], 6).tolist()}): "
+                "merge them with a boolean union, or take the convex hull (convex_hull: true)",
             )
 
     @classmethod
