@@ -255,3 +255,22 @@ def test_a_hollow_solid_of_two_shells_is_one_part(tmp_path):
     assert hollow.contains(np.array([0.05, 0.15, 0.15]))  # in the wall
     with pytest.raises(PolytopeError, match="not convex"):
         Polytope.from_mesh(path)
+
+
+def test_a_fine_convex_stl_in_float32_is_still_convex(tmp_path):
+    sphere = Polytope.sphere([0.3, 0.1, 0.2], 0.05, 4000)
+    triangles = np.array([sphere.facet_vertices(i) for i in range(sphere.num_facets)])
+    path = tmp_path / "sphere.stl"
+    path.write_bytes(
+        b"\0" * 80
+        + struct.pack("<I", len(triangles))
+        + b"".join(
+            struct.pack("<12fH", 0, 0, 0, *sphere.vertices[face].ravel(), 0) for face in triangles
+        )
+    )
+    part = MeshPart.FromFile(path)
+    assert part.is_convex, part.ConvexityProblem()
+    assert (
+        Polytope.from_mesh(path).num_facets
+        == Polytope.from_mesh(path, convex_hull=True).num_facets
+    )

@@ -10,7 +10,8 @@ its triangle normals face. Either way:
 - A ridge is the set of triangle edges between two facets. It is convex when the material
   (the back side) is locally convex there, concave when the next facet rises in front of
   the surface: with n_i, n_j the facets' normals and e the edge direction in facet i's
-  counter-clockwise order, convex iff (n_i x n_j) . e > 0.
+  counter-clockwise order, convex iff (n_i x n_j) . e >= -merge_tolerance |e| (a ridge
+  flatter than the tolerance counts as convex).
 - The signed distance is the distance to the nearest triangle, positive on the front side
   (outside a solid): the sign is that of (y - q) . N at the closest point q, N the
   angle-weighted pseudo-normal of the feature holding q (a triangle's normal, the sum of an
@@ -263,8 +264,12 @@ class MeshPart:
         pair = fi * num_facets + fj
         keys, ridge_of = np.unique(pair, return_inverse=True)
         self._ridge_facets = np.stack([keys // num_facets, keys % num_facets], axis=1)
-        self._ridge_convex = np.bincount(ridge_of, turn, len(keys)) > 0.0
         length = np.linalg.norm(direction, axis=1)
+        # (n_i x n_j) . e = sin(angle) |e|: a ridge flatter than the merge tolerance (float32
+        # rounding of a convex STL) counts as convex, not as a concave notch.
+        self._ridge_convex = np.bincount(ridge_of, turn, len(keys)) >= -merge_tolerance * (
+            np.bincount(ridge_of, length, len(keys))
+        )
         middle = 0.5 * (vertices[tail[h]] + vertices[head[h]])
         self._ridge_midpoints = (
             np.stack(
