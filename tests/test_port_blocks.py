@@ -81,6 +81,10 @@ def _Variants():
         ),
     )
     yield "panda_cube_path_normal", "panda_cube_path_normal"
+    yield (
+        "plane_point (disturbance observer)",
+        dc.replace(plane, disturbance_observer=schema.DisturbanceObserver()),
+    )
 
 
 @pytest.fixture(scope="module")

@@ -147,8 +147,11 @@ SCHEMA_FILES = [
     Path(ps.__file__).parent / "parameters.py",
 ]
 NUMBER_TYPES = {"float", "list[float]", "list[list[float]]", "float | None", "list[float] | None"}
-# A unit in parentheses: "(m)", "(1/s^2, > 0)", "(N m s/rad)", "(degrees)", "(dimensionless)".
-UNIT = re.compile(r"\([^()]*?(?<![A-Za-z'])(m|s|rad|N|degrees|dimensionless|SI units)(?![A-Za-z])")
+# A unit in parentheses: "(m)", "(1/s^2, > 0)", "(N m s/rad)", "(degrees)", "(kg)",
+# "(dimensionless)".
+UNIT = re.compile(
+    r"\([^()]*?(?<![A-Za-z'])(m|s|rad|N|kg|degrees|dimensionless|SI units)(?![A-Za-z])"
+)
 
 
 def SchemaFields(files):

@@ -44,6 +44,7 @@ from .controllers import (
     TangentialSignals,
 )
 from .feedback import (
+    AddDisturbanceObserver,
     AddFeedbackLinearization,
     AddMeasurement,
     AddStatePredictor,
@@ -79,6 +80,8 @@ SIGNALS = {
     "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
     "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
     "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
+    "disturbance_estimate": "the disturbance observer's generalized disturbance torque "
+    "(N m, joint space; with disturbance_observer)",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -247,7 +250,9 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
     AddRedundantLaw(builder, scenario, linearization)
     if scenario.external_force is not None:
         AddExternalForce(builder, plant, arm_plant.arm, scenario.external_force, X_WT)
-    torque, actuation_signals = _AddActuation(builder, scenario, plant, linearization, held_torque)
+    torque, actuation_signals = _AddActuation(
+        builder, scenario, arm_plant, linearization, held_torque, measured_state
+    )
     signals.update(actuation_signals)
     signals.update(
         arm_state=plant.get_state_output_port(),
@@ -261,18 +266,28 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
 
 
 def _AddActuation(
-    builder, scenario, plant, linearization, held_torque
+    builder, scenario, arm_plant, linearization, held_torque, measured_state
 ) -> tuple[OutputPort, dict[str, OutputPort]]:
-    """The linearization's torque to the plant's actuation: held (`AddControlHold`), limited
-    (``torque_limits``) and through LuGre friction (``friction``). Returns the torque the
-    actuators apply and the logged signals (``commanded_torque``, ``friction_torque``)."""
+    """The linearization's torque to the plant's actuation: corrected by the disturbance
+    observer (``disturbance_observer``), held (`AddControlHold`), limited (``torque_limits``)
+    and through LuGre friction (``friction``). Returns the torque the actuators apply and the
+    logged signals (``commanded_torque``, ``friction_torque``, ``disturbance_estimate``)."""
+    plant = arm_plant.plant
     signals = {}
-    torque = AddControlHold(
-        builder, scenario, plant, linearization.get_torque_output_port(), held_torque
+    law_torque = linearization.get_torque_output_port()
+    observer = AddDisturbanceObserver(
+        builder, scenario, arm_plant.model, measured_state, law_torque
     )
+    if observer is not None:
+        law_torque = observer.get_torque_output_port()
+    torque = AddControlHold(builder, scenario, plant, law_torque, held_torque)
     if scenario.torque_limits:
         signals["commanded_torque"] = torque
         torque = AddTorqueLimits(builder, plant, torque)
+    if observer is not None:
+        # From the applied, limited torque: the estimate does not wind up at the limits.
+        builder.Connect(torque, observer.get_applied_torque_input_port())
+        signals["disturbance_estimate"] = observer.get_disturbance_estimate_output_port()
     actuation = torque
     if scenario.friction is not None:
         friction = PerturbedFriction(

@@ -16,6 +16,7 @@ from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from polystab_drake import scenarios as schema
 from polystab_drake.geometry import Polytope
 from polystab_drake.scenarios import Scenario
+from polystab_drake.systems.disturbance_observer import JointDisturbanceObserver
 from polystab_drake.systems.end_effector_position import EndEffectorPosition
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
@@ -137,3 +138,31 @@ def AddTrueEndEffector(builder: DiagramBuilder, plant, arm, X_WT) -> OutputPort:
     )
     builder.Connect(plant.get_state_output_port(), system.get_arm_state_input_port())
     return system.get_end_effector_position_output_port()
+
+
+def AddDisturbanceObserver(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    model,
+    state: OutputPort,
+    commanded_torque: OutputPort,
+) -> JointDisturbanceObserver | None:
+    """With ``disturbance_observer``, a `JointDisturbanceObserver` (``disturbance_observer``)
+    on the controller's model, reading the controller's measured `state` (not the state
+    predictor's) and the law's `commanded_torque`; None without. The caller connects its
+    ``torque`` output to the hold and the actuators' torque to its ``applied_torque``."""
+    config = scenario.disturbance_observer
+    if config is None:
+        return None
+    observer = builder.AddNamedSystem(
+        "disturbance_observer",
+        JointDisturbanceObserver(
+            model,
+            config.bandwidth,
+            scenario.control_period,
+            initial_velocities=np.asarray(scenario.initial_velocities, dtype=float),
+        ),
+    )
+    builder.Connect(state, observer.get_arm_state_input_port())
+    builder.Connect(commanded_torque, observer.get_commanded_torque_input_port())
+    return observer

@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.geometry import Cylinder, SceneGraph, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation, ZeroOrderHold
 
@@ -69,8 +70,11 @@ def AddArmPlant(
     model = model_arm = None
     if HasInertiaError(scenario.uncertainty):
         model, model_arm = nominal if nominal is not None else MakeControllerModel(scenario)
-        perturbation = InertiaPerturbation(scenario.uncertainty, MovingLinkNames(model, model_arm))
-    arm = _LoadArm(plant, scenario, perturbation)
+        if HasLinkInertiaError(scenario.uncertainty):
+            perturbation = InertiaPerturbation(
+                scenario.uncertainty, MovingLinkNames(model, model_arm)
+            )
+    arm = _LoadArm(plant, scenario, perturbation, simulated=True)
     if scenario.tool_orientation is not None:
         AddToolAxisGeometry(plant, arm, scenario.tool_orientation.axis)
     plant.Finalize()
@@ -118,10 +122,35 @@ def AddToolAxisGeometry(plant: MultibodyPlant, arm: ArmModel, axis) -> None:
 
 def HasInertiaError(uncertainty) -> bool:
     """Whether `uncertainty` (an ``Uncertainty`` or None) changes a link's mass or centre of
-    mass (a perfect model builds the arm exactly as without one)."""
+    mass, or adds a tool the controller does not know (a perfect model builds the arm exactly
+    as without one)."""
     if uncertainty is None:
         return False
+    return HasLinkInertiaError(uncertainty) or uncertainty.payload_mass > 0
+
+
+def HasLinkInertiaError(uncertainty) -> bool:
+    """Whether `uncertainty` changes a link's mass or centre of mass (a model file rewrite)."""
     return bool(np.any(np.asarray(uncertainty.mass) != 0) or np.any(np.asarray(uncertainty.com)))
+
+
+def PayloadInertia(mass: float, center_of_mass, inertia=None) -> SpatialInertia:
+    """A tool's spatial inertia about the end-effector frame's origin, its axes: `mass` (kg)
+    at `center_of_mass` (m) with the rotational `inertia` [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]
+    about the centre of mass (kg m^2; None or zeros: a point mass)."""
+    p = np.asarray(center_of_mass, dtype=float)
+    if inertia is None or not np.any(inertia):
+        inertia = [0.0] * 6  # a point mass
+    return SpatialInertia.MakeFromCentralInertia(
+        float(mass), p, RotationalInertia(*(float(value) for value in inertia))
+    )
+
+
+def AddPayload(plant: MultibodyPlant, arm: ArmModel, name: str, inertia: SpatialInertia) -> None:
+    """Welds a rigid body of `inertia` (about the end-effector frame's origin) to the arm's
+    end-effector frame (before Finalize): it adds no state, only mass to the last link."""
+    body = plant.AddRigidBody(name, arm.model_instance, inertia)
+    plant.WeldFrames(arm.end_effector_frame, body.body_frame(), RigidTransform())
 
 
 def MovingLinkNames(plant: MultibodyPlant, arm: ArmModel) -> list[str]:
@@ -153,7 +182,32 @@ def InertiaPerturbation(uncertainty, link_names: list[str]) -> dict:
     }
 
 
-def _LoadArm(plant: MultibodyPlant, scenario: Scenario, inertia_perturbation=None) -> ArmModel:
+def _LoadArm(
+    plant: MultibodyPlant, scenario: Scenario, inertia_perturbation=None, simulated=False
+) -> ArmModel:
+    """The scenario's arm in `plant` with its known `payload`; the `simulated` arm also
+    carries the tool of `uncertainty.payload_mass`, which the controller does not know."""
+    arm = _LoadArmFile(plant, scenario, inertia_perturbation)
+    payload = scenario.payload
+    if payload is not None and payload.mass > 0:
+        AddPayload(
+            plant,
+            arm,
+            "payload",
+            PayloadInertia(payload.mass, payload.center_of_mass, payload.inertia),
+        )
+    uncertainty = scenario.uncertainty
+    if simulated and uncertainty is not None and uncertainty.payload_mass > 0:
+        AddPayload(
+            plant,
+            arm,
+            "unknown_payload",
+            PayloadInertia(uncertainty.payload_mass, uncertainty.payload_center_of_mass),
+        )
+    return arm
+
+
+def _LoadArmFile(plant: MultibodyPlant, scenario: Scenario, inertia_perturbation=None) -> ArmModel:
     config = scenario.arm
     pose = config.base_pose
     X_WB = RigidTransform(RollPitchYaw(np.radians(pose.rpy_degrees)), pose.translation)

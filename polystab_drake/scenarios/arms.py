@@ -61,6 +61,21 @@ ArmConfig = Union[Urdf, Sdf]  # noqa: UP007 (yaml_load_typed reads typing.Union 
 
 
 @dc.dataclass
+class Payload:
+    """A tool the user knows of (spray gun, spindle, camera), rigidly on the end-effector's
+    body: in the controller's model and in the simulated arm (docs/observer.md)."""
+
+    mass: float = 0.0
+    """The tool's mass (kg, >= 0)."""
+    center_of_mass: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Its centre of mass, [x, y, z] in the end-effector frame (m)."""
+    inertia: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    """Its rotational inertia about the centre of mass, end-effector frame axes, as
+    [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (kg m^2); all zero: a point mass, else positive definite
+    with the triangle inequality (Ixx + Iyy >= Izz, ...)."""
+
+
+@dc.dataclass
 class ExternalForce:
     """A force on the end-effector point during [start, end) (fig. 5.28's push), unknown to
     the controller."""
@@ -122,3 +137,9 @@ class Uncertainty:
     """Measurement delay between the plant's state and the controller (s), rounded to whole
     control periods (log periods if continuous); a non-zero delay is at least one period.
     0: none."""
+    payload_mass: float = 0.0
+    """A tool the controller does not know, in the simulated arm only (kg, >= 0): a point
+    mass on the end-effector's body (in a sweep, drawn uniformly in [0, value]); 0: none."""
+    payload_center_of_mass: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """That tool's centre of mass, [x, y, z] in the end-effector frame (m) (in a sweep, a
+    radius: drawn uniformly within the ball of that radius about the frame's origin)."""

@@ -321,3 +321,16 @@ class FixedDirection:
 
 
 ToolOrientationConfig = Union[NormalToFacet, FixedDirection]  # noqa: UP007
+
+
+@dc.dataclass
+class DisturbanceObserver:
+    """A joint-space disturbance observer (docs/observer.md): after the linearization every
+    channel is y'' = v + d, d lumping the model's errors (link masses, a tool, friction, the
+    hold); it estimates the generalized disturbance torque from the measured velocities and
+    the applied (limited) torque, and subtracts the estimate from the torque, so every channel
+    the law linearizes (transversal, tangential, redundant, tool axis) is corrected at once."""
+
+    bandwidth: float = 20.0
+    """The estimate's bandwidth (rad/s, > 0): its error decays as exp(-bandwidth t); with
+    sampled control below the Nyquist rate pi / control_period."""

@@ -8,12 +8,14 @@ from polystab_drake.scenarios.arms import (
     ArmConfig,
     ExternalForce,
     JointFriction,
+    Payload,
     Uncertainty,
     Urdf,
 )
 from polystab_drake.scenarios.laws import (
     PD,
     DampedMotion,
+    DisturbanceObserver,
     FacetSelection,
     RedundancyConfig,
     TangentialConfig,
@@ -118,6 +120,13 @@ class Scenario:
     uncertainty: Uncertainty | None = None
     """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
     and delay differ from the controller's model; None: a perfect model."""
+    payload: Payload | None = None
+    """A tool the user knows of on the end-effector's body, in the controller's model and the
+    simulated arm; None: none (`uncertainty.payload_mass` adds one the controller does not
+    know)."""
+    disturbance_observer: DisturbanceObserver | None = None
+    """Estimate the lumped disturbance of every linearized channel in joint space and
+    subtract it from the torque (docs/observer.md); None: the laws as designed."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths ("" for
     data: the working directory)."""

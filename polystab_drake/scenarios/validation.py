@@ -18,6 +18,7 @@ from polystab_drake.scenarios.arms import (
     OUR_ARM_JOINTS,
     IsOurArm,
     JointFriction,
+    Payload,
     Uncertainty,
     Urdf,
 )
@@ -28,6 +29,7 @@ from polystab_drake.scenarios.laws import (
     PID,
     Circle,
     DampedMotion,
+    DisturbanceObserver,
     FixedDirection,
     LyapunovRedesign,
     NormalToFacet,
@@ -112,6 +114,8 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateRedundant(check, scenario.redundant)
     _ValidateToolOrientation(check, scenario)
     _ValidateSampledData(check, scenario)
+    _ValidatePayload(check, "payload", scenario.payload)
+    _ValidateDisturbanceObserver(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
     elif scenario.initial_positions is not None:
@@ -446,6 +450,67 @@ def _ValidateUncertainty(check: Checker, scenario: Scenario) -> None:
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         check.Fail("uncertainty.noise_seed", f"must be an integer >= 0, got {seed!r}")
     check.Nonnegative("uncertainty.delay", uncertainty.delay)
+    check.Nonnegative("uncertainty.payload_mass", uncertainty.payload_mass)
+    check.Vector("uncertainty.payload_center_of_mass", uncertainty.payload_center_of_mass, 3)
+
+
+def _ValidatePayload(check: Checker, key: str, payload) -> None:
+    """A physical rigid body: mass >= 0, the rotational inertia about the centre of mass all
+    zero (a point mass) or positive definite with the triangle inequality."""
+    if payload is None:
+        return
+    if not isinstance(payload, Payload):
+        check.Fail(key, f"must be a Payload, got {type(payload).__name__}")
+    check.Nonnegative(f"{key}.mass", payload.mass)
+    check.Vector(f"{key}.center_of_mass", payload.center_of_mass, 3)
+    inertia = check.Vector(f"{key}.inertia", payload.inertia, 6)
+    if not np.any(inertia):
+        return
+    moments = inertia[:3]
+    matrix = np.diag(moments)
+    matrix[0, 1] = matrix[1, 0] = inertia[3]
+    matrix[0, 2] = matrix[2, 0] = inertia[4]
+    matrix[1, 2] = matrix[2, 1] = inertia[5]
+    eigenvalues = np.linalg.eigvalsh(matrix)
+    if not eigenvalues[0] > 0:
+        check.Fail(
+            f"{key}.inertia",
+            f"not positive definite (principal moments {np.round(eigenvalues, 9).tolist()} "
+            "kg m^2): [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the centre of mass",
+        )
+    total = eigenvalues.sum()
+    if np.any(2 * eigenvalues > total * (1 + 1e-12)):
+        check.Fail(
+            f"{key}.inertia",
+            f"violates the triangle inequality (principal moments "
+            f"{np.round(eigenvalues, 9).tolist()} kg m^2: each at most the sum of the others)",
+        )
+
+
+def ObserverBandwidthLimit(control_period: float) -> float:
+    """The largest observer bandwidth a zero-order hold of `control_period` supports (rad/s):
+    the Nyquist rate pi / T (docs/observer.md); inf in continuous time."""
+    return np.pi / control_period if control_period > 0 else np.inf
+
+
+def _ValidateDisturbanceObserver(check: Checker, scenario: Scenario) -> None:
+    observer = scenario.disturbance_observer
+    if observer is None:
+        return
+    if not isinstance(observer, DisturbanceObserver):
+        check.Fail(
+            "disturbance_observer",
+            f"must be a DisturbanceObserver, got {type(observer).__name__}",
+        )
+    bandwidth = check.Positive("disturbance_observer.bandwidth", observer.bandwidth)
+    limit = ObserverBandwidthLimit(scenario.control_period)
+    if not bandwidth < limit:
+        check.Fail(
+            "disturbance_observer.bandwidth",
+            f"{bandwidth:g} rad/s is at or above what the {scenario.control_period:g} s hold "
+            f"supports: the Nyquist rate pi / control_period = {limit:.4g} rad/s "
+            "(docs/observer.md)",
+        )
 
 
 def _ValidateUncertaintyForArm(check: Checker, uncertainty, num_joints: int) -> None:

@@ -15,14 +15,24 @@ from polystab_drake.scenarios import Scenario, ScenarioError
 
 from .fields import CheckNumber
 
-UNCERTAINTY_KEYS = ("mass", "com", "friction", "position_noise", "velocity_noise", "delay")
+UNCERTAINTY_KEYS = (
+    "mass",
+    "com",
+    "friction",
+    "position_noise",
+    "velocity_noise",
+    "delay",
+    "payload_mass",
+    "payload_center_of_mass",
+)
 """The keys of a sweep's `uncertainty` ranges (the fields of `scenarios.Uncertainty`)."""
 
 
 def CheckRanges(where: str, ranges: dict, scenario: Scenario) -> dict:
-    """A sweep's `uncertainty` as key -> (low, high): a number r is [-r, r] (``delay``:
-    [0, r]); ``position_noise`` and ``velocity_noise`` are a fixed standard deviation
-    (low = high).
+    """A sweep's `uncertainty` as key -> (low, high): a number r is [-r, r] (``delay`` and
+    ``payload_mass``: [0, r]; ``payload_center_of_mass``: a radius, (0, r), the centre of
+    mass drawn within the ball of radius r); ``position_noise`` and ``velocity_noise`` are a
+    fixed standard deviation (low = high).
 
     Raises:
         ScenarioError: naming ``uncertainty.<key>``.
@@ -36,6 +46,12 @@ def CheckRanges(where: str, ranges: dict, scenario: Scenario) -> dict:
                 f"{where}: uncertainty.{key}: unknown (use {', '.join(UNCERTAINTY_KEYS)})"
             )
         name = f"uncertainty.{key}"
+        if key == "payload_center_of_mass":
+            radius = CheckNumber(where, name, value)
+            if radius < 0:
+                raise ScenarioError(f"{where}: {name}: a radius must be >= 0, got {radius}")
+            result[key] = (0.0, radius)
+            continue
         if key in ("position_noise", "velocity_noise"):
             std = CheckNumber(where, name, value)
             if std < 0:
@@ -50,12 +66,12 @@ def CheckRanges(where: str, ranges: dict, scenario: Scenario) -> dict:
             half = CheckNumber(where, name, value)
             if half < 0:
                 raise ScenarioError(f"{where}: {name}: must be >= 0, got {half}")
-            low, high = (0.0, half) if key == "delay" else (-half, half)
+            low, high = (0.0, half) if key in ("delay", "payload_mass") else (-half, half)
         if not low <= high:
             raise ScenarioError(f"{where}: {name}: needs low <= high, got [{low}, {high}]")
         if key in ("mass", "friction") and not low > -1:
             raise ScenarioError(f"{where}: {name}: relative errors must be > -1, got {low}")
-        if key == "delay" and low < 0:
+        if key in ("delay", "payload_mass") and low < 0:
             raise ScenarioError(f"{where}: {name}: must be >= 0, got {low}")
         if key == "friction" and scenario.friction is None and (low, high) != (0.0, 0.0):
             raise ScenarioError(f"{where}: {name}: the scenario has no friction")
@@ -98,6 +114,12 @@ def DrawUncertainty(sweep, sample: int, num_links: int):
     friction = rng.uniform(*ranges.get("friction", (0.0, 0.0)), size=num_links)
     delay = float(rng.uniform(*ranges.get("delay", (0.0, 0.0))))
     noise_seed = int(rng.integers(2**31))
+    # Drawn after the others, so a sweep without a tool keeps its draws.
+    payload_mass = float(rng.uniform(*ranges.get("payload_mass", (0.0, 0.0))))
+    radius = ranges.get("payload_center_of_mass", (0.0, 0.0))[1]
+    direction = rng.standard_normal(3)
+    direction /= np.linalg.norm(direction)
+    payload_com = radius * rng.uniform() ** (1.0 / 3.0) * direction  # uniform in the ball
     uncertainty = schema.Uncertainty(
         mass=mass.tolist(),
         com=com.tolist(),
@@ -106,6 +128,8 @@ def DrawUncertainty(sweep, sample: int, num_links: int):
         velocity_noise=ranges.get("velocity_noise", (0.0, 0.0))[0],
         noise_seed=noise_seed,
         delay=delay,
+        payload_mass=payload_mass,
+        payload_center_of_mass=payload_com.tolist(),
     )
     drawn = {}
     if "mass" in ranges:
@@ -118,6 +142,11 @@ def DrawUncertainty(sweep, sample: int, num_links: int):
         drawn.update({f"friction[{k}]": float(f) for k, f in enumerate(friction)})
     if "delay" in ranges:
         drawn["delay"] = delay
+    if "payload_mass" in ranges:
+        drawn["payload_mass"] = payload_mass
+    if "payload_center_of_mass" in ranges:
+        for axis, c in zip("xyz", payload_com, strict=True):
+            drawn[f"payload_center_of_mass.{axis}"] = float(c)
     if uncertainty.position_noise > 0 or uncertainty.velocity_noise > 0:
         drawn["noise_seed"] = noise_seed
     return uncertainty, drawn
