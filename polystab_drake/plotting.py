@@ -106,8 +106,8 @@ def _TangentialTarget(log):
 
 def PlotRun(log, path: str | Path | None = None):
     """Distance to the surface, transversal states, tangential states, the path or tracking
-    error, the friction torque (friction runs), the tool axis's angle (tool_orientation) and
-    the torques vs time.
+    error, the friction torque (friction runs), the tool axis's angle (tool_orientation), the
+    disturbance observer's estimate (disturbance_observer) and the torques vs time.
 
     Returns the matplotlib figure; with `path`, also writes it (PNG, PDF, ...).
     """
@@ -122,8 +122,9 @@ def PlotRun(log, path: str | Path | None = None):
     tracking = log.tracking_error is not None
     friction = log.friction_torque is not None
     tool = log.tool_angle_error is not None
+    estimate = log.signals.get("disturbance_estimate")
     extra = following or tracking
-    rows = 4 + int(extra) + int(friction) + int(tool)
+    rows = 4 + int(extra) + int(friction) + int(tool) + int(estimate is not None)
     fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True)
     if following:
         # Across facets (fig. 5.7): the distance to the selected facet's plane, xi1.
@@ -188,6 +189,11 @@ def PlotRun(log, path: str | Path | None = None):
         axes[row].set_ylim(bottom=max(1e-4, axes[row].get_ylim()[0]))
         _LogAxis(axes[row])
         axes[row].set_ylabel("tool axis\nangle [deg]")
+        row += 1
+    if estimate is not None:  # the joint-space disturbance torque (docs/observer.md)
+        for j in range(estimate.shape[1]):
+            axes[row].plot(t, estimate[:, j], label=f"joint {j + 1}")
+        axes[row].set_ylabel("disturbance\nestimate [N m]")
         row += 1
     effort = axes[-1]
     for j in range(log.torque.shape[1]):

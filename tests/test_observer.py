@@ -19,7 +19,10 @@ from polystab_drake.scenarios import (
     Uncertainty,
 )
 from polystab_drake.scenarios.validation import ObserverBandwidthLimit, ValidateScenario
-from polystab_drake.systems.disturbance_observer import JointDisturbanceObserver
+from polystab_drake.systems.disturbance_observer import (
+    JointDisturbanceObserver,
+    SampledChannelLoop,
+)
 
 OBSERVER = DisturbanceObserver(bandwidth=20.0)
 PAYLOAD_FILE = "panda_cube_top_payload.yaml"
@@ -180,3 +183,32 @@ def test_payload_file_loads_with_its_variants(diagrams_dir):
     assert with_observer.disturbance_observer == OBSERVER
     assert without.disturbance_observer is None
     assert with_observer.uncertainty.payload_mass == without.uncertainty.payload_mass == 1.0
+
+
+def SpectralRadius(bandwidth, period, plant_gain=1.0, delay=0):
+    A, _ = SampledChannelLoop(bandwidth, period, 9.0, 6.0, plant_gain, delay)
+    return np.max(np.abs(np.linalg.eigvals(A)))
+
+
+@pytest.mark.parametrize("period", [0.01, 0.001])
+def test_sampled_channel_loop_is_stable_below_the_limit(period):
+    """docs/observer.md (O4): exact or +-20 % model, with or without the delay, stable for
+    every bandwidth below pi / T; a model 2x the arm loses stability below 2 pi / T."""
+    limit = ObserverBandwidthLimit(period)
+    for bandwidth in np.linspace(1.0, 0.999 * limit, 40):
+        for gain in (1 / 1.2, 1.0, 1 / 0.8):
+            for delay in (0, 1):
+                assert SpectralRadius(bandwidth, period, gain, delay) < 1.0
+    assert SpectralRadius(2.0 * limit, period, plant_gain=2.0) > 1.0
+    # the observer's pole is exp(-w T), separate from the PD's held poles
+    eigenvalues = np.linalg.eigvals(SampledChannelLoop(20.0, period, 9.0, 6.0)[0])
+    assert np.min(np.abs(eigenvalues - np.exp(-20.0 * period))) < 1e-9
+
+
+def test_plot_run_has_the_estimate_panel(plane_point):
+    from polystab_drake.plotting import PlotRun
+
+    log = ps.simulate(dc.replace(plane_point, disturbance_observer=OBSERVER), duration=0.2)
+    figure = PlotRun(log)
+    labels = [axis.get_ylabel() for axis in figure.axes]
+    assert "disturbance\nestimate [N m]" in labels

@@ -231,3 +231,45 @@ class JointDisturbanceObserver(LeafSystem):
     @property
     def period(self) -> float:
         return self._period
+
+
+def SampledChannelLoop(
+    bandwidth: float,
+    period: float,
+    kp: float,
+    kd: float,
+    plant_gain: float = 1.0,
+    delay: int = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of one linearized channel's discrete closed loop with the observer
+    (docs/observer.md, eq. (O4)): y'' = plant_gain u + d behind the hold of `period`, the PD
+    u = -kp y - kd ydot - d_hat, the estimate of eqs. (O1)-(O2) (bandwidth 0: none), the torque
+    applied `delay` (0 or 1) periods late; plant_gain 1 / (1 + mass error) is the model's
+    error along the channel. The state is (y, ydot, d_hat, ydot_(k-1), u applied over the
+    last period, u computed and not yet applied); B maps the measurement noise
+    (position, velocity) at the sample into it."""
+    a = 1.0 - np.exp(-bandwidth * period) if bandwidth > 0 else 0.0
+    T, g = period, plant_gain
+
+    def Step(state, noise):
+        y, ydot, estimate, ydot_previous, applied, pending = state
+        measured_y, measured_ydot = y + noise[0], ydot + noise[1]
+        residual = (measured_ydot - ydot_previous) / T - applied  # (O1) on one channel
+        estimate = estimate + a * (residual - estimate)  # (O2)
+        u = -kp * measured_y - kd * measured_ydot - estimate
+        acting = pending if delay else u
+        return np.array(
+            [
+                y + T * ydot + g * T * T / 2 * acting,
+                ydot + g * T * acting,
+                estimate,
+                measured_ydot,
+                acting,
+                u,
+            ]
+        )
+
+    zero = np.zeros(2)
+    A = np.column_stack([Step(column, zero) for column in np.eye(6)])
+    B = np.column_stack([Step(np.zeros(6), column) for column in np.eye(2)])
+    return A, B
