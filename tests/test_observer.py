@@ -212,3 +212,17 @@ def test_plot_run_has_the_estimate_panel(plane_point):
     figure = PlotRun(log)
     labels = [axis.get_ylabel() for axis in figure.axes]
     assert "disturbance\nestimate [N m]" in labels
+
+
+def test_sweep_draws_the_tool_in_its_ranges(diagrams_dir):
+    """Study b's draws: the tool's mass uniform in [0, 1] kg, its centre of mass in the 5 cm
+    ball; the link masses drawn as without a tool (the tool is drawn after them)."""
+    sweep = ps.LoadSweep(filename=diagrams_dir / "sweeps" / "observer_panda_cube_path.yaml")
+    runs = [run for run in sweep.runs if run.grid["variant"] == "observer"]
+    masses = np.array([run.scenario.uncertainty.payload_mass for run in runs])
+    radii = [np.linalg.norm(run.scenario.uncertainty.payload_center_of_mass) for run in runs]
+    assert len(runs) == 200 and 0.0 <= masses.min() and masses.max() <= 1.0
+    assert masses.std() == pytest.approx(1 / np.sqrt(12), rel=0.15)
+    assert max(radii) <= 0.05 and np.median(radii) == pytest.approx(0.05 * 0.5 ** (1 / 3), rel=0.1)
+    pd_runs = [run for run in sweep.runs if run.grid["variant"] == "thesis_pd"]
+    assert pd_runs[3].scenario.uncertainty == runs[3].scenario.uncertainty  # paired draws
