@@ -7,7 +7,8 @@
 #                 integrals, no redesign);
 # - pid_redesign: cube_path_friction_on as shipped (PID 108 / 216 / 18 + Lyapunov redesign,
 #                 nested PID + redesign, speed integral);
-# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s).
+# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
+# - observer_fast: the same at 60 rad/s.
 #
 #   polystab sweep diagrams/sweeps/observer_cube_path_friction.yaml --workers 1 \
 #       --out observer_cube_path_friction.parquet --plot observer_cube_path_friction.png
@@ -15,7 +16,7 @@ scenario: ../cube_path_friction.yaml
 scenario_name: cube_path_friction_on
 duration: 10.0
 grid:
-  variant: [thesis_pd, pid_redesign, observer]
+  variant: [thesis_pd, pid_redesign, observer, observer_fast]
 variants:
   thesis_pd:
     computation_delay: 1
@@ -28,6 +29,11 @@ variants:
     transversal: !PD {kp: 108.0, kd: 18.0}
     tangential: !PathFollowing {ki: 0.0, ki_speed: 0.0, redesign_bound: 0.0}
     disturbance_observer: {bandwidth: 20.0}
+  observer_fast:
+    computation_delay: 1
+    transversal: !PD {kp: 108.0, kd: 18.0}
+    tangential: !PathFollowing {ki: 0.0, ki_speed: 0.0, redesign_bound: 0.0}
+    disturbance_observer: {bandwidth: 60.0}
 samples: 200
 seed: 21
 uncertainty:

@@ -4,14 +4,15 @@
 # inertia within +-20 % of the URDF. The same draws under
 # - thesis_pd:    panda_cube_path as shipped (transversal PD 9 / 6, nested PD 9 / 6 / 6);
 # - pid_redesign: transversal PID 9 / 12 / 6 + Lyapunov redesign, nested PID + redesign;
-# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s).
+# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
+# - observer_fast: the same at 60 rad/s.
 #
 #   polystab sweep diagrams/sweeps/observer_panda_cube_path.yaml --workers 1 \
 #       --out observer_panda_cube_path.parquet --plot observer_panda_cube_path.png
 scenario: ../panda_cube_path.yaml
 duration: 10.0
 grid:
-  variant: [thesis_pd, pid_redesign, observer]
+  variant: [thesis_pd, pid_redesign, observer, observer_fast]
 variants:
   thesis_pd: {}
   pid_redesign:
@@ -32,6 +33,8 @@ variants:
       redesign_boundary_layer: 0.01
   observer:
     disturbance_observer: {bandwidth: 20.0}
+  observer_fast:
+    disturbance_observer: {bandwidth: 60.0}
 samples: 200
 seed: 21
 uncertainty:

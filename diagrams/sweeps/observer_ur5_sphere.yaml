@@ -4,14 +4,15 @@
 # The same draws under
 # - thesis_pd:    as shipped (transversal PD 9 / 6, damping 1);
 # - pid_redesign: transversal PID 9 / 12 / 6 + Lyapunov redesign;
-# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s).
+# - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
+# - observer_fast: the same at 60 rad/s.
 #
 #   polystab sweep diagrams/sweeps/observer_ur5_sphere.yaml --workers 1 \
 #       --out observer_ur5_sphere.parquet --plot observer_ur5_sphere.png
 scenario: ../ur5_sphere_damped_12000.yaml
 duration: 10.0
 grid:
-  variant: [thesis_pd, pid_redesign, observer]
+  variant: [thesis_pd, pid_redesign, observer, observer_fast]
 variants:
   thesis_pd: {}
   pid_redesign:
@@ -25,6 +26,8 @@ variants:
       reset_on_facet_switch: true
   observer:
     disturbance_observer: {bandwidth: 20.0}
+  observer_fast:
+    disturbance_observer: {bandwidth: 60.0}
 samples: 200
 seed: 21
 uncertainty:
