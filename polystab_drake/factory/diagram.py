@@ -44,6 +44,7 @@ from .controllers import (
     TangentialSignals,
 )
 from .feedback import (
+    AddDisturbanceObserver,
     AddFeedbackLinearization,
     AddMeasurement,
     AddStatePredictor,
@@ -79,6 +80,8 @@ SIGNALS = {
     "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
     "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
     "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
+    "disturbance_estimate": "the disturbance observer's generalized disturbance torque "
+    "(N m, joint space; with disturbance_observer)",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -259,9 +262,10 @@ def _AddControlLoop(
     torque, actuation_signals = _AddActuation(
         builder,
         scenario,
-        arm_plant.model if plant is None else plant,
+        arm_plant,
         linearization,
         held_torque,
+        measured_state,
         connect=driver_state is None,
     )
     signals.update(actuation_signals)
@@ -277,20 +281,30 @@ def _AddControlLoop(
 
 
 def _AddActuation(
-    builder, scenario, plant, linearization, held_torque, connect: bool = True
+    builder, scenario, arm_plant, linearization, held_torque, measured_state, connect=True
 ) -> tuple[OutputPort, dict[str, OutputPort]]:
-    """The linearization's torque to the plant's actuation: held (`AddControlHold`), limited
-    (``torque_limits``) and through LuGre friction (``friction``). Returns the torque the
-    actuators apply and the logged signals (``commanded_torque``, ``friction_torque``).
-    Without `connect` (an LCM driver: `plant` is the controller's model) the limited torque
-    is returned unconnected, the command to send."""
+    """The linearization's torque to the plant's actuation: corrected by the disturbance
+    observer (``disturbance_observer``), held (`AddControlHold`), limited (``torque_limits``)
+    and through LuGre friction (``friction``). Returns the torque the actuators apply and the
+    logged signals (``commanded_torque``, ``friction_torque``, ``disturbance_estimate``).
+    Without `connect` (an LCM driver: no plant in the diagram, the controller's model sizes
+    the systems) the limited torque is returned unconnected, the command to send."""
+    plant = arm_plant.model if arm_plant.plant is None else arm_plant.plant
     signals = {}
-    torque = AddControlHold(
-        builder, scenario, plant, linearization.get_torque_output_port(), held_torque
+    law_torque = linearization.get_torque_output_port()
+    observer = AddDisturbanceObserver(
+        builder, scenario, arm_plant.model, measured_state, law_torque
     )
+    if observer is not None:
+        law_torque = observer.get_torque_output_port()
+    torque = AddControlHold(builder, scenario, plant, law_torque, held_torque)
     if scenario.torque_limits:
         signals["commanded_torque"] = torque
         torque = AddTorqueLimits(builder, plant, torque)
+    if observer is not None:
+        # From the applied, limited torque: the estimate does not wind up at the limits.
+        builder.Connect(torque, observer.get_applied_torque_input_port())
+        signals["disturbance_estimate"] = observer.get_disturbance_estimate_output_port()
     if not connect:
         return torque, signals
     actuation = torque

@@ -8,6 +8,7 @@ from polystab_drake.scenarios.arms import (
     ArmConfig,
     ExternalForce,
     JointFriction,
+    Payload,
     Uncertainty,
     Urdf,
 )
@@ -15,6 +16,7 @@ from polystab_drake.scenarios.drivers import DriverConfig, Simulated
 from polystab_drake.scenarios.laws import (
     PD,
     DampedMotion,
+    DisturbanceObserver,
     FacetSelection,
     RedundancyConfig,
     TangentialConfig,
@@ -123,6 +125,13 @@ class Scenario:
     """Who moves the arm: ``!Simulated {}`` (the plant in the same diagram), or a real arm's
     LCM driver, ``!PandaLcm {...}`` or ``!IiwaLcm {...}`` (``polystab hardware``,
     docs/hardware.md)."""
+    payload: Payload | None = None
+    """A tool the user knows of on the end-effector's body, in the controller's model and the
+    simulated arm; None: none (`uncertainty.payload_mass` adds one the controller does not
+    know)."""
+    disturbance_observer: DisturbanceObserver | None = None
+    """Estimate the lumped disturbance of every linearized channel in joint space and
+    subtract it from the torque (docs/observer.md); None: the laws as designed."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths ("" for
     data: the working directory)."""
