@@ -85,6 +85,8 @@ def _Variants():
         "plane_point (disturbance observer)",
         dc.replace(plane, disturbance_observer=schema.DisturbanceObserver()),
     )
+    # The simulated arm behind an LCM driver (polystab sim-driver), on memq.
+    yield "plane_point (simulated driver)", dc.replace(plane, driver=schema.PandaLcm())
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +101,14 @@ def built_systems():
         try:
             if isinstance(scenario, str):
                 scenario = ps.LoadScenario(filename=scenario)
-            built = BuildPolytopeStabilization(scenario, meshcat if k == 0 else None)
+            if isinstance(scenario.driver, schema.Simulated):
+                built = BuildPolytopeStabilization(scenario, meshcat if k == 0 else None)
+            else:
+                from pydrake.lcm import DrakeLcm
+
+                from polystab_drake.factory.drivers import BuildSimulatedDriver
+
+                built = BuildSimulatedDriver(scenario, DrakeLcm("memq://"))
         except ScenarioError:  # an arm of example-robot-data, not installed
             continue
         for system in built.diagram.GetSystems():
