@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import time as wall_clock
 from pathlib import Path
 
@@ -78,6 +79,40 @@ class SimulationLog:
         normals = -self.polytope.normals[np.asarray(self.facet, dtype=int)]
         cosine = np.clip(np.einsum("ij,ij->i", normals, self.tool_axis), -1.0, 1.0)
         return np.arccos(cosine)
+
+    @functools.cached_property
+    def paint(self):
+        """The paint the run left (`polystab_drake.painting.Deposit`, computed on first use
+        from the log; None without `spray`): per grid cell, over the region the statistics
+        are on (docs/painting.md)."""
+        from polystab_drake.painting import LogDeposit
+
+        return LogDeposit(self)
+
+    @property
+    def thickness(self) -> np.ndarray | None:
+        """(C,) the paint thickness (m) on each cell of `paint.grid`; None without `spray`."""
+        return None if self.paint is None else self.paint.thickness
+
+    def coverage(self, min_fraction: float = 0.9) -> float:
+        """The area fraction of the painted region's interior with at least `min_fraction`
+        of its mean thickness (docs/painting.md)."""
+        return self._Paint().Coverage(min_fraction)
+
+    @property
+    def thickness_cv(self) -> float:
+        """The thickness's coefficient of variation over the painted region's interior."""
+        return self._Paint().ThicknessCV()
+
+    @property
+    def overspray_fraction(self) -> float:
+        """The fraction of the sprayed paint that missed the painted region's facets."""
+        return self._Paint().overspray_fraction
+
+    def _Paint(self):
+        if self.paint is None:
+            raise ValueError(f"{self.scenario.name}: the scenario has no spray")
+        return self.paint
 
     @property
     def realtime_rate(self) -> float:

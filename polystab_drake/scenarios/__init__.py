@@ -71,6 +71,7 @@ from polystab_drake.scenarios.loading import (
     ShippedScenarioNames,
     TemplateNamesInFile,
 )
+from polystab_drake.scenarios.painting import Beta, FootprintConfig, Gaussian, Spray
 from polystab_drake.scenarios.parts import (
     Auto,
     Box,
@@ -108,12 +109,15 @@ __all__ = [
     "SCENARIO_SUFFIXES",
     "ArmConfig",
     "Auto",
+    "Beta",
     "Box",
     "Circle",
     "DampedMotion",
     "ExternalForce",
     "FacetSelection",
     "FixedDirection",
+    "FootprintConfig",
+    "Gaussian",
     "Halfspaces",
     "IsOurArm",
     "JointFriction",
@@ -143,6 +147,7 @@ __all__ = [
     "ShippedScenarioNames",
     "SimulatorSettings",
     "Sphere",
+    "Spray",
     "SurfacePathConfig",
     "TangentialConfig",
     "TaskFrame",

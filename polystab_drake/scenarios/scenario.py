@@ -20,6 +20,7 @@ from polystab_drake.scenarios.laws import (
     ToolOrientationConfig,
     TransversalConfig,
 )
+from polystab_drake.scenarios.painting import Spray
 from polystab_drake.scenarios.parts import Box, PolytopeConfig, TaskFrame, TaskFrameConfig
 
 
@@ -118,6 +119,9 @@ class Scenario:
     uncertainty: Uncertainty | None = None
     """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
     and delay differ from the controller's model; None: a perfect model."""
+    spray: Spray | None = None
+    """A spray gun on the tool: the paint the run leaves is computed from its log
+    (`SimulationLog.thickness`, docs/painting.md); None: no paint."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths ("" for
     data: the working directory)."""

@@ -38,6 +38,7 @@ from polystab_drake.scenarios.laws import (
     SelectedJoints,
     Tracking,
 )
+from polystab_drake.scenarios.painting import Beta, Gaussian, Spray
 from polystab_drake.scenarios.parts import (
     Auto,
     Box,
@@ -112,6 +113,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateRedundant(check, scenario.redundant)
     _ValidateToolOrientation(check, scenario)
     _ValidateSampledData(check, scenario)
+    _ValidateSpray(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
     elif scenario.initial_positions is not None:
@@ -360,6 +362,33 @@ def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenari
             f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
             "entry for every joint",
         )
+
+
+def _ValidateSpray(check: Checker, scenario: Scenario) -> None:
+    spray = scenario.spray
+    if spray is None:
+        return
+    if not isinstance(spray, Spray):
+        check.Fail("spray", f"unknown kind {type(spray).__name__}")
+    footprint = spray.footprint
+    if isinstance(footprint, Gaussian):
+        check.Positive("spray.footprint.sigma", footprint.sigma)
+    elif isinstance(footprint, Beta):
+        check.Positive("spray.footprint.radius", footprint.radius)
+        check.Number("spray.footprint.beta", footprint.beta, low=1.0)
+    else:
+        check.Fail("spray.footprint", f"unknown kind {type(footprint).__name__}")
+    check.Positive("spray.flow", spray.flow)
+    distance = check.Positive("spray.distance", spray.distance)
+    standoff = float(getattr(scenario, "standoff", 0.0) or 0.0)
+    if standoff > distance:
+        check.Fail("spray.distance", f"must be >= the standoff {standoff:g}, got {distance:g}")
+    start = check.Nonnegative("spray.start_time", spray.start_time)
+    end = check.Number("spray.end_time", spray.end_time, allow_inf=True)
+    if not end > start:
+        check.Fail("spray.end_time", f"must be > start_time {start:g}, got {end:g}")
+    if spray.cell_size is not None:
+        check.Positive("spray.cell_size", spray.cell_size)
 
 
 def _ValidateSampledData(check: Checker, scenario: Scenario) -> None:

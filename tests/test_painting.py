@@ -1,0 +1,182 @@
+"""Painting (docs/painting.md): the paint grid, the deposit the spray leaves, and what it is
+judged by.
+
+Numbers the model predicts: a static spray normal to a face leaves the footprint itself
+(peak beta / (pi R^2) per unit flow and time, the whole flow on the part); twice as far, a
+footprint twice as wide and a quarter as high; tilted by theta, cos(theta) at its centre;
+a straight pass at speed v leaves flow / v times the footprint's line integral.
+"""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+import pytest
+
+import polystab_drake as ps
+from polystab_drake import painting
+from polystab_drake.painting import _kernels
+
+CUBE = ps.Polytope.box([0.0, 0.0, 0.0], [0.1, 0.1, 0.1])
+TOP = int(np.argmax(CUBE.normals[:, 2]))
+GRID = painting.MakePaintGrid(CUBE, 0.001)
+BETA = painting.SprayModel(_kernels.BETA, 0.02, 2.0, 1.0e-6, 0.1)
+CENTRE = np.array([0.05, 0.05, 0.1])
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+def Static(spray, point, axis, behind, seconds=1.0, samples=10):
+    """The thickness of a spray held still for `seconds`."""
+    return painting.ComputeThickness(
+        GRID, CUBE, spray, np.tile(point, (samples, 1)), np.tile(axis, (samples, 1)),
+        np.full(samples, TOP), np.full(samples, seconds / samples), behind,
+    )  # fmt: skip
+
+
+def AtCentre(thickness, point=CENTRE):
+    return thickness[np.argmin(np.linalg.norm(GRID.centers - point, axis=1))]
+
+
+def test_the_grid_tiles_every_facet_with_small_cells():
+    assert GRID.areas.sum() == pytest.approx(0.06, rel=1e-12)
+    np.testing.assert_allclose(np.bincount(GRID.facets, GRID.areas), CUBE.facet_areas, rtol=1e-12)
+    edges = np.linalg.norm(GRID.triangles - np.roll(GRID.triangles, 1, axis=1), axis=2)
+    assert edges.max() <= 0.001 + 1e-12
+    # Every centre lies on its facet's plane.
+    planes = np.einsum("ij,ij->i", CUBE.normals[GRID.facets], GRID.centers)
+    np.testing.assert_allclose(planes + CUBE.offsets[GRID.facets], 0.0, atol=1e-12)
+
+
+def test_a_static_normal_spray_leaves_the_footprint_and_the_whole_flow():
+    thickness = Static(BETA, CENTRE, DOWN, behind=0.1)
+    assert np.sum(thickness * GRID.areas) == pytest.approx(1.0e-6, rel=1e-4)
+    assert AtCentre(thickness) == pytest.approx(1.0e-6 * 2 / (math.pi * 0.02**2), rel=2e-3)
+    # Half the radius out: (1 - 1/4) of the peak (the parabola).
+    assert AtCentre(thickness, CENTRE + [0.01, 0, 0]) == pytest.approx(
+        0.75 * AtCentre(thickness), rel=2e-2
+    )
+    assert np.all(thickness[GRID.facets != TOP] == 0.0)  # the sides are outside the cone
+
+
+def test_twice_as_far_the_footprint_is_twice_as_wide_and_a_quarter_as_high():
+    near = Static(BETA, CENTRE, DOWN, behind=0.05)
+    far = Static(BETA, CENTRE, DOWN, behind=0.1)
+    near_model = dc.replace(BETA, reference_distance=0.05)
+    near = Static(near_model, CENTRE, DOWN, behind=0.05)
+    far = Static(near_model, CENTRE, DOWN, behind=0.1)
+    assert AtCentre(far) == pytest.approx(AtCentre(near) / 4, rel=3e-3)
+    radius = lambda t: np.max(np.linalg.norm(GRID.centers[t > 0] - CENTRE, axis=1))  # noqa: E731
+    assert radius(far) == pytest.approx(2 * radius(near), abs=0.002)
+    assert np.sum(far * GRID.areas) == pytest.approx(1.0e-6, rel=1e-3)
+
+
+def test_a_tilted_spray_leaves_cos_theta_at_its_centre_and_the_whole_flow():
+    theta = math.radians(30.0)
+    axis = np.array([math.sin(theta), 0.0, -math.cos(theta)])
+    thickness = Static(BETA, CENTRE, axis, behind=0.1)
+    peak = 1.0e-6 * 2 / (math.pi * 0.02**2)
+    # (the nearest cell is up to 0.5 mm off the centre, where h varies by tan(theta))
+    assert AtCentre(thickness) == pytest.approx(peak * math.cos(theta), rel=1e-2)
+    assert np.sum(thickness * GRID.areas) == pytest.approx(1.0e-6, rel=1e-3)
+
+
+def test_a_gaussian_keeps_the_flow_and_its_peak():
+    gaussian = painting.SprayModel(_kernels.GAUSSIAN, 0.005, 0.0, 1.0e-6, 0.1)
+    thickness = Static(gaussian, CENTRE, DOWN, behind=0.1)
+    assert np.sum(thickness * GRID.areas) == pytest.approx(1.0e-6, rel=1e-3)
+    mass = 1 - math.exp(-8)
+    assert AtCentre(thickness) == pytest.approx(1e-6 / (2 * math.pi * 0.005**2 * mass), rel=1e-2)
+
+
+def test_nothing_lands_behind_the_nozzle_or_on_faces_turned_away():
+    assert np.all(Static(BETA, CENTRE, -DOWN, behind=0.1) == 0.0)  # sprayed up, away
+    # From beside the +x face, pointing at it: only that face is painted.
+    side = int(np.argmax(CUBE.normals[:, 0]))
+    thickness = painting.ComputeThickness(
+        GRID, CUBE, BETA, np.tile([0.1, 0.05, 0.05], (5, 1)), np.tile([-1.0, 0, 0], (5, 1)),
+        np.full(5, side), np.full(5, 0.2), 0.1,
+    )  # fmt: skip
+    assert set(np.unique(GRID.facets[thickness > 0])) == {side}
+
+
+def test_a_straight_pass_leaves_flow_over_speed_times_the_line_integral():
+    speed, samples = 0.02, 400
+    time = np.arange(samples) * 0.01  # 8 cm from x = 0.01 to 0.09
+    points = np.stack([0.01 + speed * time, np.full(samples, 0.05), np.full(samples, 0.1)], 1)
+    seconds = painting.SampleWeights(time, 0.0, math.inf)
+    thickness = painting.ComputeThickness(
+        GRID, CUBE, BETA, points, np.tile(DOWN, (samples, 1)), np.full(samples, TOP), seconds, 0.1
+    )
+    # On the line, away from its ends: flow / v * integral of f along x = 8 / (3 pi R).
+    expected = 1.0e-6 / speed * 8 / (3 * math.pi * 0.02)
+    assert AtCentre(thickness, [0.05, 0.05, 0.1]) == pytest.approx(expected, rel=5e-3)
+    # Half the radius across: the integral of the parabola at y, (1 - y^2/R^2)^(3/2).
+    assert AtCentre(thickness, [0.05, 0.06, 0.1]) == pytest.approx(expected * 0.75**1.5, rel=2e-2)
+
+
+def test_sample_weights_are_the_trapezoid_clipped_to_the_gun():
+    weights = painting.SampleWeights(np.arange(5) * 0.1, 0.1, 0.3)
+    np.testing.assert_allclose(weights, [0.0, 0.05, 0.1, 0.05, 0.0], atol=1e-15)
+    np.testing.assert_allclose(
+        painting.SampleWeights(np.arange(5) * 0.1, 0.0, math.inf), [0.05, 0.1, 0.1, 0.1, 0.05]
+    )
+
+
+def test_the_region_interior_keeps_one_border_from_its_free_edges():
+    interior = painting.RegionCells(CUBE, GRID, [TOP], 0.01)
+    centres = GRID.centers[interior]
+    assert np.all(GRID.facets[interior] == TOP)
+    assert centres[:, :2].min() >= 0.01 - 1e-3 and centres[:, :2].max() <= 0.09 + 1e-3
+    assert GRID.areas[interior].sum() == pytest.approx(0.08**2, rel=0.05)
+    # The whole closed part has no border.
+    assert painting.RegionCells(CUBE, GRID, range(6), 0.01).all()
+
+
+def test_statistics_of_a_uniform_coat():
+    thickness = np.where(GRID.facets == TOP, 2e-6, 0.0)
+    region = GRID.facets == TOP
+    deposit = painting.Deposit(GRID, thickness, 0.01**2 * 2e-6 * 100, region, np.array([TOP]))
+    assert deposit.Coverage(0.9) == 1.0
+    assert deposit.ThicknessCV() == pytest.approx(0.0, abs=1e-12)
+    assert deposit.MeanThickness() == pytest.approx(2e-6)
+    assert deposit.overspray_fraction == pytest.approx(0.0, abs=1e-12)
+
+
+# --- through the scenario and the log ---------------------------------------------------------
+def test_spray_config_errors_name_the_key(diagrams_dir):
+    base = ps.LoadScenario(filename=diagrams_dir / "plane_point.yaml")
+    for spray, key in [
+        (ps.scenarios.Spray(flow=0.0), "spray.flow"),
+        (ps.scenarios.Spray(footprint=ps.scenarios.Beta(radius=-1.0)), "spray.footprint.radius"),
+        (ps.scenarios.Spray(footprint=ps.scenarios.Beta(beta=0.5)), "spray.footprint.beta"),
+        (ps.scenarios.Spray(footprint=ps.scenarios.Gaussian(sigma=0)), "spray.footprint.sigma"),
+        (ps.scenarios.Spray(start_time=2.0, end_time=1.0), "spray.end_time"),
+        (ps.scenarios.Spray(cell_size=0.0), "spray.cell_size"),
+    ]:
+        with pytest.raises(ps.scenarios.ScenarioError, match=key.replace(".", r"\.")):
+            ps.scenarios.ValidateScenario(dc.replace(base, spray=spray))
+
+
+def test_spray_loads_from_yaml(diagrams_dir):
+    scenario = ps.LoadScenario(
+        filename=diagrams_dir / "plane_point.yaml",
+        data="spray: {footprint: !Gaussian {sigma: 0.004}, flow: 2.0e-6, distance: 0.05}",
+    )
+    assert scenario.spray == ps.scenarios.Spray(ps.scenarios.Gaussian(0.004), 2e-6, 0.05)
+
+
+def test_a_run_with_a_spray_reports_its_paint(diagrams_dir):
+    scenario = ps.LoadScenario(filename=diagrams_dir / "plane_point.yaml")
+    assert ps.simulate(dc.replace(scenario, duration=0.05)).thickness is None
+    spray = ps.scenarios.Spray(
+        footprint=ps.scenarios.Beta(radius=0.1), flow=1e-6, distance=0.2, start_time=2.0,
+        cell_size=0.02,  # the plane is a 2 m box: coarse cells
+    )  # fmt: skip
+    log = ps.simulate(dc.replace(scenario, duration=3.0, spray=spray))
+    assert log.thickness.shape == (log.paint.grid.num_cells,)
+    # The gun was open for the last second, the arm on the plane (y = -0.1), nearly still:
+    # a one-second footprint, all of it on the plane's facet.
+    assert log.paint.sprayed_volume == pytest.approx(1e-6, rel=1e-9)
+    assert log.paint.deposited_volume == pytest.approx(1e-6, rel=5e-3)  # 2 cm cells
+    assert log.overspray_fraction == pytest.approx(0.0, abs=5e-3)
+    assert 0.0 < log.coverage(0.9) < 1.0 and log.thickness_cv > 0
