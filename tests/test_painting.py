@@ -180,3 +180,55 @@ def test_a_run_with_a_spray_reports_its_paint(diagrams_dir):
     assert log.paint.deposited_volume == pytest.approx(1e-6, rel=5e-3)  # 2 cm cells
     assert log.overspray_fraction == pytest.approx(0.0, abs=5e-3)
     assert 0.0 < log.coverage(0.9) < 1.0 and log.thickness_cv > 0
+
+
+# --- the pass spacing -----------------------------------------------------------------------
+def test_a_pass_profile_is_the_footprints_line_integral():
+    # The parabola (beta 2): g(y) = 8 / (3 pi R) (1 - y^2 / R^2)^(3/2).
+    offsets = np.array([0.0, 0.01, 0.015])
+    expected = 8 / (3 * math.pi * 0.02) * (1 - (offsets / 0.02) ** 2) ** 1.5
+    np.testing.assert_allclose(painting.PassProfile(BETA, offsets), expected, rtol=1e-3)
+
+
+def test_the_spacing_is_the_widest_local_minimum_of_the_predicted_variation():
+    beta_15 = painting.SprayModel(_kernels.BETA, 0.01, 1.5, 1.0e-6, 0.05)
+    beta_2 = dc.replace(beta_15, shape=2.0)
+    # beta 1.5, whose pass profile is the parabola 1 - y^2/R^2: overlap 30 % (the literature's).
+    spacing = painting.OptimalSpacing(beta_15)
+    assert 1 - spacing / 0.02 == pytest.approx(0.30, abs=0.01)
+    assert painting.PredictedCV(beta_15, spacing) == pytest.approx(0.053, abs=0.002)
+    # beta 2 (a parabolic footprint): overlap 39 %, CV 2.7 %.
+    spacing = painting.OptimalSpacing(beta_2)
+    assert 1 - spacing / 0.02 == pytest.approx(0.392, abs=0.01)
+    assert painting.PredictedCV(beta_2, spacing) == pytest.approx(0.027, abs=0.002)
+    for offset in (-0.001, 0.001):  # a local minimum
+        assert painting.PredictedCV(beta_2, spacing + offset) > painting.PredictedCV(
+            beta_2, spacing
+        )
+    # A Gaussian has none: the widest spacing within 1 %, about 2 sigma.
+    gaussian = painting.SprayModel(_kernels.GAUSSIAN, 0.004, 0.0, 1.0e-6, 0.05)
+    assert painting.OptimalSpacing(gaussian) == pytest.approx(0.008, rel=0.02)
+
+
+def test_straight_passes_at_that_spacing_leave_the_predicted_variation():
+    # Passes across the cube's top at the beta-2 spacing, each overrunning the face by more
+    # than the footprint, at 5 cm/s: the interior's CV is the 1-D prediction.
+    spray = painting.SprayModel(_kernels.BETA, 0.01, 2.0, 1.0e-6, 0.05)
+    spacing = painting.OptimalSpacing(spray)
+    speed, period = 0.05, 0.002
+    rows = np.arange(-0.02, 0.12 + spacing, spacing)
+    x = np.arange(-0.015, 0.115, speed * period)
+    points = np.concatenate(
+        [np.stack([x, np.full_like(x, y), np.full_like(x, 0.1)], 1) for y in rows]
+    )
+    samples = len(points)
+    thickness = painting.ComputeThickness(
+        GRID, CUBE, spray, points, np.tile(DOWN, (samples, 1)), np.full(samples, TOP),
+        np.full(samples, period), 0.05,
+    )  # fmt: skip
+    region = painting.RegionCells(CUBE, GRID, [TOP], 0.02)
+    deposit = painting.Deposit(GRID, thickness, 0.0, region, np.array([TOP]))
+    predicted = painting.PredictedCV(spray, spacing)
+    assert deposit.ThicknessCV() == pytest.approx(predicted, abs=0.005)
+    assert deposit.MeanThickness() == pytest.approx(1.0e-6 / speed / spacing, rel=0.01)
+    assert deposit.Coverage(0.9) >= 0.99

@@ -10,6 +10,7 @@ from polystab_drake.painting.deposition import (
 )
 from polystab_drake.painting.grid import MakePaintGrid, PaintGrid
 from polystab_drake.painting.run import CellSize, LogDeposit, MakeSprayModel, ToolAxes
+from polystab_drake.painting.spacing import OptimalSpacing, PassProfile, PredictedCV
 
 __all__ = [
     "CellSize",
@@ -18,7 +19,10 @@ __all__ = [
     "LogDeposit",
     "MakePaintGrid",
     "MakeSprayModel",
+    "OptimalSpacing",
     "PaintGrid",
+    "PassProfile",
+    "PredictedCV",
     "RegionCells",
     "SampleWeights",
     "SprayModel",
