@@ -325,3 +325,111 @@ def PolylinePath(polytope, way_points, *, tolerance: float = SURFACE_TOLERANCE) 
         pieces.append(piece)
         arc += piece.length
     return SurfacePath(pieces)
+
+
+class CoursePiece:
+    """Straight segments joined by circular arcs on one facet, tangent where they meet (a
+    course with smooth turns: `painting.coverage`'s raster).
+
+    `elements` are ("line", start, end) and ("arc", center, radius, start, sweep) tuples in
+    travel order (task frame; `sweep` in rad, positive counter-clockwise about the facet's
+    outward normal). On the element nearest eta1, rho is the signed distance to it (positive
+    to the left of travel, seen from outside P) and varpi the arc length along the course; on
+    an arc both are the circle's (`CirclePiece`), with their Hessians.
+    """
+
+    def __init__(self, facet: int, elements, normal, start_arc_length: float = 0.0):
+        self.facet = int(facet)
+        self.normal = np.asarray(normal, dtype=float).reshape(3)
+        self.elements = []
+        arc = float(start_arc_length)
+        for element in elements:
+            if element[0] == "line":
+                start, end = (np.asarray(p, dtype=float) for p in element[1:])
+                length = float(np.linalg.norm(end - start))
+                self.elements.append(("line", start, end, arc))
+            else:
+                center, radius, start, sweep = element[1:]
+                center, start = np.asarray(center, dtype=float), np.asarray(start, dtype=float)
+                length = abs(float(sweep)) * float(radius)
+                self.elements.append(("arc", center, float(radius), start, float(sweep), arc))
+            arc += length
+        self.start_arc_length = float(start_arc_length)
+        self.length = arc - self.start_arc_length
+
+    def _Coordinates(self, element, eta, Q, handedness):
+        """(gap, PathCoordinates) of one element at eta."""
+        zero = np.zeros((2, 2))
+        if element[0] == "line":
+            _, start, end, arc0 = element
+            s, e = Q @ start, Q @ end
+            length = float(np.linalg.norm(e - s))
+            direction = (e - s) / length
+            left = handedness * np.array([-direction[1], direction[0]])
+            along = float(direction @ (eta - s))
+            clamped = min(max(along, 0.0), length)
+            gap = float(np.linalg.norm(eta - (s + clamped * direction)))
+            rho = float(left @ (eta - s))
+            return gap, PathCoordinates(rho, left, zero, arc0 + along, direction, zero)
+        _, center, radius, start, sweep, arc0 = element
+        c = Q @ center
+        u0 = Q @ start - c
+        d = eta - c
+        x, y = d
+        R2 = float(d @ d)
+        R = math.sqrt(R2)
+        if R < 1e-12:  # at the centre: the arc is `radius` away, never the nearest element
+            zero2 = np.zeros(2)
+            return radius, PathCoordinates(radius, zero2, zero, arc0, zero2, zero)
+        turn = math.copysign(1.0, sweep) * handedness  # +1: counter-clockwise in eta
+        angle = math.atan2(u0[0] * y - u0[1] * x, float(u0 @ d)) * turn  # along the travel
+        if angle < abs(sweep) / 2 - math.pi:  # nearer the end than the start: past it
+            angle += 2 * math.pi
+        within = 0.0 <= angle <= abs(sweep)
+        ends = (Q @ start, c + _Rotate(u0, turn * abs(sweep)))
+        gap = abs(R - radius) if within else min(float(np.linalg.norm(eta - p)) for p in ends)
+        # Turning left (counter-clockwise about the normal) the centre is on the left.
+        side = 1.0 if sweep > 0 else -1.0
+        rho = side * (radius - R)
+        rho_gradient = -side * d / R
+        rho_hessian = -side * (np.eye(2) - np.outer(d, d) / R2) / R
+        scale = turn * radius
+        varpi_gradient = scale * np.array([-y, x]) / R2
+        varpi_hessian = (
+            scale * np.array([[2 * x * y, y * y - x * x], [y * y - x * x, -2 * x * y]]) / R2**2
+        )
+        return gap, PathCoordinates(
+            rho, rho_gradient, rho_hessian, arc0 + radius * angle, varpi_gradient, varpi_hessian
+        )
+
+    def Evaluate(self, eta1, tangent_basis) -> PathCoordinates:
+        Q = np.asarray(tangent_basis, dtype=float).reshape(2, 3)
+        eta = np.asarray(eta1, dtype=float).reshape(2)
+        handedness = _Handedness(Q, self.normal)
+        best = None
+        for element in self.elements:
+            gap, coordinates = self._Coordinates(element, eta, Q, handedness)
+            if best is None or gap < best[0] - TIE_TOLERANCE:
+                best = (gap, coordinates)
+        return best[1]
+
+    def Sample(self, count: int = 0) -> np.ndarray:
+        """Points along the course (task frame), every arc in steps of at most 10 degrees."""
+        points = []
+        for element in self.elements:
+            if element[0] == "line":
+                points += [element[1], element[2]]
+            else:
+                _, center, radius, start, sweep, _ = element
+                steps = max(2, int(math.ceil(abs(sweep) / math.radians(10))) + 1)
+                u = start - center
+                v = np.cross(self.normal, u)
+                for angle in np.linspace(0.0, sweep, steps):
+                    points.append(center + math.cos(angle) * u + math.sin(angle) * v)
+        return np.asarray(points)
+
+
+def _Rotate(vector: np.ndarray, angle: float) -> np.ndarray:
+    """A 2-vector turned counter-clockwise by `angle`."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])

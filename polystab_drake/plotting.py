@@ -289,3 +289,56 @@ def PlotComparison(logs: dict, path: str | Path | None = None, title: str = ""):
         _Legend(ax)
     fig.suptitle(title)
     return _Finish(fig, path)
+
+
+def PlotThickness(log, path: str | Path | None = None, deposit=None):
+    """The paint a spray run left (docs/painting.md): the thickness map of the region's facets
+    (projected on the plane normal to their mean normal; the judged interior outlined by its
+    cells' extent), in micrometres. `deposit`: a `painting.Deposit` (default: `log.paint`).
+    Returns the figure; with `path`, also writes it."""
+    import matplotlib
+
+    if path is not None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    deposit = log.paint if deposit is None else deposit
+    if deposit is None:
+        raise ValueError(f"run {log.scenario.name!r} has no spray")
+    grid = deposit.grid
+    shown = np.isin(grid.facets, deposit.region_facets)
+    normal = log.polytope.normals[deposit.region_facets].mean(axis=0)
+    normal /= np.linalg.norm(normal)
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    u = np.cross(normal, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    corners = grid.triangles[shown]
+    flat = np.stack([corners @ u, corners @ v], axis=-1) * 1e3  # mm
+    values = deposit.thickness[shown] * 1e6  # um
+    fig, ax = plt.subplots(figsize=(7, 6))
+    cells = PolyCollection(flat, array=values, cmap="viridis", edgecolors="face", linewidths=0.1)
+    ax.add_collection(cells)
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    interior = grid.centers[deposit.region]
+    if len(interior):
+        a, b = interior @ u * 1e3, interior @ v * 1e3
+        ax.plot(
+            [a.min(), a.max(), a.max(), a.min(), a.min()],
+            [b.min(), b.min(), b.max(), b.max(), b.min()],
+            color="w", ls="--", lw=1.0, label="judged interior",
+        )  # fmt: skip
+        _Legend(ax)
+    fig.colorbar(cells, ax=ax, label="thickness [um]", shrink=0.8)
+    ax.set_xlabel("along the part [mm]")
+    ax.set_ylabel("across the part [mm]")
+    mean = deposit.MeanThickness() if deposit.region.any() else float("nan")
+    ax.set_title(
+        f"{log.scenario.name}: mean {mean * 1e6:.1f} um, coverage (90 %) "
+        f"{deposit.Coverage(0.9) * 100:.1f} %, CV {deposit.ThicknessCV() * 100:.1f} %"
+        if deposit.region.any() and mean > 0
+        else f"{log.scenario.name}: no paint on the interior yet"
+    )
+    return _Finish(fig, path)

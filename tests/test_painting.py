@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import polystab_drake as ps
-from polystab_drake import painting
+from polystab_drake import painting, scenarios
 from polystab_drake.painting import _kernels
 
 CUBE = ps.Polytope.box([0.0, 0.0, 0.0], [0.1, 0.1, 0.1])
@@ -146,15 +146,15 @@ def test_statistics_of_a_uniform_coat():
 def test_spray_config_errors_name_the_key(diagrams_dir):
     base = ps.LoadScenario(filename=diagrams_dir / "plane_point.yaml")
     for spray, key in [
-        (ps.scenarios.Spray(flow=0.0), "spray.flow"),
-        (ps.scenarios.Spray(footprint=ps.scenarios.Beta(radius=-1.0)), "spray.footprint.radius"),
-        (ps.scenarios.Spray(footprint=ps.scenarios.Beta(beta=0.5)), "spray.footprint.beta"),
-        (ps.scenarios.Spray(footprint=ps.scenarios.Gaussian(sigma=0)), "spray.footprint.sigma"),
-        (ps.scenarios.Spray(start_time=2.0, end_time=1.0), "spray.end_time"),
-        (ps.scenarios.Spray(cell_size=0.0), "spray.cell_size"),
+        (scenarios.Spray(flow=0.0), "spray.flow"),
+        (scenarios.Spray(footprint=scenarios.Beta(radius=-1.0)), "spray.footprint.radius"),
+        (scenarios.Spray(footprint=scenarios.Beta(beta=0.5)), "spray.footprint.beta"),
+        (scenarios.Spray(footprint=scenarios.Gaussian(sigma=0)), "spray.footprint.sigma"),
+        (scenarios.Spray(start_time=2.0, end_time=1.0), "spray.end_time"),
+        (scenarios.Spray(cell_size=0.0), "spray.cell_size"),
     ]:
-        with pytest.raises(ps.scenarios.ScenarioError, match=key.replace(".", r"\.")):
-            ps.scenarios.ValidateScenario(dc.replace(base, spray=spray))
+        with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
+            scenarios.ValidateScenario(dc.replace(base, spray=spray))
 
 
 def test_spray_loads_from_yaml(diagrams_dir):
@@ -162,14 +162,14 @@ def test_spray_loads_from_yaml(diagrams_dir):
         filename=diagrams_dir / "plane_point.yaml",
         data="spray: {footprint: !Gaussian {sigma: 0.004}, flow: 2.0e-6, distance: 0.05}",
     )
-    assert scenario.spray == ps.scenarios.Spray(ps.scenarios.Gaussian(0.004), 2e-6, 0.05)
+    assert scenario.spray == scenarios.Spray(scenarios.Gaussian(0.004), 2e-6, 0.05)
 
 
 def test_a_run_with_a_spray_reports_its_paint(diagrams_dir):
     scenario = ps.LoadScenario(filename=diagrams_dir / "plane_point.yaml")
     assert ps.simulate(dc.replace(scenario, duration=0.05)).thickness is None
-    spray = ps.scenarios.Spray(
-        footprint=ps.scenarios.Beta(radius=0.1), flow=1e-6, distance=0.2, start_time=2.0,
+    spray = scenarios.Spray(
+        footprint=scenarios.Beta(radius=0.1), flow=1e-6, distance=0.2, start_time=2.0,
         cell_size=0.02,  # the plane is a 2 m box: coarse cells
     )  # fmt: skip
     log = ps.simulate(dc.replace(scenario, duration=3.0, spray=spray))
@@ -232,3 +232,121 @@ def test_straight_passes_at_that_spacing_leave_the_predicted_variation():
     assert deposit.ThicknessCV() == pytest.approx(predicted, abs=0.005)
     assert deposit.MeanThickness() == pytest.approx(1.0e-6 / speed / spacing, rel=0.01)
     assert deposit.Coverage(0.9) >= 0.99
+
+
+# --- the coverage course ----------------------------------------------------------------------
+BOX = ps.Polytope.box([0.1, 0.1, 0.1], [0.2, 0.2, 0.2])
+BOX_TOP = int(np.argmax(BOX.normals[:, 2]))
+
+
+def test_the_course_is_a_closed_smooth_loop_on_the_facet():
+    course = painting.RasterCourse(BOX, BOX_TOP, 0.006, [1.0, 0.0, 0.0], 0.015)
+    assert len(course.passes) % 2 == 0 and len(course.passes) == 12
+    assert course.spacing == pytest.approx(0.006)
+    np.testing.assert_allclose(np.diff(course.passes[:, 0, 1]), 0.006, atol=1e-12)
+    piece = course.path.pieces[0]
+    Q = BOX.tangent_bases[BOX_TOP]
+    points = piece.Sample()
+    assert points[:, :2].min() >= 0.1 + 0.015 - 1e-12 and points[:, :2].max() <= 0.2 - 0.015
+    coordinates = [piece.Evaluate(Q @ p, Q) for p in points]
+    assert max(abs(c.transversal_error) for c in coordinates) < 1e-12  # every point on it
+    arcs = np.array([c.arc_length for c in coordinates])
+    assert np.all(np.diff(arcs[:-1]) >= 0)  # the arc coordinate runs forward (joints twice)
+    assert arcs[-2] == pytest.approx(course.path.length, abs=2e-3)
+    assert arcs[-1] == pytest.approx(0.0, abs=1e-12)  # and closes (L = 0)
+    # Tangent where elements meet: no corner in the travel direction (the turns are smooth).
+    directions = [c.arc_length_gradient for c in coordinates]
+    turn = [
+        math.degrees(math.acos(np.clip(a @ b, -1, 1)))
+        for a, b in zip(directions[:-1], directions[1:], strict=True)
+    ]
+    assert max(turn) <= 10.0 + 1e-6  # the arcs' sampling step
+
+
+def test_the_course_coordinates_have_their_derivatives():
+    course = painting.RasterCourse(BOX, BOX_TOP, 0.006, [1.0, 0.0, 0.0], 0.015)
+    piece = course.path.pieces[0]
+    Q = BOX.tangent_bases[BOX_TOP]
+    step = 1e-7
+    for point in piece.Sample()[::7]:
+        eta = Q @ point + np.array([3e-4, -2e-4])
+        at = piece.Evaluate(eta, Q)
+        for k in range(2):
+            moved = piece.Evaluate(eta + step * np.eye(2)[k], Q)
+            assert (moved.transversal_error - at.transversal_error) / step == pytest.approx(
+                at.transversal_error_gradient[k], abs=1e-4
+            )
+            np.testing.assert_allclose(
+                (moved.arc_length_gradient - at.arc_length_gradient) / step,
+                at.arc_length_hessian[k], atol=2e-2 * (1 + np.abs(at.arc_length_hessian[k]).max()),
+            )  # fmt: skip
+
+
+def CoverageScenario(diagrams_dir, **changes):
+    scenario = ps.LoadScenario(filename=diagrams_dir / "cube_top_paint.yaml")
+    return dc.replace(scenario, tangential=dc.replace(scenario.tangential, **changes))
+
+
+def test_coverage_errors_are_named(diagrams_dir):
+    for changes, key in [
+        ({"spacing": 0.0}, "tangential.spacing"),
+        ({"spacing": -0.01}, "tangential.spacing"),
+        ({"speed": 0.0}, "tangential.speed"),
+        ({"clearance": 0.005}, "tangential.clearance"),
+        ({"facets": []}, "tangential.facets"),
+        ({"pattern": scenarios.Spiral()}, "tangential.pattern"),
+    ]:
+        with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
+            scenarios.ValidateScenario(CoverageScenario(diagrams_dir, **changes))
+    no_spray = dc.replace(CoverageScenario(diagrams_dir), spray=None)
+    with pytest.raises(
+        scenarios.ScenarioError, match=r"tangential\.spacing: null .* needs a spray"
+    ):
+        scenarios.ValidateScenario(no_spray)
+    # Facets: one that does not exist, and an empty region (the course is made at resolve).
+    for changes, message in [
+        ({"facets": [6]}, "facet 6 does not exist"),
+        ({"facets": scenarios.AllFacetsFacing([1.0, 1.0, 1.0], 10.0)}, "empty region"),
+        ({"facets": [0, 1]}, "one facet today"),
+        ({"spacing": 0.2}, "too small"),
+    ]:
+        with pytest.raises(scenarios.ScenarioError, match=message):
+            painting.MakeCoverageCourse(CoverageScenario(diagrams_dir, **changes), BOX)
+
+
+def test_the_spacing_comes_from_the_footprint(diagrams_dir):
+    course = painting.MakeCoverageCourse(CoverageScenario(diagrams_dir), BOX)
+    spray = painting.MakeSprayModel(CoverageScenario(diagrams_dir).spray)
+    assert course.spacing == pytest.approx(painting.OptimalSpacing(spray), rel=1e-12)
+    assert course.spacing == pytest.approx(0.00608, abs=1e-5)
+
+
+# --- the shipped scenario -------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def cube_top(diagrams_dir):
+    return ps.simulate(ps.LoadScenario(filename=diagrams_dir / "cube_top_paint.yaml"))
+
+
+def test_cube_top_paint_meets_its_targets(cube_top):
+    log = cube_top
+    scenario = log.resolved_scenario
+    course = painting.MakeCoverageCourse(scenario, log.polytope)
+    assert set(np.unique(log.facet)) == {BOX_TOP} and log.switches == []
+    # The coat: flow / (v s) on the interior, >= 99 % of it at >= 90 % of the mean, CV 4 %.
+    expected = scenario.spray.flow / (scenario.tangential.speed * course.spacing)
+    assert log.paint.MeanThickness() == pytest.approx(expected, rel=0.02)
+    assert log.coverage(0.9) >= 0.99
+    assert log.thickness_cv <= 0.05
+    assert log.overspray_fraction == pytest.approx(0.0, abs=1e-6)  # all of it on the facet
+    # The gun was open for one raster at about the set speed (the arc rate runs 3 % fast in
+    # the turns, whose transients it leaves on the passes: 24.9 s for 25.4 s).
+    gate = painting.CourseGate(course, log.path_state) > 0
+    open_time = gate.sum() * scenario.control_period
+    assert open_time == pytest.approx(course.raster_length / scenario.tangential.speed, rel=0.03)
+    # On the course within 0.5 mm and on the surface within 0.01 mm while painting; the
+    # speed within 2 % of the set speed from 1.5 cm (0.5 s) after each turn.
+    assert np.abs(log.path_state[gate, 0]).max() < 5e-4
+    assert log.distance_to_surface()[gate].max() < 1e-5
+    away = course.OnStraight(log.path_state[:, 2], 0.015) & gate
+    speed = np.linalg.norm(log.end_effector_velocity[away], axis=1)
+    assert np.abs(speed / scenario.tangential.speed - 1).max() < 0.02

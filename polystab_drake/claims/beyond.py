@@ -1,5 +1,5 @@
 """The experiments beyond the thesis (ours): tracking across facets, the same controller on
-other arms, the tool held normal to the surface (docs/arms.md)."""
+other arms, the tool held normal to the surface (docs/arms.md), painting (docs/painting.md)."""
 
 from __future__ import annotations
 
@@ -88,7 +88,25 @@ def _ToolNormal(logs) -> list[Claim]:
     return claims
 
 
+def _Painting(logs) -> list[Claim]:
+    """A coverage course painted (ours, beyond the thesis: docs/painting.md)."""
+    log = logs["cube_top_paint"]
+    coverage, cv = log.coverage(0.9), log.thickness_cv
+    return [
+        Claim(
+            "cube_top_paint",
+            "A coverage course over the cube's top facet leaves an even coat",
+            "(beyond the thesis: its first page's painting)",
+            ">= 99 % of the course's interior at >= 90 % of the mean thickness; CV <= 10 %",
+            f"{coverage * 100:.1f} % at >= 90 % of {log.paint.MeanThickness() * 1e6:.1f} um; "
+            f"CV {cv * 100:.1f} %; overspray {log.overspray_fraction * 100:.2f} %",
+            _Verdict(coverage >= 0.99 and cv <= 0.10),
+        )
+    ]
+
+
 TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
+PAINTING_SCENARIOS = ("cube_top_paint",)
 
 # Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
 ARM_SCENARIOS = (

@@ -4,7 +4,15 @@ section, figures and check (`EXPERIMENTS`), and the shortened durations of
 
 from __future__ import annotations
 
-from .beyond import ARM_SCENARIOS, TOOL_SCENARIOS, _CubeTracking, _OtherArms, _ToolNormal
+from .beyond import (
+    ARM_SCENARIOS,
+    PAINTING_SCENARIOS,
+    TOOL_SCENARIOS,
+    _CubeTracking,
+    _OtherArms,
+    _Painting,
+    _ToolNormal,
+)
 from .common import NOT_RUN, Claim, Experiment
 from .thesis import (
     _CircleFriction,
@@ -143,6 +151,13 @@ EXPERIMENTS = (
         "the tool axis along each side's normal on the cube (a Panda) and along the "
         "smoothed normal of the 12000-facet sphere (a UR5)",
         TOOL_SCENARIOS, _ToolNormal,
+    ),
+    Experiment(
+        "painting", "Painting a facet along a coverage course (ours)", "ch. 1",
+        "(beyond the thesis)",
+        "a boustrophedon at the spray footprint's spacing over the cube's top facet, and "
+        "the paint computed from the log",
+        PAINTING_SCENARIOS, _Painting,
     ),
 )  # fmt: skip
 

@@ -120,6 +120,18 @@ def MakeTangentialController(
             route_kd=config.route_kd,
             integration_period=control_period,
         )
+    if isinstance(config, schema.Coverage):
+        if path is None:
+            raise ScenarioError("tangential: a coverage course is made by Resolve (its spacing)")
+        return NestedPathFollowing(
+            path,
+            config.speed,
+            config.kp,
+            config.kd,
+            config.kd_speed,
+            polytope=polytope,
+            integration_period=control_period,
+        )
     if isinstance(config, schema.Tracking) and config.way_points is not None:
         reference = reference if reference is not None else MakeSurfaceReference(config, polytope)
         return SurfaceExosystemTracking(reference, config.poles)

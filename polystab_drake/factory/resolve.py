@@ -24,6 +24,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from polystab_drake import scenarios as schema
 from polystab_drake.arm_model import ArmModel
 from polystab_drake.geometry import Polytope
+from polystab_drake.painting import MakeCoverageCourse
 from polystab_drake.paths import SurfacePath
 from polystab_drake.placement import ArmReach, PlacementError, SolveInitialPositions
 from polystab_drake.scenarios import PointTarget, Scenario, ScenarioError, ValidateScenario
@@ -77,8 +78,14 @@ def Resolve(scenario: Scenario, polytope: Polytope | None = None) -> Resolution:
     polytope = polytope if polytope is not None else MakePolytope(scenario)
     path = reference = None
     config = scenario.tangential
+    given = scenario
     if isinstance(config, schema.PathFollowing):
         path = MakeSurfacePath(config.path, polytope)
+    if isinstance(config, schema.Coverage):
+        course = MakeCoverageCourse(scenario, polytope)
+        path = course.path
+        # The spacing that runs (from the footprint if null; shrunk to an even count).
+        scenario = dc.replace(scenario, tangential=dc.replace(config, spacing=course.spacing))
     if isinstance(config, schema.Tracking) and config.way_points is not None:
         reference = MakeSurfaceReference(config, polytope)
     FixedFacetIndex(scenario, polytope)  # a facet that does not exist, named before IK
@@ -91,7 +98,7 @@ def Resolve(scenario: Scenario, polytope: Polytope | None = None) -> Resolution:
         initial_velocities=[float(v) for v in velocities],
         initial_end_effector_velocity=None,
     )
-    return Resolution(scenario, resolved, polytope, path, reference, margin, (plant, arm))
+    return Resolution(given, resolved, polytope, path, reference, margin, (plant, arm))
 
 
 def ResolveScenario(scenario: Scenario, polytope: Polytope | None = None) -> Scenario:

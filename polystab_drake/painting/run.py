@@ -4,9 +4,12 @@ pose read from the log (the tool point from `end_effector_state`; the axis from 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from polystab_drake.painting import _kernels
+from polystab_drake.painting.coverage import Course, CourseError, CourseGate, RasterCourse
 from polystab_drake.painting.deposition import (
     ComputeThickness,
     Deposit,
@@ -15,7 +18,16 @@ from polystab_drake.painting.deposition import (
     SprayModel,
 )
 from polystab_drake.painting.grid import MakePaintGrid
-from polystab_drake.scenarios import Beta, Gaussian, Scenario, Spray
+from polystab_drake.painting.spacing import OptimalSpacing
+from polystab_drake.scenarios import (
+    AllFacetsFacing,
+    Beta,
+    Coverage,
+    Gaussian,
+    Scenario,
+    ScenarioError,
+    Spray,
+)
 
 
 def MakeSprayModel(spray: Spray) -> SprayModel:
@@ -55,7 +67,9 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
     """The paint of `log`'s run (None if its scenario has no spray).
 
     `region_facets` (default: the facets selected while the gun was open) and `border` (m;
-    default the footprint's radius) set the interior the statistics are over."""
+    default the footprint's radius) set the interior the statistics are over; a `Coverage`
+    run's default is its course's interior (`Course.Interior`), its gun open on the raster
+    only (`CourseGate`)."""
     scenario = log.resolved_scenario or log.scenario
     spray = scenario.spray
     if spray is None:
@@ -63,20 +77,83 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
     model = MakeSprayModel(spray)
     grid = MakePaintGrid(log.polytope, CellSize(spray))
     seconds = SampleWeights(log.time, spray.start_time, spray.end_time)
+    course = None
+    if isinstance(scenario.tangential, Coverage) and log.path_state is not None:
+        course = MakeCoverageCourse(scenario, log.polytope)
+        seconds = seconds * CourseGate(course, log.path_state)  # open on the raster only
     facets = np.asarray(log.facet, dtype=int)
     thickness = ComputeThickness(
         grid, log.polytope, model, log.end_effector, ToolAxes(log), facets, seconds,
         model.reference_distance - Standoff(scenario),
     )  # fmt: skip
-    if region_facets is None:
-        region_facets = np.unique(facets[seconds > 0])
-    region_facets = np.asarray(region_facets, dtype=int)
-    if border is None:
-        border = model.support
+    if course is not None and region_facets is None:
+        region_facets = np.array([course.facet])
+        region = (grid.facets == course.facet) & course.Interior(grid.centers)
+    else:
+        if region_facets is None:
+            region_facets = np.unique(facets[seconds > 0])
+        region_facets = np.asarray(region_facets, dtype=int)
+        border = model.support if border is None else border
+        region = RegionCells(log.polytope, grid, region_facets, border)
     return Deposit(
         grid=grid,
         thickness=thickness,
         sprayed_volume=float(model.flow * np.sum(seconds)),
-        region=RegionCells(log.polytope, grid, region_facets, border),
+        region=region,
         region_facets=region_facets,
     )
+
+
+def CoverageFacets(config: Coverage, polytope) -> np.ndarray:
+    """The region's facets of a `Coverage` config.
+
+    Raises:
+        ScenarioError: a facet that does not exist, or an empty region."""
+    facets = config.facets
+    if isinstance(facets, AllFacetsFacing):
+        direction = np.asarray(facets.direction, dtype=float)
+        cosine = polytope.normals @ (direction / np.linalg.norm(direction))
+        chosen = np.flatnonzero(cosine >= math.cos(math.radians(facets.within_degrees)) - 1e-12)
+        if len(chosen) == 0:
+            raise ScenarioError(
+                f"tangential.facets: no facet faces {facets.direction} within "
+                f"{facets.within_degrees:g} degrees (an empty region)"
+            )
+        return chosen
+    chosen = np.asarray(facets, dtype=int)
+    missing = chosen[(chosen < 0) | (chosen >= polytope.num_facets)]
+    if len(missing):
+        raise ScenarioError(
+            f"tangential.facets: facet {int(missing[0])} does not exist (the part has "
+            f"{polytope.num_facets} facets)"
+        )
+    return np.unique(chosen)
+
+
+def CoverageSpacing(scenario: Scenario) -> float:
+    """The passes' spacing (m): `tangential.spacing`, else the spray footprint's."""
+    if scenario.tangential.spacing is not None:
+        return float(scenario.tangential.spacing)
+    return OptimalSpacing(MakeSprayModel(scenario.spray))
+
+
+def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
+    """The coverage course of a `Coverage` scenario.
+
+    Raises:
+        ScenarioError: the region is empty, names a facet that does not exist, has more than
+            one facet (not built yet), or is too small for the course."""
+    config = scenario.tangential
+    facets = CoverageFacets(config, polytope)
+    if len(facets) != 1:
+        raise ScenarioError(
+            f"tangential.facets: the coverage course covers one facet today, got "
+            f"{len(facets)} ({facets[:6].tolist()}{'...' if len(facets) > 6 else ''})"
+        )
+    try:
+        return RasterCourse(
+            polytope, int(facets[0]), CoverageSpacing(scenario), config.pattern.direction,
+            config.clearance,
+        )  # fmt: skip
+    except CourseError as error:
+        raise ScenarioError(f"tangential: {error}") from error

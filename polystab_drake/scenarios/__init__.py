@@ -71,7 +71,16 @@ from polystab_drake.scenarios.loading import (
     ShippedScenarioNames,
     TemplateNamesInFile,
 )
-from polystab_drake.scenarios.painting import Beta, FootprintConfig, Gaussian, Spray
+from polystab_drake.scenarios.painting import (
+    AllFacetsFacing,
+    Beta,
+    Coverage,
+    FootprintConfig,
+    Gaussian,
+    Raster,
+    Spiral,
+    Spray,
+)
 from polystab_drake.scenarios.parts import (
     Auto,
     Box,
@@ -108,10 +117,12 @@ __all__ = [
     "RIDGE_SCORES",
     "SCENARIO_SUFFIXES",
     "ArmConfig",
+    "AllFacetsFacing",
     "Auto",
     "Beta",
     "Box",
     "Circle",
+    "Coverage",
     "DampedMotion",
     "ExternalForce",
     "FacetSelection",
@@ -132,6 +143,7 @@ __all__ = [
     "PathFollowing",
     "PointTarget",
     "Polyline",
+    "Raster",
     "PolytopeConfig",
     "Pose",
     "RedundancyConfig",
@@ -147,6 +159,7 @@ __all__ = [
     "ShippedScenarioNames",
     "SimulatorSettings",
     "Sphere",
+    "Spiral",
     "Spray",
     "SurfacePathConfig",
     "TangentialConfig",

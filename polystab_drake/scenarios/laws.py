@@ -12,6 +12,8 @@ import dataclasses as dc
 import math
 from typing import Union
 
+from polystab_drake.scenarios.painting import Coverage
+
 
 # --- the transversal law -------------------------------------------------------------------
 @dc.dataclass
@@ -198,7 +200,7 @@ class Tracking:
     the reference does not pull the end-effector off it; False regulates xi1 -> 0 only."""
 
 
-TangentialConfig = Union[PointTarget, DampedMotion, PathFollowing, Tracking]  # noqa: UP007
+TangentialConfig = Union[PointTarget, DampedMotion, PathFollowing, Tracking, Coverage]  # noqa: UP007
 
 
 # --- the joints the task leaves free ---------------------------------------------------------

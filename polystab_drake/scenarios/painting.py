@@ -54,3 +54,60 @@ class Spray:
     cell_size: float | None = None
     """The edge of the paint grid's cells on the part (m, > 0); None: a tenth of the
     footprint's radius (a quarter of sigma for a Gaussian)."""
+
+
+@dc.dataclass
+class AllFacetsFacing:
+    """The facets whose outward normal is within `within_degrees` of `direction`."""
+
+    direction: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
+    """The direction (dimensionless, task frame; non-zero, its length is ignored)."""
+    within_degrees: float = 1.0
+    """The largest angle between a facet's normal and `direction` (degrees, in [0, 180))."""
+
+
+@dc.dataclass
+class Raster:
+    """A boustrophedon: straight passes along `direction`, joined by half circles."""
+
+    direction: list[float] = dc.field(default_factory=lambda: [1.0, 0.0, 0.0])
+    """The passes' direction (dimensionless, task frame; projected onto the facet, not along
+    its normal)."""
+
+
+@dc.dataclass
+class Spiral:
+    """A spiral from the region's border inwards (named in the schema; not built yet: a
+    scenario with it is a ScenarioError)."""
+
+
+CoveragePattern = Union[Raster, Spiral]  # noqa: UP007 (yaml_load_typed reads typing.Union)
+FacetsConfig = Union[list[int], AllFacetsFacing]  # noqa: UP007 (yaml_load_typed reads typing.Union)
+
+
+@dc.dataclass
+class Coverage:
+    """Paint a region: a coverage course generated over it, followed by the nested
+    path-following law at a constant speed (docs/painting.md, "The coverage course").
+
+    Today the region is one facet; the course keeps `clearance` from its edges."""
+
+    facets: FacetsConfig = dc.field(default_factory=lambda: [0])
+    """The region: facet indices, or ``!AllFacetsFacing {direction, within_degrees}`` (one
+    facet today)."""
+    spacing: float | None = None
+    """The passes' spacing (m, > 0; shrunk to give an even number of passes); None: the
+    footprint's (`spray` needed; docs/painting.md, "The pass spacing")."""
+    speed: float = 0.05
+    """The speed along the course (m/s, > 0)."""
+    pattern: CoveragePattern = dc.field(default_factory=Raster)
+    """The course's pattern: ``!Raster {direction}`` (``!Spiral {}`` is not built yet)."""
+    clearance: float = 0.015
+    """The course's distance from the facet's edges (m, > selection.epsilon: nearer, the
+    selector may take a side facet)."""
+    kp: float = 9.0
+    """Stiffness on the distance from the course eps1 (1/s^2, > 0)."""
+    kd: float = 6.0
+    """Damping on its rate eps2 (1/s, > 0)."""
+    kd_speed: float = 6.0
+    """Gain on the speed error along the course (1/s, > 0)."""

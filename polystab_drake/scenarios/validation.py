@@ -38,7 +38,15 @@ from polystab_drake.scenarios.laws import (
     SelectedJoints,
     Tracking,
 )
-from polystab_drake.scenarios.painting import Beta, Gaussian, Spray
+from polystab_drake.scenarios.painting import (
+    AllFacetsFacing,
+    Beta,
+    Coverage,
+    Gaussian,
+    Raster,
+    Spiral,
+    Spray,
+)
 from polystab_drake.scenarios.parts import (
     Auto,
     Box,
@@ -114,6 +122,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateToolOrientation(check, scenario)
     _ValidateSampledData(check, scenario)
     _ValidateSpray(check, scenario)
+    _ValidateCoverageNeeds(check, scenario)
     if IsOurArm(scenario.arm):
         ValidateForArm(scenario, OUR_ARM_JOINTS, where=where)
     elif scenario.initial_positions is not None:
@@ -247,8 +256,40 @@ def _ValidateTangential(check: Checker, config) -> None:
                 "needs tangential.way_points (the straight-line exosystem has no way-points "
                 "to rest at)",
             )
+    elif isinstance(config, Coverage):
+        _ValidateCoverage(check, config)
     else:
         check.Fail("tangential", f"unknown tangential controller {type(config).__name__}")
+
+
+def _ValidateCoverage(check: Checker, config: Coverage) -> None:
+    facets = config.facets
+    if isinstance(facets, AllFacetsFacing):
+        direction = check.Vector("tangential.facets.direction", facets.direction, 3)
+        if not np.linalg.norm(direction) > 0:
+            check.Fail("tangential.facets.direction", "must be a non-zero direction")
+        within = check.Nonnegative("tangential.facets.within_degrees", facets.within_degrees)
+        if not within < 180:
+            check.Fail("tangential.facets.within_degrees", f"must be < 180, got {within:g}")
+    else:
+        if not isinstance(facets, list) or not facets:
+            check.Fail("tangential.facets", f"must be a non-empty list of facets, got {facets!r}")
+        for k, facet in enumerate(facets):
+            if isinstance(facet, bool) or not isinstance(facet, int) or facet < 0:
+                check.Fail(f"tangential.facets[{k}]", f"must be a facet index, got {facet!r}")
+    if config.spacing is not None:
+        check.Positive("tangential.spacing", config.spacing)
+    check.Positive("tangential.speed", config.speed)
+    check.Gains("tangential", config, ("kp", "kd", "kd_speed"))
+    check.Positive("tangential.clearance", config.clearance)
+    if isinstance(config.pattern, Raster):
+        direction = check.Vector("tangential.pattern.direction", config.pattern.direction, 3)
+        if not np.linalg.norm(direction) > 0:
+            check.Fail("tangential.pattern.direction", "must be a non-zero direction")
+    elif isinstance(config.pattern, Spiral):
+        check.Fail("tangential.pattern", "!Spiral is not built yet: use !Raster")
+    else:
+        check.Fail("tangential.pattern", f"unknown pattern {type(config.pattern).__name__}")
 
 
 def _ValidateArm(check: Checker, config) -> None:
@@ -361,6 +402,21 @@ def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenari
             "friction.joints",
             f"has {len(friction.joints)} entries: give one per joint ({num_joints}) or a single "
             "entry for every joint",
+        )
+
+
+def _ValidateCoverageNeeds(check: Checker, scenario: Scenario) -> None:
+    config = scenario.tangential
+    if not isinstance(config, Coverage):
+        return
+    if config.spacing is None and scenario.spray is None:
+        check.Fail("tangential.spacing", "null (from the footprint) needs a spray")
+    epsilon = scenario.selection.epsilon
+    if not config.clearance > epsilon:
+        check.Fail(
+            "tangential.clearance",
+            f"must be > selection.epsilon {epsilon:g} (nearer a ridge the selector may take "
+            f"the side facet), got {config.clearance:g}",
         )
 
 
