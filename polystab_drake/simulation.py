@@ -373,9 +373,10 @@ def simulate(
         placement_margin=built.placement_margin,
     )
     if meshcat is not None:
-        from polystab_drake.visualization import DrawTrail, SaveRecording
+        from polystab_drake.visualization import DrawThickness, DrawTrail, SaveRecording
 
         DrawTrail(meshcat, log, built.X_WT, recording=html_path is not None)
+        DrawThickness(meshcat, log, built.X_WT)  # the paint, with a spray
         if html_path is not None:
             SaveRecording(meshcat, html_path)
     return log

@@ -350,3 +350,14 @@ def test_cube_top_paint_meets_its_targets(cube_top):
     away = course.OnStraight(log.path_state[:, 2], 0.015) & gate
     speed = np.linalg.norm(log.end_effector_velocity[away], axis=1)
     assert np.abs(speed / scenario.tangential.speed - 1).max() < 0.02
+
+
+def test_the_paint_is_drawn_on_the_part(cube_top):
+    from pydrake.math import RigidTransform
+
+    from polystab_drake.visualization import TASK, DrawThickness, StartLocalMeshcat
+
+    meshcat = StartLocalMeshcat()
+    drawn = DrawThickness(meshcat, cube_top, RigidTransform())
+    assert drawn == int(np.count_nonzero(cube_top.thickness > 0)) > 1000
+    assert meshcat.HasPath(f"{TASK}/paint")

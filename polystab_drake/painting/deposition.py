@@ -173,10 +173,14 @@ class Deposit:
         return float(np.sum(self.thickness[region] * areas) / np.sum(areas))
 
     def Coverage(self, min_fraction: float = 0.9, region=None) -> float:
-        """The area fraction of the region with at least `min_fraction` of its mean."""
+        """The area fraction of the region with at least `min_fraction` of its mean (0 if
+        no paint reached it)."""
         region = self._Region(region)
         areas = self.grid.areas[region]
-        enough = self.thickness[region] >= min_fraction * self.MeanThickness(region)
+        mean = self.MeanThickness(region)
+        if not mean > 0:
+            return 0.0
+        enough = self.thickness[region] >= min_fraction * mean
         return float(np.sum(areas[enough]) / np.sum(areas))
 
     def ThicknessCV(self, region=None) -> float:
