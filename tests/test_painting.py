@@ -361,3 +361,40 @@ def test_the_paint_is_drawn_on_the_part(cube_top):
     drawn = DrawThickness(meshcat, cube_top, RigidTransform())
     assert drawn == int(np.count_nonzero(cube_top.thickness > 0)) > 1000
     assert meshcat.HasPath(f"{TASK}/paint")
+
+
+# --- the standoff -----------------------------------------------------------------------------
+def test_standoff_errors_are_named(diagrams_dir):
+    scenario = ps.LoadScenario(filename=diagrams_dir / "cube_top_paint.yaml")
+    for changes, key in [
+        ({"standoff": -0.01}, "standoff"),
+        ({"standoff": 0.06}, "spray.distance"),  # the nozzle would be past the tool point
+    ]:
+        with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
+            scenarios.ValidateScenario(dc.replace(scenario, **changes))
+    sphere = ps.LoadScenario(filename=diagrams_dir / "sphere_damped_1200.yaml")
+    with pytest.raises(scenarios.ScenarioError, match="standoff: is built for !Box"):
+        scenarios.ValidateScenario(dc.replace(sphere, standoff=0.01))
+
+
+def test_a_standoff_holds_the_tool_off_the_part(diagrams_dir):
+    from polystab_drake.factory.parts import MakePolytope
+
+    scenario = dc.replace(
+        ps.LoadScenario(filename=diagrams_dir / "cube_top_paint.yaml"), standoff=0.02
+    )
+    grown = MakePolytope(scenario)
+    np.testing.assert_allclose(grown.vertices.min(axis=0), 0.08)
+    np.testing.assert_allclose(grown.vertices.max(axis=0), 0.22)
+    np.testing.assert_allclose(
+        grown.offsets, MakePolytope(dc.replace(scenario, standoff=0)).offsets - 0.02
+    )
+    course = painting.MakeCoverageCourse(scenario, grown)
+    start = [float(x) for x in course.start]
+    log = ps.simulate(dc.replace(scenario, initial_end_effector_position=start, duration=4.0))
+    part = painting.run.Part(log)
+    assert part.num_facets == 6 and np.allclose(part.vertices.max(axis=0), 0.2)
+    distance = np.asarray(part.distance_to_surface(log.end_effector))
+    # 2 cm above the part's top, within 0.63 mm from 2 s on (the solved start itself is
+    # 0.62 mm off: our arm near the top of its reach at z = 0.22).
+    assert np.abs(distance - 0.02)[log.time > 2].max() < 1e-3

@@ -34,7 +34,8 @@ _POLYTOPE_CACHE_SIZE = 4
 
 
 def MakePolytope(scenario: Scenario) -> Polytope:
-    """The scenario's polytope (task-frame coordinates), cached per configuration.
+    """The scenario's polytope (task-frame coordinates), cached per configuration: the part,
+    grown by `standoff` when it is > 0 (the surface the tool point is held on).
 
     Raises:
         ScenarioError: the polytope cannot be built (the message names ``polytope``).
@@ -43,12 +44,19 @@ def MakePolytope(scenario: Scenario) -> Polytope:
     mesh_path = None
     if isinstance(config, schema.MeshFile):
         mesh_path = schema.MeshPath(scenario).resolve()
-    key = pickle.dumps((config, str(mesh_path)))
+    standoff = float(scenario.standoff)
+    key = pickle.dumps((config, str(mesh_path)) + ((standoff,) if standoff > 0 else ()))
     if key in _POLYTOPE_CACHE:
         _POLYTOPE_CACHE.move_to_end(key)
         return _POLYTOPE_CACHE[key]
     try:
-        if isinstance(config, schema.Box):
+        if isinstance(config, schema.Box) and standoff > 0:
+            # The part grown by the standoff: every facet's b_i - standoff (docs/painting.md).
+            polytope = Polytope.box(
+                np.asarray(config.lower, dtype=float) - standoff,
+                np.asarray(config.upper, dtype=float) + standoff,
+            )
+        elif isinstance(config, schema.Box):
             polytope = Polytope.box(config.lower, config.upper)
         elif isinstance(config, schema.Sphere):
             polytope = Polytope.sphere(config.center, config.radius, config.num_facets)

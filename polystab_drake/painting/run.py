@@ -52,8 +52,19 @@ def CellSize(spray: Spray) -> float:
 
 
 def Standoff(scenario: Scenario) -> float:
-    """The scenario's standoff (m; 0 when it has none)."""
-    return float(getattr(scenario, "standoff", 0.0) or 0.0)
+    """The scenario's standoff (m)."""
+    return float(scenario.standoff)
+
+
+def Part(log) -> object:
+    """The painted part: the log's polytope, or with a standoff the box it was grown from
+    (the same facets in the same order: both `Polytope.box`)."""
+    scenario = log.resolved_scenario or log.scenario
+    if Standoff(scenario) > 0:
+        from polystab_drake.geometry import Polytope
+
+        return Polytope.box(scenario.polytope.lower, scenario.polytope.upper)
+    return log.polytope
 
 
 def ToolAxes(log) -> np.ndarray:
@@ -75,7 +86,8 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
     if spray is None:
         return None
     model = MakeSprayModel(spray)
-    grid = MakePaintGrid(log.polytope, CellSize(spray))
+    part = Part(log)
+    grid = MakePaintGrid(part, CellSize(spray))
     seconds = SampleWeights(log.time, spray.start_time, spray.end_time)
     course = None
     if isinstance(scenario.tangential, Coverage) and log.path_state is not None:
@@ -83,7 +95,7 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
         seconds = seconds * CourseGate(course, log.path_state)  # open on the raster only
     facets = np.asarray(log.facet, dtype=int)
     thickness = ComputeThickness(
-        grid, log.polytope, model, log.end_effector, ToolAxes(log), facets, seconds,
+        grid, part, model, log.end_effector, ToolAxes(log), facets, seconds,
         model.reference_distance - Standoff(scenario),
     )  # fmt: skip
     if course is not None and region_facets is None:
@@ -94,7 +106,7 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
             region_facets = np.unique(facets[seconds > 0])
         region_facets = np.asarray(region_facets, dtype=int)
         border = model.support if border is None else border
-        region = RegionCells(log.polytope, grid, region_facets, border)
+        region = RegionCells(part, grid, region_facets, border)
     return Deposit(
         grid=grid,
         thickness=thickness,

@@ -119,6 +119,10 @@ class Scenario:
     uncertainty: Uncertainty | None = None
     """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
     and delay differ from the controller's model; None: a perfect model."""
+    standoff: float = 0.0
+    """The tool point held this far off the part along its normal (m, >= 0; !Box parts today):
+    the controller stabilizes the part grown by it (every facet's b_i - standoff); 0: on the
+    part, the thesis's (docs/painting.md)."""
     spray: Spray | None = None
     """A spray gun on the tool: the paint the run leaves is computed from its log
     (`SimulationLog.thickness`, docs/painting.md); None: no paint."""

@@ -421,6 +421,9 @@ def _ValidateCoverageNeeds(check: Checker, scenario: Scenario) -> None:
 
 
 def _ValidateSpray(check: Checker, scenario: Scenario) -> None:
+    standoff = check.Nonnegative("standoff", scenario.standoff)
+    if standoff > 0 and not isinstance(scenario.polytope, Box):
+        check.Fail("standoff", "is built for !Box parts today (the grown part is a box)")
     spray = scenario.spray
     if spray is None:
         return
@@ -436,7 +439,6 @@ def _ValidateSpray(check: Checker, scenario: Scenario) -> None:
         check.Fail("spray.footprint", f"unknown kind {type(footprint).__name__}")
     check.Positive("spray.flow", spray.flow)
     distance = check.Positive("spray.distance", spray.distance)
-    standoff = float(getattr(scenario, "standoff", 0.0) or 0.0)
     if standoff > distance:
         check.Fail("spray.distance", f"must be >= the standoff {standoff:g}, got {distance:g}")
     start = check.Nonnegative("spray.start_time", spray.start_time)
