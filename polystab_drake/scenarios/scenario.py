@@ -23,6 +23,7 @@ from polystab_drake.scenarios.laws import (
     ToolOrientationConfig,
     TransversalConfig,
 )
+from polystab_drake.scenarios.painting import Spray
 from polystab_drake.scenarios.parts import Box, PolytopeConfig, TaskFrame, TaskFrameConfig
 
 
@@ -132,6 +133,13 @@ class Scenario:
     disturbance_observer: DisturbanceObserver | None = None
     """Estimate the lumped disturbance of every linearized channel in joint space and
     subtract it from the torque (docs/observer.md); None: the laws as designed."""
+    standoff: float = 0.0
+    """The tool point held this far off the part along its normal (m, >= 0; !Box parts today):
+    the controller stabilizes the part grown by it (every facet's b_i - standoff); 0: on the
+    part, the thesis's (docs/painting.md)."""
+    spray: Spray | None = None
+    """A spray gun on the tool: the paint the run leaves is computed from its log
+    (`SimulationLog.thickness`, docs/painting.md); None: no paint."""
     source_directory: str = ""
     """Set by LoadScenario: the scenario file's folder, for relative mesh paths ("" for
     data: the working directory)."""
