@@ -18,7 +18,8 @@ from polystab_drake.scenarios import (
     SimulatorSettings,
     Uncertainty,
 )
-from polystab_drake.scenarios.validation import ObserverBandwidthLimit, ValidateScenario
+from polystab_drake.scenarios.validation import ValidateScenario
+from polystab_drake.scenarios.validation_beyond import ObserverBandwidthLimit
 from polystab_drake.systems.disturbance_observer import (
     JointDisturbanceObserver,
     SampledChannelLoop,
