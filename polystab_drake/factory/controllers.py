@@ -337,7 +337,12 @@ def AddToolAxisLaw(
     )
     if linearization.get_tool_target_signal_input_port() is not None:
         blend = builder.AddNamedSystem(
-            "tool_target_blend", FacetNormalBlend(SelectorPeriod(scenario), config.blend_time)
+            "tool_target_blend",
+            FacetNormalBlend(
+                SelectorPeriod(scenario),
+                config.blend_time,
+                transport=config.angles_frame == "transported",
+            ),
         )
         builder.Connect(facet, blend.get_facet_input_port())
         builder.Connect(

@@ -27,6 +27,7 @@ from polystab_drake.systems.tool_orientation import (
     FixedDirectionTarget,
     SmoothedNormalTarget,
     ToolTarget,
+    TransportedNormalTarget,
 )
 
 _POLYTOPE_CACHE: OrderedDict[bytes, Polytope] = OrderedDict()
@@ -170,6 +171,8 @@ def MakeToolTarget(config, polytope: Polytope) -> ToolTarget:
         return SmoothedNormalTarget(
             polytope.normals, polytope.offsets, config.smoothing, tilt, config.tilt_towards
         )
+    if config.angles_frame == "transported":
+        return TransportedNormalTarget()
     if config.blend_time > 0:
         return BlendedNormalTarget(tilt, config.tilt_towards)
     return FacetNormalTarget(tilt, config.tilt_towards)

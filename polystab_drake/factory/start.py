@@ -85,18 +85,69 @@ def PartSamplePoints(
     return points
 
 
+class _HelperError(ScenarioError):
+    """The picked helper direction came near a target (``angles_frame: auto`` then
+    transports the frame instead)."""
+
+
+def _AnglesFrameChoice(orientation) -> str:
+    """ "helper", "transported", or "auto" for a ``!NormalToFacet`` that could have either."""
+    if not isinstance(orientation, schema.NormalToFacet):
+        return "helper"
+    frame = orientation.angles_frame
+    if frame == "auto" and (
+        orientation.tilt_towards is not None
+        or orientation.tilt_degrees != 0
+        or orientation.smoothing > 0
+    ):
+        return "helper"
+    return frame
+
+
 def ResolveStart(
     scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, polytope: Polytope, path=None
 ):
     """(resolved scenario, placement margin or None): the task frame placed (``!Auto``), the
     initial positions solved (``initial_end_effector_position``), the redundancy resolved,
-    the tool target's helper direction chosen; the plant's default positions set to the
-    start.
+    the tool target's helper direction chosen (or, ``angles_frame: auto``, the frame
+    transported if no helper picked at the start holds over the placement's points and the
+    start); the plant's default positions set to the start.
 
     Raises:
         ScenarioError: no placement reaches the part, IK cannot reach the start, or the
             scenario gives no start; with the distance or margin.
     """
+    orientation = scenario.tool_orientation
+    choice = _AnglesFrameChoice(orientation)
+    if choice == "auto":
+        try:
+            return _ResolveStart(
+                dc.replace(
+                    scenario, tool_orientation=dc.replace(orientation, angles_frame="helper")
+                ),
+                plant,
+                arm,
+                polytope,
+                path,
+                helper_error=_HelperError,
+            )
+        except _HelperError:
+            choice = "transported"
+    if isinstance(orientation, schema.NormalToFacet) and choice != orientation.angles_frame:
+        scenario = dc.replace(
+            scenario, tool_orientation=dc.replace(orientation, angles_frame=choice)
+        )
+    return _ResolveStart(scenario, plant, arm, polytope, path)
+
+
+def _ResolveStart(
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    arm: ArmModel,
+    polytope: Polytope,
+    path=None,
+    helper_error=ScenarioError,
+):
     name = f"scenario {scenario.name!r}"
     redundancy = ResolveRedundancy(scenario, plant.num_positions())
     context = plant.CreateDefaultContext()
@@ -108,7 +159,7 @@ def ResolveStart(
         posture = np.asarray(scenario.initial_positions, dtype=float)
     direction = None
     if scenario.tool_orientation is not None:
-        direction = _StartDirection(scenario, polytope)
+        direction = _StartDirection(scenario, polytope, helper_error)
     if direction is not None and scenario.initial_end_effector_position is not None:
         direction(scenario.initial_end_effector_position)
     frame, margin = _PlaceTaskFrame(scenario, task, context, polytope, path, posture, direction)
@@ -120,7 +171,11 @@ def ResolveStart(
     except ArmModelError as error:
         raise ScenarioError(f"{name}: arm: {error}") from error
     orientation = scenario.tool_orientation
-    if isinstance(orientation, schema.NormalToFacet) and orientation.tilt_towards is None:
+    if (
+        isinstance(orientation, schema.NormalToFacet)
+        and orientation.tilt_towards is None
+        and orientation.angles_frame != "transported"
+    ):
         # the helper direction picked at the start, recorded in the resolved scenario
         if direction.target.helper is None:
             plant.SetPositions(context, q0)
@@ -142,8 +197,9 @@ class _StartDirection:
     """The tool target's direction at rest at a point y (task frame), its ToolTargetError a
     ScenarioError naming ``tool_orientation``; `target` keeps the helper it picks."""
 
-    def __init__(self, scenario: Scenario, polytope: Polytope):
+    def __init__(self, scenario: Scenario, polytope: Polytope, helper_error=ScenarioError):
         self.name = f"scenario {scenario.name!r}"
+        self.helper_error = helper_error
         self.target = MakeToolTarget(scenario.tool_orientation, polytope)
         self.polytope = polytope
         self.fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -152,7 +208,7 @@ class _StartDirection:
         try:
             return StartToolDirection(self.target, self.polytope, y, self.fixed_facet)
         except ToolTargetError as error:
-            raise ScenarioError(f"{self.name}: tool_orientation: {error}") from error
+            raise self.helper_error(f"{self.name}: tool_orientation: {error}") from error
 
 
 def _PlaceTaskFrame(scenario, task, context, polytope, path, posture, direction):

@@ -302,7 +302,12 @@ class NormalToFacet:
     """A task-frame direction, [x, y, z] (dimensionless); the tilt leans towards its projection
     onto the tangent plane, and it fixes the frame of the two angles (it must stay more than
     15 degrees from the normal). None: z, or y if the start's target is within 45 degrees of
-    z (then x)."""
+    z (then x); or no fixed direction at all (`angles_frame`)."""
+    angles_frame: str = "auto"
+    """How the frame of the two angles is fixed: "helper" (by `tilt_towards` or the one
+    picked at the start), "transported" (carried with the target by parallel transport: no
+    fixed direction, so any facet of any part; per-facet targets, no tilt), or "auto" (the
+    helper, unless none picked at the start holds over the part: then transported)."""
 
 
 @dc.dataclass

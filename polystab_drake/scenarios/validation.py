@@ -283,6 +283,10 @@ def _ValidateRedundant(check: Checker, config) -> None:
     check.Gains("redundant", config, ("kp", "kd"))
 
 
+ANGLES_FRAMES = ("auto", "helper", "transported")
+"""`NormalToFacet.angles_frame`'s values."""
+
+
 def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
     config = scenario.tool_orientation
     if config is None:
@@ -302,6 +306,23 @@ def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
             towards = check.Vector("tool_orientation.tilt_towards", config.tilt_towards, 3)
             if not np.linalg.norm(towards) > 0:
                 check.Fail("tool_orientation.tilt_towards", "must be a non-zero direction")
+        frame = config.angles_frame
+        if frame not in ANGLES_FRAMES:
+            check.Fail(
+                "tool_orientation.angles_frame",
+                f"must be one of {', '.join(ANGLES_FRAMES)}, got {frame!r}",
+            )
+        if frame == "transported":
+            if config.smoothing > 0:
+                check.Fail(
+                    "tool_orientation.angles_frame",
+                    "transported needs the per-facet target (smoothing: 0)",
+                )
+            if config.tilt_towards is not None or tilt != 0:
+                check.Fail(
+                    "tool_orientation.angles_frame",
+                    "transported holds the normal itself (no tilt_degrees, no tilt_towards)",
+                )
     else:
         direction = check.Vector("tool_orientation.direction", config.direction, 3)
         if not np.linalg.norm(direction) > 0:

@@ -22,7 +22,9 @@ projected onto the plane normal to d_0 (spray guns, milling leads). With
     b_2 = d x b_1,
 
 (b_1, b_2) is an orthonormal basis of the plane normal to d (h also fixes the angles' frame;
-it must not come near d_0: `ToolTargetError`). The two outputs are the tangential parts of
+it must not come near d_0: `ToolTargetError`). `TransportedNormalTarget` instead carries the
+frame with the target by parallel transport (h normal to d, kept by `FacetNormalBlend`), so
+no fixed direction is ever met: b_1 = h x d, b_2 = h. The two outputs are the tangential parts of
 the tool axis u (world: u = R_WE axis):
 
     theta_1 = c_1 . u,  theta_2 = c_2 . u,   c_1 = d x b_1 = b_2,  c_2 = d x b_2 = -b_1
@@ -138,6 +140,11 @@ class ToolTarget:
         """The target's input signal when it rests on the facet of `facet_signal`."""
         return facet_signal
 
+    def TargetFrame(self, target: TargetDirection, signal, t: float):
+        """(d, c, c', c'') of `Frame` for the direction `target` the target's `signal` gave at
+        time t (a transported frame also reads its helper from the signal)."""
+        return self.Frame(target)
+
     def Frame(self, target: TargetDirection):
         """(d, c, c', c'') with c = (c_1, c_2) (2, 3), c' (2, 3) and c'' (2, 3, K): c''[k][:, 0]
         at yddot = 0 and, for a target moving with the end-effector (`moving`, K = 4),
@@ -152,7 +159,8 @@ class ToolTarget:
                 f"the tool target {np.round(d0, 4).tolist()} came within "
                 f"{np.degrees(np.arcsin(min(sine, 1.0))):.1f} degrees of the helper direction "
                 f"{self.helper.tolist()} that fixes the angles' frame (tilt_towards): give "
-                f"tool_orientation.tilt_towards a direction far from the targets"
+                f"tool_orientation.tilt_towards a direction far from the targets, or "
+                f"tool_orientation.angles_frame: transported"
             )
         return ToolFrame(d0, d0_dot, d0_ddot, self.helper, self.tilt)
 
@@ -272,26 +280,42 @@ class FacetNormalBlend(LeafSystem):
     from where that blend is, so the target never jumps).
 
     State (d_s, d_j, t_s, T_b, facet); until its first update it passes the input facet's
-    normal through (so it needs no initialization order against the selector)."""
+    normal through (so it needs no initialization order against the selector).
 
-    def __init__(self, period: float, blend_time: float):
+    With `transport`, the state and the output also carry h_s, the angles' frame at d_s
+    (`TRANSPORT_SIGNAL_SIZE` outputs): the frame is carried with the target by parallel
+    transport (each blend's great-circle rotation applied to it, `TransportedHelper`), so it
+    never meets a fixed direction."""
+
+    def __init__(self, period: float, blend_time: float, transport: bool = False):
         super().__init__()
         if not (np.isfinite(period) and period > 0):
             raise ValueError(f"the blend's update period must be > 0 s, got {period}")
         if not (np.isfinite(blend_time) and blend_time >= 0):
             raise ValueError(f"the blend time must be >= 0 s, got {blend_time}")
         self.blend_time = float(blend_time)
+        self.transport = bool(transport)
         self._facet_port = self.DeclareVectorInputPort("facet", FACET_SIGNAL_SIZE)
         initial = np.concatenate([np.zeros(6), [_NOT_STARTED, self.blend_time, -1.0]])
+        if self.transport:
+            initial = np.concatenate([initial, np.zeros(3)])
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicUnrestrictedUpdateEvent(float(period), 0.0, self._Update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
-        self._blend_port = self.DeclareVectorOutputPort("blend", BLEND_SIGNAL_SIZE, self._Calc)
+        size = TRANSPORT_SIGNAL_SIZE if self.transport else BLEND_SIGNAL_SIZE
+        self._blend_port = self.DeclareVectorOutputPort("blend", size, self._Calc)
+
+    def _Resting(self, facet) -> np.ndarray:
+        if self.transport:
+            return RestingTransport(facet, self.blend_time)
+        return RestingBlend(facet, self.blend_time)
 
     def _Calc(self, context, output):
         x = context.get_discrete_state(self._state_index).value()
         if x[8] < 0:  # before the first update: the input facet's normal, at rest
-            output.SetFromVector(RestingBlend(self._facet_port.Eval(context), self.blend_time))
+            output.SetFromVector(self._Resting(self._facet_port.Eval(context)))
+        elif self.transport:
+            output.SetFromVector(np.concatenate([x[:8], x[9:12]]))
         else:
             output.SetFromVector(x[:8])
 
@@ -301,12 +325,17 @@ class FacetNormalBlend(LeafSystem):
         if x[8] >= 0 and int(facet[0]) == int(x[8]):
             return EventStatus.DidNothing()
         if x[8] < 0:
-            new = np.concatenate([RestingBlend(facet, self.blend_time), [facet[0]]])
+            rest = self._Resting(facet)
+            new = np.concatenate([rest[:8], [facet[0]], rest[8:]])
         else:
             t = context.get_time()
             now = BlendDirection(x[:8], t).direction
             normal = -np.asarray(facet[1:4], dtype=float)
             new = np.concatenate([now, normal, [t, self.blend_time, facet[0]]])
+            if self.transport:  # the frame where the target is now, carried into the next turn
+                new = np.concatenate(
+                    [new, TransportedHelper(np.concatenate([x[:8], x[9:12]]), t)[0]]
+                )
         state.get_mutable_discrete_state(self._state_index).SetFromVector(new)
         return EventStatus.Succeeded()
 
@@ -315,6 +344,100 @@ class FacetNormalBlend(LeafSystem):
 
     def get_blend_output_port(self):
         return self._blend_port
+
+
+TRANSPORT_SIGNAL_SIZE = BLEND_SIGNAL_SIZE + 3
+"""(d_s, d_j, t_s, T_b, h_s): a blend and the angles' frame h_s (unit, normal to d_s) at d_s."""
+
+
+def StartHelper(direction) -> np.ndarray:
+    """A unit vector normal to `direction`: the task-frame axis least along it, projected."""
+    direction = np.asarray(direction, dtype=float)
+    axis = np.eye(3)[int(np.argmin(np.abs(direction)))]
+    h = axis - (axis @ direction) * direction
+    return h / np.linalg.norm(h)
+
+
+def RestingTransport(facet_signal, duration: float = 1.0) -> np.ndarray:
+    """`RestingBlend` with the frame `StartHelper` of the facet's inward normal."""
+    blend = RestingBlend(facet_signal, duration)
+    return np.concatenate([blend, StartHelper(blend[:3])])
+
+
+def _Rotate(vector, axis, cos: float, sin: float) -> np.ndarray:
+    """Rodrigues: `vector` turned about the unit `axis` by the angle of (cos, sin)."""
+    return cos * vector + sin * _Cross(axis, vector) + (1.0 - cos) * (axis @ vector) * axis
+
+
+def TransportedHelper(signal, t: float):
+    """(h, h', h'') at time t: h_s carried along the blend of `signal` (`TRANSPORT_SIGNAL_SIZE`)
+    by parallel transport. A blend turns d_s about the pole n = d_s x w of its great circle by
+    the angle psi(t) = phi sigma(tau) (`BlendDirection`); parallel transport along a great
+    circle is the same rotation, so h = R(n, psi) h_s stays a unit vector normal to d, with
+    h' = psi' n x h and h'' = psi'' n x h + psi'^2 n x (n x h). After the blend, h is h_s
+    turned by phi (still); before it, h_s."""
+    signal = np.asarray(signal, dtype=float)
+    d_s, d_j, h_s = signal[:3], signal[3:6], signal[8:11]
+    t_s, duration = float(signal[6]), float(signal[7])
+    tau = (t - t_s) / duration if duration > 0 else 1.0
+    cosine = min(1.0, max(-1.0, float(d_s @ d_j)))
+    zero = np.zeros(3)
+    if tau <= 0.0 or cosine > 1.0 - 1e-15:
+        return h_s.copy(), zero, zero
+    w = d_j - cosine * d_s
+    norm = math.sqrt(float(w @ w))
+    if norm < 1e-9:  # opposite (a jump only): the half turn about h_s keeps h_s
+        return h_s.copy(), zero, zero
+    n = _Cross(d_s, w / norm)
+    phi = math.acos(cosine)
+    if tau >= 1.0:
+        return _Rotate(h_s, n, cosine, math.sin(phi)), zero, zero
+    sigma, sigma_dot, sigma_ddot = _Quintic(tau)
+    angle, rate, acceleration = (
+        phi * sigma,
+        phi * sigma_dot / duration,
+        phi * sigma_ddot / duration**2,
+    )
+    h = _Rotate(h_s, n, math.cos(angle), math.sin(angle))
+    n_h = _Cross(n, h)
+    return h, rate * n_h, acceleration * n_h + rate**2 * _Cross(n, n_h)
+
+
+class TransportedNormalTarget(ToolTarget):
+    """The selected facet's inward normal, blended after each switch (`FacetNormalBlend`
+    with `transport`, or jumping for a blend time of 0), with the angles' frame carried along
+    by parallel transport instead of fixed by a helper direction: h (unit, normal to d) from
+    the signal (`TransportedHelper`), b_1 = h x d, b_2 = d x b_1 = h, so
+
+        theta_1 = h . u,   theta_2 = (d x h) . u,
+
+    c = (h, d x h), c' = (h', d' x h + d x h'), c'' = (h'', d'' x h + 2 d' x h' + d x h'');
+    the law stays exactly linear in the two angles (the frame's rate and acceleration enter
+    the bias as the target's do). No tilt (a tilt needs a direction to lean towards)."""
+
+    signal_size = TRANSPORT_SIGNAL_SIZE
+
+    def __init__(self):
+        super().__init__(0.0, None)
+
+    def Direction(self, y, y_dot, signal, t: float = 0.0) -> TargetDirection:
+        return BlendDirection(np.asarray(signal, dtype=float)[:BLEND_SIGNAL_SIZE], t)
+
+    def RestSignal(self, facet_signal) -> np.ndarray:
+        return RestingTransport(facet_signal)
+
+    def StartDirection(self, y, facet_signal=None) -> np.ndarray:
+        return self.StartTargetDirection(np.asarray(y, dtype=float), facet_signal).direction
+
+    def TargetFrame(self, target: TargetDirection, signal, t: float):
+        d, d_dot, d_ddot = target.direction, target.rate, target.constant
+        h, h_dot, h_ddot = TransportedHelper(signal, t)
+        c = np.array([h, _Cross(d, h)])
+        c_dot = np.array([h_dot, _Cross(d_dot, h) + _Cross(d, h_dot)])
+        c_ddot = np.array(
+            [h_ddot, _Cross(d_ddot, h) + 2.0 * _Cross(d_dot, h_dot) + _Cross(d, h_ddot)]
+        )
+        return d, c, c_dot, c_ddot[:, :, None]
 
 
 class SmoothedNormalTarget(ToolTarget):
@@ -418,10 +541,12 @@ def CalcToolAxisTerms(
     bias_spatial = plant.CalcBiasSpatialAcceleration(plant_context, kV, frame, p_FE, world, world)
     alpha_bias = R_TW @ np.asarray(bias_spatial.rotational()).reshape(3)
     omega = J[0] @ v
-    d, c, c_dot, c_ddot = target.Frame(
+    d, c, c_dot, c_ddot = target.TargetFrame(
         target.Direction(X_TW.multiply(X_WF.multiply(p_FE)), J[1] @ v, signal, t)
         if target.moving
-        else target.Direction(None, None, signal, t)
+        else target.Direction(None, None, signal, t),
+        signal,
+        t,
     )
     g = _CrossRows(u, c)  # rows u x c_k
     omega_cross_u = _Cross(omega, u)
