@@ -56,6 +56,19 @@ def _Summary(log) -> str:
             f"tool axis       {error.max():.4f} deg from its target at most, "
             f"{error[-1]:.4f} at the end"
         )
+    active = log.signals.get("active_constraints")
+    if active is not None:
+        from polystab_drake.systems.constrained_torque import CONSTRAINT_KINDS
+
+        steps = active.sum(axis=1) > 0
+        kinds = ", ".join(
+            f"{name.replace('_limits', '')} {np.count_nonzero(active[:, k] > 0)}"
+            for k, name in enumerate(CONSTRAINT_KINDS)
+        )
+        lines.append(
+            f"constraints     active in {np.count_nonzero(steps)} of {len(steps)} log samples "
+            f"({kinds})"
+        )
     return "\n".join(lines)
 
 

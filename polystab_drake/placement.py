@@ -65,10 +65,12 @@ def SolveInitialPositions(
     posture: np.ndarray,
     tolerance: float = 1e-6,
     axis=None,
+    limit_margin: float = 0.0,
 ) -> np.ndarray:
-    """q with the end-effector at `target_W` (world), within joint limits, held joints at
-    their positions, nearest `posture`; with `axis` = (axis in the end-effector frame,
-    direction in world), that axis along that direction too (within 1e-4 rad).
+    """q with the end-effector at `target_W` (world), within joint limits (at least
+    `limit_margin` inside each finite one), held joints at their positions, nearest
+    `posture`; with `axis` = (axis in the end-effector frame, direction in world), that
+    axis along that direction too (within 1e-4 rad).
 
     Raises:
         PlacementError: IK fails; the message gives the distance it got within.
@@ -95,6 +97,13 @@ def SolveInitialPositions(
         program.AddBoundingBoxConstraint(value, value, q[j])
     best_gap, best_turn = np.inf, np.inf
     lower, upper = task.Limits()
+    if limit_margin > 0:
+        held = set(task.held_joints)
+        for j in range(len(posture)):
+            if j not in held and np.isfinite(lower[j]) and np.isfinite(upper[j]):
+                program.AddBoundingBoxConstraint(
+                    lower[j] + limit_margin, upper[j] - limit_margin, q[j]
+                )
     rng = np.random.default_rng(0)
     guesses = [posture] + [
         np.clip(posture + rng.normal(0.0, 0.5, len(posture)), lower, upper) for _ in range(5)

@@ -107,7 +107,7 @@ def _TangentialTarget(log):
 def PlotRun(log, path: str | Path | None = None):
     """Distance to the surface, transversal states, tangential states, the path or tracking
     error, the friction torque (friction runs), the tool axis's angle (tool_orientation) and
-    the torques vs time.
+    the active limits (constraints) and the torques vs time.
 
     Returns the matplotlib figure; with `path`, also writes it (PNG, PDF, ...).
     """
@@ -122,8 +122,9 @@ def PlotRun(log, path: str | Path | None = None):
     tracking = log.tracking_error is not None
     friction = log.friction_torque is not None
     tool = log.tool_angle_error is not None
+    active = log.signals.get("active_constraints")
     extra = following or tracking
-    rows = 4 + int(extra) + int(friction) + int(tool)
+    rows = 4 + int(extra) + int(friction) + int(tool) + int(active is not None)
     fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True)
     if following:
         # Across facets (fig. 5.7): the distance to the selected facet's plane, xi1.
@@ -188,6 +189,13 @@ def PlotRun(log, path: str | Path | None = None):
         axes[row].set_ylim(bottom=max(1e-4, axes[row].get_ylim()[0]))
         _LogAxis(axes[row])
         axes[row].set_ylabel("tool axis\nangle [deg]")
+        row += 1
+    if active is not None:  # constraints: the active limit rows of each kind
+        from polystab_drake.systems.constrained_torque import CONSTRAINT_KINDS
+
+        for k, name in enumerate(CONSTRAINT_KINDS):
+            axes[row].step(t, active[:, k], where="post", label=name.replace("_", " "))
+        axes[row].set_ylabel("active\nlimits")
         row += 1
     effort = axes[-1]
     for j in range(log.torque.shape[1]):

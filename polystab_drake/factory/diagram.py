@@ -79,6 +79,8 @@ SIGNALS = {
     "orientation_state": "(theta1, theta2, rates): the tool axis's angles to its target",
     "tool_axis": "the tool axis (task frame, unit) with tool_orientation",
     "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
+    "active_constraints": "with constraints, the active limit rows of each kind (joint "
+    "position, velocity, torque) in the torque solve",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -244,6 +246,8 @@ def _AddControlLoop(builder, resolution, arm_plant, X_WT, log_period) -> dict[st
         signals["transversal_error"] = transversal_error
     signals.update(TangentialSignals(tangential))
     signals.update(AddToolAxisLaw(builder, scenario, linearization, facet))
+    if linearization.get_active_constraints_output_port() is not None:
+        signals["active_constraints"] = linearization.get_active_constraints_output_port()
     AddRedundantLaw(builder, scenario, linearization)
     if scenario.external_force is not None:
         AddExternalForce(builder, plant, arm_plant.arm, scenario.external_force, X_WT)

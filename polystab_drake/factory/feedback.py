@@ -15,7 +15,8 @@ from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 
 from polystab_drake import scenarios as schema
 from polystab_drake.geometry import Polytope
-from polystab_drake.scenarios import Scenario
+from polystab_drake.scenarios import Scenario, ScenarioError
+from polystab_drake.systems.constrained_torque import ConstrainedAccelerations, JointLimits
 from polystab_drake.systems.end_effector_position import EndEffectorPosition
 from polystab_drake.systems.feedback_linearization import TransverseFeedbackLinearization
 from polystab_drake.systems.measurement import MeasuredState
@@ -59,8 +60,47 @@ def AddFeedbackLinearization(
             sampling_period=control_period if scenario.sampled_data_linearization else 0.0,
             **ToolAxisArguments(scenario.tool_orientation, polytope),
             **tool_time,
+            constraints=MakeConstrainedSolve(scenario, arm_plant.model),
         ),
     )
+
+
+def ModelJointLimits(scenario: Scenario, model) -> JointLimits:
+    """The limits `constraints` keeps on the controller's `model` (velocity order; inf for a
+    kind switched off or a joint without one): positions less the margin, velocities,
+    efforts.
+
+    Raises:
+        ScenarioError: a margin of half a joint's range or more (``constraints.margin``).
+    """
+    config = scenario.constraints
+    num_v = model.num_velocities()
+    lower, upper = model.GetPositionLowerLimits(), model.GetPositionUpperLimits()
+    half_range = 0.5 * (upper - lower)
+    if np.any(config.margin >= half_range):
+        k = int(np.argmin(half_range))
+        raise ScenarioError(
+            f"scenario {scenario.name!r}: constraints.margin: {config.margin:g} is not less "
+            f"than half joint {k}'s range ({half_range[k]:.4g})"
+        )
+    infinite = np.full(num_v, np.inf)
+    torque = infinite.copy()
+    for index in model.GetJointActuatorIndices():
+        actuator = model.get_joint_actuator(index)
+        torque[actuator.joint().velocity_start()] = actuator.effort_limit()
+    return JointLimits(
+        lower + config.margin if config.joint_limits else -infinite,
+        upper - config.margin if config.joint_limits else infinite,
+        model.GetVelocityUpperLimits() if config.velocity_limits else infinite,
+        torque if config.torque_limits else infinite,
+    )
+
+
+def MakeConstrainedSolve(scenario: Scenario, model) -> ConstrainedAccelerations | None:
+    """The constrained torque solve of `constraints` (None without)."""
+    if scenario.constraints is None:
+        return None
+    return ConstrainedAccelerations(ModelJointLimits(scenario, model), scenario.control_period)
 
 
 def ToolAxisArguments(config, polytope) -> dict:

@@ -153,6 +153,13 @@ def _ResolveStart(
     context = plant.CreateDefaultContext()
     task = MakeArmTask(plant, arm, redundancy, scenario.initial_positions)
     posture = task.DefaultPosture()
+    if (
+        scenario.constraints is not None
+        and isinstance(redundancy, schema.NullSpace)
+        and redundancy.posture is None
+    ):
+        # with the limits kept, the null space leans to the middle of the joint ranges
+        redundancy = dc.replace(redundancy, posture=[float(x) for x in posture])
     if isinstance(redundancy, schema.NullSpace) and redundancy.posture is not None:
         posture = np.asarray(redundancy.posture, dtype=float)
     elif scenario.initial_positions is not None:
@@ -255,7 +262,10 @@ def _SolveStart(scenario, task, context, X_WT, posture, direction) -> np.ndarray
         if direction is not None:  # the tool axis starts on its target too
             axis = (scenario.tool_orientation.axis, X_WT.rotation().matrix() @ direction(start))
         try:
-            return SolveInitialPositions(task, context, target_W, posture, axis=axis)
+            margin = 0.0 if scenario.constraints is None else scenario.constraints.margin
+            return SolveInitialPositions(
+                task, context, target_W, posture, axis=axis, limit_margin=margin
+            )
         except PlacementError as error:
             raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
     if schema.IsOurArm(scenario.arm):

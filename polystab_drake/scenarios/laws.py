@@ -326,3 +326,23 @@ class FixedDirection:
 
 
 ToolOrientationConfig = Union[NormalToFacet, FixedDirection]  # noqa: UP007
+
+
+# --- the limits ------------------------------------------------------------------------------
+@dc.dataclass
+class Constraints:
+    """Keep the joints inside their limits: one quadratic program per control step whose
+    tasks are the channels in priority order (the surface, the tangential task, the tool
+    axis, the posture), with the limits as hard constraints one hold period ahead; it is the
+    unconstrained law whenever that law keeps every limit (systems/constrained_torque.py).
+    Needs the null-space redundancy and control_period > 0."""
+
+    joint_limits: bool = True
+    """Keep q + T v + T^2 / 2 qdd inside the joint position limits less `margin`."""
+    velocity_limits: bool = True
+    """Keep v + T qdd inside the joint velocity limits."""
+    torque_limits: bool = True
+    """Keep the torque inside the actuators' effort limits."""
+    margin: float = 0.05
+    """How far inside its position limits each joint is kept (rad or m, >= 0, less than half
+    each joint's range); also the start's and placement's distance from the limits."""

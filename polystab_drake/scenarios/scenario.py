@@ -13,6 +13,7 @@ from polystab_drake.scenarios.arms import (
 )
 from polystab_drake.scenarios.laws import (
     PD,
+    Constraints,
     DampedMotion,
     FacetSelection,
     RedundancyConfig,
@@ -115,6 +116,9 @@ class Scenario:
     """LuGre joint friction between the controller and the plant; None: frictionless."""
     torque_limits: bool = True
     """Saturate the joint torques at the plant's actuator effort limits."""
+    constraints: Constraints | None = None
+    """Keep the joint position, velocity and torque limits in the torque solve (a QP per
+    step); None: today's law, which does not know the limits."""
     uncertainty: Uncertainty | None = None
     """Model mismatch: the simulated arm's mass, centre of mass, friction, measurement noise
     and delay differ from the controller's model; None: a perfect model."""

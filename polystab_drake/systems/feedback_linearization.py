@@ -105,6 +105,10 @@ class TransverseFeedbackLinearization(LeafSystem):
         tool_target: a `ToolTarget` (default: the selected facet's inward normal).
         tool_time_offset: added to the time a time-dependent target is evaluated at (the
             period T when the state is predicted one period ahead).
+        constraints: a `ConstrainedAccelerations` (systems/constrained_torque.py): the
+            joint, velocity and torque limits kept by one QP per step whose tasks are the
+            channels in priority order (needs `null_space`); adds the
+            ``active_constraints`` output (active rows of each kind). None: today's law.
     """
 
     def __init__(
@@ -120,6 +124,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         tool_axis=None,
         tool_target=None,
         tool_time_offset: float = 0.0,
+        constraints=None,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -218,11 +223,39 @@ class TransverseFeedbackLinearization(LeafSystem):
             self._CalcEndEffectorState,
             {self._kinematics_cache.ticket()},
         )
-        self._torque_port = self.DeclareVectorOutputPort(
-            "torque",
-            num_v,
-            self._CalcNullSpaceTorque if null_space else self._CalcTorque,
-        )
+        self._constraints = constraints
+        if constraints is not None and not null_space:
+            raise ValueError("the constrained torque solve needs the null-space redundancy")
+        if constraints is None:
+            self._torque_port = self.DeclareVectorOutputPort(
+                "torque",
+                num_v,
+                self._CalcNullSpaceTorque if null_space else self._CalcTorque,
+            )
+        else:
+            self._constrained_cache = self.DeclareCacheEntry(
+                description="constrained torque and active limits",
+                value_producer=ValueProducer(
+                    allocate=lambda: AbstractValue.Make((np.zeros(num_v), np.zeros(3))),
+                    calc=self._CalcConstrainedCache,
+                ),
+            )
+            self._torque_port = self.DeclareVectorOutputPort(
+                "torque",
+                num_v,
+                lambda context, output: output.SetFromVector(
+                    self._constrained_cache.Eval(context)[0]
+                ),
+                {self._constrained_cache.ticket()},
+            )
+            self._active_constraints_port = self.DeclareVectorOutputPort(
+                "active_constraints",
+                3,
+                lambda context, output: output.SetFromVector(
+                    self._constrained_cache.Eval(context)[1]
+                ),
+                {self._constrained_cache.ticket()},
+            )
         if self._tool is not None:
             # The tool axis against the facet's target (systems/tool_orientation.py).
             self._orientation_command_port = self.DeclareVectorInputPort("orientation_command", 2)
@@ -384,7 +417,33 @@ class TransverseFeedbackLinearization(LeafSystem):
             return jacobian, position_command - jacobian_dot_times_v
         return ToolAxisTask.Stack(jacobian, jacobian_dot_times_v, position_command, *orientation)
 
+    def _CalcConstrainedCache(self, context, abstract_value):
+        abstract_value.set_value(self._NullSpaceTorque(context, None, constrained=True))
+
+    def _Constrained(
+        self, context, mass, bias, jacobian, jdv, rotation, commands, orientation, accelerations
+    ):
+        """(qdd, active) of the constrained solve, from the law's `accelerations`."""
+        state = self._arm_state_port.Eval(context)
+        transversal, tangential = commands
+        channels = [
+            (rotation[:1] @ jacobian, transversal - rotation[:1] @ jdv),
+            (rotation[1:] @ jacobian, tangential - rotation[1:] @ jdv),
+        ]
+        if orientation is not None:
+            terms, command = orientation
+            channels.append((terms.rows, command - terms.bias))
+        solution = self._constraints.Solve(
+            state[: self._num_q], state[self._num_q :], mass, bias, channels, accelerations
+        )
+        return solution.accelerations, solution.active
+
     def _CalcNullSpaceTorque(self, context, output):
+        output.SetFromVector(self._NullSpaceTorque(context)[0])
+
+    def _NullSpaceTorque(self, context, _=None, constrained: bool = False):
+        """(torque, active constraints) of the null-space law (constrained: through the
+        constrained solve)."""
         kin = self.EvalTaskKinematics(context)
         signal = self._facet_port.Eval(context)
         rotation = np.vstack([signal[1:4], signal[5:11].reshape(2, 3)])  # [a; Q]
@@ -401,9 +460,21 @@ class TransverseFeedbackLinearization(LeafSystem):
         )
         self._CheckRank(task, context, kin)
         accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
+        active = np.zeros(3)
         if self._sampling_period == 0:
-            output.SetFromVector(kin.mass_matrix @ accelerations + kin.bias - kin.gravity)
-            return
+            if constrained:
+                accelerations, active = self._Constrained(
+                    context,
+                    kin.mass_matrix,
+                    kin.bias - kin.gravity,
+                    kin.jacobian,
+                    kin.jacobian_dot_times_v,
+                    rotation,
+                    (transversal, tangential),
+                    orientation,
+                    accelerations,
+                )
+            return kin.mass_matrix @ accelerations + kin.bias - kin.gravity, active
         # Sampled data: the same law at the state predicted for mid-period under the
         # accelerations commanded at the sample (docs/sampled_data.md).
         holder = self._kinematics_cache.Eval(context)
@@ -416,14 +487,22 @@ class TransverseFeedbackLinearization(LeafSystem):
                 self._ToolAxisTerms(context, holder[2], 0.5 * self._sampling_period),
                 orientation[1],
             )
-        task, target = self._Task(
-            self._R_TW @ jacobian_W,
-            self._R_TW @ jacobian_dot_times_v_W[:, 0],
-            task_acceleration,
-            orientation,
-        )
+        jacobian, jdv = self._R_TW @ jacobian_W, self._R_TW @ jacobian_dot_times_v_W[:, 0]
+        task, target = self._Task(jacobian, jdv, task_acceleration, orientation)
         accelerations = NullSpaceAccelerations(task, mass, target, posture)
-        output.SetFromVector(mass @ accelerations + bias - gravity)
+        if constrained:
+            accelerations, active = self._Constrained(
+                context,
+                mass,
+                bias - gravity,
+                jacobian,
+                jdv,
+                rotation,
+                (transversal, tangential),
+                orientation,
+                accelerations,
+            )
+        return mass @ accelerations + bias - gravity, active
 
     def _CheckRank(self, matrix, context, kin, determinant=None, frobenius=None):
         """Raises SingularConfigurationError if the smallest singular value of `matrix` (the
@@ -474,6 +553,11 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def get_torque_output_port(self):
         return self._torque_port
+
+    def get_active_constraints_output_port(self):
+        """The active limit rows of each kind (`CONSTRAINT_KINDS`), or None without
+        constraints."""
+        return self._active_constraints_port if self._constraints is not None else None
 
     def get_tool_target_signal_input_port(self):
         """The tool target's own signal (a `FacetNormalBlend`'s), or None."""
