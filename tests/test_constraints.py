@@ -57,6 +57,20 @@ def test_near_a_limit_the_limits_hold_and_the_lower_priorities_give_way_first():
     assert 2.0 - q_next[0] >= 0.9 * (2.0 - q[0]) - 1e-9
 
 
+def test_past_a_limit_with_too_little_torque_the_barriers_turn_soft_not_the_torque_bounds():
+    """Joint 0 already 0.01 rad past its limit less the margin, moving out at 1 rad/s, with
+    5 N m: no acceleration keeps the barrier, so its slack gives way and the torque bounds
+    hold; the joint is decelerated as hard as the bounds allow (the torque at a bound)."""
+    mass, bias, channels, law = _Problem()
+    solve = ConstrainedAccelerations(_Limits(torque=5.0), 0.01)
+    q, v = np.zeros(7), np.zeros(7)
+    q[0], v[0] = 2.01, 1.0
+    solution = solve.Solve(q, v, mass, bias, channels, law)
+    torque = mass @ solution.accelerations + bias
+    assert np.all(np.abs(torque) <= 5.0 + 1e-6)
+    assert solution.accelerations[0] < 0 and np.isclose(np.abs(torque).max(), 5.0, atol=1e-6)
+
+
 def test_with_no_limit_near_the_constrained_run_is_the_unconstrained_one():
     """plane_point (the null-space posture held at the start, as without constraints):
     constraints on, nothing active, the same torques and states to 1e-9."""

@@ -18,8 +18,10 @@ Otherwise OSQP solves, over qdd,
 with the task channels in priority order, the surface first (w = 1e8), then the tangential
 task (1e5), the tool axis (1e2), the posture (w_p = 1e-2, a pull towards the law's own
 null-space motion): when the tasks cannot all hold, the lower priorities give way first;
-the limits (and the torque bounds) are hard constraints. Warm-started from the previous
-step's solution; its sparsity (dense N x N blocks) is fixed at the first call.
+the limits (and the torque bounds) are hard constraints. If the position and velocity
+barriers cannot hold within the torque bounds, a second QP makes them soft (slacks weighted
+`RECOVERY_WEIGHT`) with the torque bounds still hard. Each QP is set up once (every matrix
+entry stored, so the sparsity is fixed), then updated and warm-started.
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ POSTURE_WEIGHT = 1e-3
 BARRIER_RATE = 0.1
 """gamma: each period the distance to a position limit (less the margin) may shrink by at
 most this fraction (1: the state one period ahead merely inside)."""
+RECOVERY_WEIGHT = 1e8
+"""The weight of the position and velocity barriers' slacks when they cannot hold."""
 ACTIVE_TOLERANCE = 1e-9
 """A limit row counts as active within this of its bound (in its own units)."""
 CONSTRAINT_KINDS = ("joint_limits", "velocity_limits", "torque_limits")
@@ -87,7 +91,7 @@ class ConstrainedAccelerations:
             raise ValueError(f"the constrained solve needs a control period > 0 s, got {period}")
         self.limits = JointLimits(*(np.asarray(x, dtype=float) for x in limits))
         self.period = float(period)
-        self._solver = None
+        self._solver = self._recovery = None
         self._last = None
 
     def Bounds(self, q, v, mass_matrix, bias):
@@ -108,6 +112,33 @@ class ConstrainedAccelerations:
         lower = np.concatenate([position[0], velocity[0], torque[0]])
         upper = np.concatenate([position[1], velocity[1], torque[1]])
         return C, lower, upper
+
+    def _Qp(self, name, matrix, diagonal, linear, lower, upper):
+        """OSQP on min x' diag(`diagonal`) x / 2 + `linear` x, `lower` <= `matrix` x <= `upper`,
+        the solver kept as attribute `name` (set up once, then updated and warm-started)."""
+        solver = getattr(self, name)
+        if solver is None:
+            solver = osqp.OSQP()
+            solver.setup(
+                sparse.diags(diagonal).tocsc(),
+                linear,
+                _DenseCsc(matrix),
+                lower,
+                upper,
+                verbose=False,
+                eps_abs=1e-5,
+                eps_rel=1e-5,
+                polishing=True,
+                max_iter=20000,
+                warm_starting=True,
+            )
+            setattr(self, name, solver)
+        else:
+            # every entry stored, column by column: the CSC data is the column-major ravel
+            solver.update(q=linear, l=lower, u=upper, Ax=matrix.ravel(order="F"))
+        result = solver.solve(raise_error=False)
+        self._last = result
+        return result
 
     def Solve(self, q, v, mass_matrix, bias, channels, law) -> ConstrainedSolution:
         """qdd for the state (q, v), tau = `mass_matrix` qdd + `bias`; `channels` the task
@@ -135,34 +166,31 @@ class ConstrainedAccelerations:
         lower_all = np.concatenate([targets, np.where(np.isfinite(lower), lower, -np.inf)])
         upper_all = np.concatenate([targets, np.where(np.isfinite(upper), upper, np.inf)])
         linear = np.concatenate([-POSTURE_WEIGHT * np.asarray(law, dtype=float), np.zeros(m)])
-        A = _DenseCsc(matrix)
-        if self._solver is None:
-            P = sparse.diags(np.concatenate([np.full(n, POSTURE_WEIGHT), weights])).tocsc()
-            self._solver = osqp.OSQP()
-            self._solver.setup(
-                P,
-                linear,
-                A,
-                lower_all,
-                upper_all,
-                verbose=False,
-                eps_abs=1e-5,
-                eps_rel=1e-5,
-                polishing=True,
-                max_iter=20000,
-                warm_starting=True,
-            )
-        else:
-            self._solver.update(q=linear, l=lower_all, u=upper_all, Ax=A.data)
-        result = self._solver.solve(raise_error=False)
-        self._last = result
+        diagonal = np.concatenate([np.full(n, POSTURE_WEIGHT), weights])
+        result = self._Qp("_solver", matrix, diagonal, linear, lower_all, upper_all)
         qdd = np.asarray(result.x[:n], dtype=float)
         if result.info.status_val not in (1, 2) or not np.all(np.isfinite(qdd)):
-            raise ConstraintError(
-                f"the limits cannot all hold at q = {np.round(q, 4).tolist()}, v = "
-                f"{np.round(v, 4).tolist()} (OSQP: {result.info.status}): the torque bounds "
-                f"cannot stop the arm before its position or velocity limits"
+            # The position and velocity barriers cannot hold within the torque bounds (the
+            # arm's true dynamics took it past one, or it moves too fast to stop in time):
+            # they turn soft (slacks r weighted above every task, `RECOVERY_WEIGHT`), the
+            # torque bounds stay hard, so the arm is pushed back as hard as it can be.
+            k = 2 * n
+            soft = np.block(
+                [
+                    [rows, -np.eye(m), np.zeros((m, k))],
+                    [C[:k], np.zeros((k, m)), np.eye(k)],
+                    [C[k:], np.zeros((n, m + k))],
+                ]
             )
+            diagonal = np.concatenate([diagonal, np.full(k, RECOVERY_WEIGHT)])
+            linear = np.concatenate([linear, np.zeros(k)])
+            result = self._Qp("_recovery", soft, diagonal, linear, lower_all, upper_all)
+            qdd = np.asarray(result.x[:n], dtype=float)
+            if result.info.status_val not in (1, 2) or not np.all(np.isfinite(qdd)):
+                raise ConstraintError(
+                    f"the torque solve failed at q = {np.round(q, 4).tolist()}, v = "
+                    f"{np.round(v, 4).tolist()} (OSQP: {result.info.status})"
+                )
         values = C @ qdd
         finite = np.isfinite(lower) | np.isfinite(upper)
         near = finite & (
