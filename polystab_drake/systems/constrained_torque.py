@@ -41,6 +41,10 @@ BARRIER_RATE = 0.1
 most this fraction (1: the state one period ahead merely inside)."""
 RECOVERY_WEIGHT = 1e8
 """The weight of the position and velocity barriers' slacks when they cannot hold."""
+OSQP_SOLVED = (int(osqp.SolverStatus.OSQP_SOLVED), int(osqp.SolverStatus.OSQP_SOLVED_INACCURATE))
+"""OSQP's status values of a solution."""
+OSQP_MAX_ITERATIONS = int(osqp.SolverStatus.OSQP_MAX_ITER_REACHED)
+"""OSQP's status value for "maximum iterations reached"."""
 ACTIVE_TOLERANCE = 1e-9
 """A limit row counts as active within this of its bound (in its own units)."""
 CONSTRAINT_KINDS = ("joint_limits", "velocity_limits", "torque_limits")
@@ -169,7 +173,7 @@ class ConstrainedAccelerations:
         diagonal = np.concatenate([np.full(n, POSTURE_WEIGHT), weights])
         result = self._Qp("_solver", matrix, diagonal, linear, lower_all, upper_all)
         qdd = np.asarray(result.x[:n], dtype=float)
-        if result.info.status_val not in (1, 2) or not np.all(np.isfinite(qdd)):
+        if result.info.status_val not in OSQP_SOLVED or not np.all(np.isfinite(qdd)):
             # The position and velocity barriers cannot hold within the torque bounds (the
             # arm's true dynamics took it past one, or it moves too fast to stop in time):
             # they turn soft (slacks r weighted above every task, `RECOVERY_WEIGHT`), the
@@ -186,7 +190,11 @@ class ConstrainedAccelerations:
             linear = np.concatenate([linear, np.zeros(k)])
             result = self._Qp("_recovery", soft, diagonal, linear, lower_all, upper_all)
             qdd = np.asarray(result.x[:n], dtype=float)
-            if result.info.status_val not in (1, 2) or not np.all(np.isfinite(qdd)):
+            if result.info.status_val == OSQP_MAX_ITERATIONS and np.all(np.isfinite(qdd)):
+                # an unconverged iterate: its torque projected onto the bounds, which hold
+                torque = np.clip(mass_matrix @ qdd + bias, -self.limits.torque, self.limits.torque)
+                qdd = np.linalg.solve(mass_matrix, torque - bias)
+            elif result.info.status_val not in OSQP_SOLVED or not np.all(np.isfinite(qdd)):
                 raise ConstraintError(
                     f"the torque solve failed at q = {np.round(q, 4).tolist()}, v = "
                     f"{np.round(v, 4).tolist()} (OSQP: {result.info.status})"
