@@ -2,6 +2,7 @@
 (``angles_frame: transported``): no fixed helper direction, so every facet of any part; the
 law stays exactly linear in the two angles (systems/tool_orientation.py, docs/arms.md)."""
 
+import dataclasses as dc
 import itertools
 
 import numpy as np
@@ -164,3 +165,28 @@ def test_bad_angles_frames_are_named(data, message):
 
     with pytest.raises(ps.ScenarioError, match="tool_orientation." + message):
         ps.LoadScenario(data=ON_TOP + PANDA + "tool_orientation: !NormalToFacet {" + data + "}\n")
+
+
+@needs_arms
+def test_auto_keeps_the_helper_when_it_holds_and_records_the_choice():
+    """angles_frame: auto on one facet: the helper picked at the start holds, so the resolved
+    scenario says helper with the picked tilt_towards (today's behaviour, bit for bit); an
+    explicit transported frame resolves to itself with no tilt_towards."""
+    from test_arms import PANDA
+    from test_tool_orientation import ON_TOP
+
+    resolved = ps.ResolveScenario(
+        ps.LoadScenario(data=ON_TOP + PANDA + "tool_orientation: !NormalToFacet {}\n")
+    )
+    assert resolved.tool_orientation.angles_frame == "helper"
+    assert resolved.tool_orientation.tilt_towards is not None
+    again = ps.ResolveScenario(
+        dc.replace(
+            resolved,
+            tool_orientation=dc.replace(
+                resolved.tool_orientation, angles_frame="transported", tilt_towards=None
+            ),
+        )
+    )
+    assert again.tool_orientation.angles_frame == "transported"
+    assert again.tool_orientation.tilt_towards is None
