@@ -82,6 +82,8 @@ SIGNALS = {
     "tool_target": "the tool axis's target direction (task frame, unit) with tool_orientation",
     "disturbance_estimate": "the disturbance observer's generalized disturbance torque "
     "(N m, joint space; with disturbance_observer)",
+    "active_constraints": "with constraints, the active limit rows of each kind (joint "
+    "position, velocity, torque) in the torque solve",
 }
 """Every signal the factory logs, by name: ``<name>_log`` is its `VectorLogSink`."""
 
@@ -256,6 +258,8 @@ def _AddControlLoop(
         signals["transversal_error"] = transversal_error
     signals.update(TangentialSignals(tangential))
     signals.update(AddToolAxisLaw(builder, scenario, linearization, facet))
+    if linearization.get_active_constraints_output_port() is not None:
+        signals["active_constraints"] = linearization.get_active_constraints_output_port()
     AddRedundantLaw(builder, scenario, linearization)
     if scenario.external_force is not None:
         AddExternalForce(builder, plant, arm_plant.arm, scenario.external_force, X_WT)

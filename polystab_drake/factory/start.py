@@ -85,30 +85,88 @@ def PartSamplePoints(
     return points
 
 
+class _HelperError(ScenarioError):
+    """The picked helper direction came near a target (``angles_frame: auto`` then
+    transports the frame instead)."""
+
+
+def _AnglesFrameChoice(orientation) -> str:
+    """ "helper", "transported", or "auto" for a ``!NormalToFacet`` that could have either."""
+    if not isinstance(orientation, schema.NormalToFacet):
+        return "helper"
+    frame = orientation.angles_frame
+    if frame == "auto" and (
+        orientation.tilt_towards is not None
+        or orientation.tilt_degrees != 0
+        or orientation.smoothing > 0
+    ):
+        return "helper"
+    return frame
+
+
 def ResolveStart(
     scenario: Scenario, plant: MultibodyPlant, arm: ArmModel, polytope: Polytope, path=None
 ):
     """(resolved scenario, placement margin or None): the task frame placed (``!Auto``), the
     initial positions solved (``initial_end_effector_position``), the redundancy resolved,
-    the tool target's helper direction chosen; the plant's default positions set to the
-    start.
+    the tool target's helper direction chosen (or, ``angles_frame: auto``, the frame
+    transported if no helper picked at the start holds over the placement's points and the
+    start); the plant's default positions set to the start.
 
     Raises:
         ScenarioError: no placement reaches the part, IK cannot reach the start, or the
             scenario gives no start; with the distance or margin.
     """
+    orientation = scenario.tool_orientation
+    choice = _AnglesFrameChoice(orientation)
+    if choice == "auto":
+        try:
+            return _ResolveStart(
+                dc.replace(
+                    scenario, tool_orientation=dc.replace(orientation, angles_frame="helper")
+                ),
+                plant,
+                arm,
+                polytope,
+                path,
+                helper_error=_HelperError,
+            )
+        except _HelperError:
+            choice = "transported"
+    if isinstance(orientation, schema.NormalToFacet) and choice != orientation.angles_frame:
+        scenario = dc.replace(
+            scenario, tool_orientation=dc.replace(orientation, angles_frame=choice)
+        )
+    return _ResolveStart(scenario, plant, arm, polytope, path)
+
+
+def _ResolveStart(
+    scenario: Scenario,
+    plant: MultibodyPlant,
+    arm: ArmModel,
+    polytope: Polytope,
+    path=None,
+    helper_error=ScenarioError,
+):
     name = f"scenario {scenario.name!r}"
     redundancy = ResolveRedundancy(scenario, plant.num_positions())
     context = plant.CreateDefaultContext()
     task = MakeArmTask(plant, arm, redundancy, scenario.initial_positions)
     posture = task.DefaultPosture()
+    if (
+        scenario.constraints is not None
+        and isinstance(redundancy, schema.NullSpace)
+        and redundancy.posture is None
+    ):
+        # with the limits kept, the null space leans to the middle of the joint ranges
+        redundancy = dc.replace(redundancy, posture=[float(x) for x in posture])
     if isinstance(redundancy, schema.NullSpace) and redundancy.posture is not None:
         posture = np.asarray(redundancy.posture, dtype=float)
     elif scenario.initial_positions is not None:
         posture = np.asarray(scenario.initial_positions, dtype=float)
     direction = None
     if scenario.tool_orientation is not None:
-        direction = _StartDirection(scenario, polytope)
+        direction = _StartDirection(scenario, polytope, helper_error)
     if direction is not None and scenario.initial_end_effector_position is not None:
         direction(scenario.initial_end_effector_position)
     frame, margin = _PlaceTaskFrame(scenario, task, context, polytope, path, posture, direction)
@@ -120,7 +178,11 @@ def ResolveStart(
     except ArmModelError as error:
         raise ScenarioError(f"{name}: arm: {error}") from error
     orientation = scenario.tool_orientation
-    if isinstance(orientation, schema.NormalToFacet) and orientation.tilt_towards is None:
+    if (
+        isinstance(orientation, schema.NormalToFacet)
+        and orientation.tilt_towards is None
+        and orientation.angles_frame != "transported"
+    ):
         # the helper direction picked at the start, recorded in the resolved scenario
         if direction.target.helper is None:
             plant.SetPositions(context, q0)
@@ -142,8 +204,9 @@ class _StartDirection:
     """The tool target's direction at rest at a point y (task frame), its ToolTargetError a
     ScenarioError naming ``tool_orientation``; `target` keeps the helper it picks."""
 
-    def __init__(self, scenario: Scenario, polytope: Polytope):
+    def __init__(self, scenario: Scenario, polytope: Polytope, helper_error=ScenarioError):
         self.name = f"scenario {scenario.name!r}"
+        self.helper_error = helper_error
         self.target = MakeToolTarget(scenario.tool_orientation, polytope)
         self.polytope = polytope
         self.fixed_facet = FixedFacetIndex(scenario, polytope)
@@ -152,7 +215,7 @@ class _StartDirection:
         try:
             return StartToolDirection(self.target, self.polytope, y, self.fixed_facet)
         except ToolTargetError as error:
-            raise ScenarioError(f"{self.name}: tool_orientation: {error}") from error
+            raise self.helper_error(f"{self.name}: tool_orientation: {error}") from error
 
 
 def _PlaceTaskFrame(scenario, task, context, polytope, path, posture, direction):
@@ -199,7 +262,10 @@ def _SolveStart(scenario, task, context, X_WT, posture, direction) -> np.ndarray
         if direction is not None:  # the tool axis starts on its target too
             axis = (scenario.tool_orientation.axis, X_WT.rotation().matrix() @ direction(start))
         try:
-            return SolveInitialPositions(task, context, target_W, posture, axis=axis)
+            margin = 0.0 if scenario.constraints is None else scenario.constraints.margin
+            return SolveInitialPositions(
+                task, context, target_W, posture, axis=axis, limit_margin=margin
+            )
         except PlacementError as error:
             raise ScenarioError(f"{name}: initial_end_effector_position: {error}") from error
     if schema.IsOurArm(scenario.arm):

@@ -304,7 +304,12 @@ class NormalToFacet:
     """A task-frame direction, [x, y, z] (dimensionless); the tilt leans towards its projection
     onto the tangent plane, and it fixes the frame of the two angles (it must stay more than
     15 degrees from the normal). None: z, or y if the start's target is within 45 degrees of
-    z (then x)."""
+    z (then x); or no fixed direction at all (`angles_frame`)."""
+    angles_frame: str = "auto"
+    """How the frame of the two angles is fixed: "helper" (by `tilt_towards` or the one
+    picked at the start), "transported" (carried with the target by parallel transport: no
+    fixed direction, so any facet of any part; per-facet targets, no tilt), or "auto" (the
+    helper, unless none picked at the start holds over the part: then transported)."""
 
 
 @dc.dataclass
@@ -336,3 +341,23 @@ class DisturbanceObserver:
     bandwidth: float = 20.0
     """The estimate's bandwidth (rad/s, > 0): its error decays as exp(-bandwidth t); with
     sampled control below the Nyquist rate pi / control_period."""
+
+
+# --- the limits ------------------------------------------------------------------------------
+@dc.dataclass
+class Constraints:
+    """Keep the joints inside their limits: one quadratic program per control step whose
+    tasks are the channels in priority order (the surface, the tangential task, the tool
+    axis, the posture), with the limits as hard constraints one hold period ahead; it is the
+    unconstrained law whenever that law keeps every limit (systems/constrained_torque.py).
+    Needs the null-space redundancy and control_period > 0."""
+
+    joint_limits: bool = True
+    """Keep q + T v + T^2 / 2 qdd inside the joint position limits less `margin`."""
+    velocity_limits: bool = True
+    """Keep v + T qdd inside the joint velocity limits."""
+    torque_limits: bool = True
+    """Keep the torque inside the actuators' effort limits."""
+    margin: float = 0.05
+    """How far inside its position limits each joint is kept (rad or m, >= 0, less than half
+    each joint's range); also the start's and placement's distance from the limits."""

@@ -26,6 +26,7 @@ from polystab_drake.scenarios.laws import (
     PD,
     PID,
     Circle,
+    Constraints,
     DampedMotion,
     FixedDirection,
     LyapunovRedesign,
@@ -123,6 +124,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateSimulator(check, scenario.simulator)
     _ValidateRedundant(check, scenario.redundant)
     _ValidateToolOrientation(check, scenario)
+    _ValidateConstraints(check, scenario)
     _ValidateSampledData(check, scenario)
     ValidateDriver(check, scenario)
     ValidatePayload(check, "payload", scenario.payload)
@@ -312,6 +314,10 @@ def _ValidateRedundant(check: Checker, config) -> None:
     check.Gains("redundant", config, ("kp", "kd"))
 
 
+ANGLES_FRAMES = ("auto", "helper", "transported")
+"""`NormalToFacet.angles_frame`'s values."""
+
+
 def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
     config = scenario.tool_orientation
     if config is None:
@@ -331,6 +337,23 @@ def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
             towards = check.Vector("tool_orientation.tilt_towards", config.tilt_towards, 3)
             if not np.linalg.norm(towards) > 0:
                 check.Fail("tool_orientation.tilt_towards", "must be a non-zero direction")
+        frame = config.angles_frame
+        if frame not in ANGLES_FRAMES:
+            check.Fail(
+                "tool_orientation.angles_frame",
+                f"must be one of {', '.join(ANGLES_FRAMES)}, got {frame!r}",
+            )
+        if frame == "transported":
+            if config.smoothing > 0:
+                check.Fail(
+                    "tool_orientation.angles_frame",
+                    "transported needs the per-facet target (smoothing: 0)",
+                )
+            if config.tilt_towards is not None or tilt != 0:
+                check.Fail(
+                    "tool_orientation.angles_frame",
+                    "transported holds the normal itself (no tilt_degrees, no tilt_towards)",
+                )
     else:
         direction = check.Vector("tool_orientation.direction", config.direction, 3)
         if not np.linalg.norm(direction) > 0:
@@ -340,6 +363,31 @@ def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
             "tool_orientation",
             "needs the null-space redundancy (redundant: !NullSpace {...} or none): the "
             "selected joints' PD would fight the tool axis",
+        )
+
+
+def _ValidateConstraints(check: Checker, scenario: Scenario) -> None:
+    config = scenario.constraints
+    if config is None:
+        return
+    if not isinstance(config, Constraints):
+        check.Fail("constraints", f"must be a mapping of limits, got {type(config).__name__}")
+    for key in ("joint_limits", "velocity_limits", "torque_limits"):
+        if not isinstance(getattr(config, key), bool):
+            value = getattr(config, key)
+            check.Fail(f"constraints.{key}", f"must be true or false, got {value!r}")
+    check.Nonnegative("constraints.margin", config.margin)
+    if not scenario.control_period > 0:
+        check.Fail(
+            "constraints", "needs control_period > 0 (the limits are kept one period ahead)"
+        )
+    if isinstance(scenario.redundant, SelectedJoints) or (
+        scenario.redundant is None and IsOurArm(scenario.arm)
+    ):
+        check.Fail(
+            "constraints",
+            "needs the null-space redundancy (redundant: !NullSpace {...}): the selected "
+            "joints' PD has no freedom to give way",
         )
 
 
