@@ -373,7 +373,8 @@ def simulate(
         placement_margin=built.placement_margin,
     )
     if meshcat is not None:
-        from polystab_drake.visualization import DrawThickness, DrawTrail, SaveRecording
+        from polystab_drake.painting.drawing import DrawThickness
+        from polystab_drake.visualization import DrawTrail, SaveRecording
 
         DrawTrail(meshcat, log, built.X_WT, recording=html_path is not None)
         DrawThickness(meshcat, log, built.X_WT)  # the paint, with a spray

@@ -14,7 +14,7 @@ from pydrake.systems.framework import DiagramBuilder
 import polystab_drake as ps
 from polystab_drake import metrics
 from polystab_drake.arm_model import AddArmFromFile, ArmModelError, ExampleRobotDataRoot
-from polystab_drake.systems.feedback_linearization import NullSpaceAccelerations
+from polystab_drake.systems.task_kinematics import NullSpaceAccelerations
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 needs_arms = pytest.mark.skipif(
@@ -155,7 +155,7 @@ def test_a_gantry_is_placed_in_its_box_of_travel():
     workspace's candidates do, at the gantry's margin of 1 (its axes' unit columns)."""
     built = ps.BuildPolytopeStabilization(_OnOneFacet("gantry", GANTRY))
     assert built.placement_margin == pytest.approx(1.0, abs=1e-6)
-    q0 = np.asarray(built.scenario.initial_positions)
+    q0 = np.asarray(built.resolved_scenario.initial_positions)
     lower, upper = built.plant.GetPositionLowerLimits(), built.plant.GetPositionUpperLimits()
     assert np.all(q0[:3] > lower[:3] + 0.05) and np.all(q0[:3] < upper[:3] - 0.05)
 

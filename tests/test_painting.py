@@ -355,7 +355,8 @@ def test_cube_top_paint_meets_its_targets(cube_top):
 def test_the_paint_is_drawn_on_the_part(cube_top):
     from pydrake.math import RigidTransform
 
-    from polystab_drake.visualization import TASK, DrawThickness, StartLocalMeshcat
+    from polystab_drake.painting.drawing import DrawThickness
+    from polystab_drake.visualization import TASK, StartLocalMeshcat
 
     meshcat = StartLocalMeshcat()
     drawn = DrawThickness(meshcat, cube_top, RigidTransform())

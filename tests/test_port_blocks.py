@@ -85,6 +85,7 @@ def _Variants():
         "plane_point (disturbance observer)",
         dc.replace(plane, disturbance_observer=schema.DisturbanceObserver()),
     )
+    yield "panda_cube_damped_normal (constraints)", "panda_cube_damped_normal"
     # The simulated arm behind an LCM driver (polystab sim-driver), on memq.
     yield "plane_point (simulated driver)", dc.replace(plane, driver=schema.PandaLcm())
 

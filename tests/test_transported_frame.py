@@ -11,11 +11,11 @@ from test_arms import needs_arms
 
 import polystab_drake as ps
 from polystab_drake.systems.facet_signal import PackPolytopeFacet
+from polystab_drake.systems.tool_axis_task import ToolAxisTask
 from polystab_drake.systems.tool_orientation import (
     BlendDirection,
     FacetNormalBlend,
     StartHelper,
-    ToolAxisTask,
     TransportedHelper,
     TransportedNormalTarget,
 )

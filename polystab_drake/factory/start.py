@@ -19,7 +19,8 @@ from polystab_drake.geometry import Polytope
 from polystab_drake.placement import ArmTask, PlacementError, PlacePart, SolveInitialPositions
 from polystab_drake.scenarios import Scenario, ScenarioError
 from polystab_drake.systems.task_kinematics import DecouplingMatrix, TaskKinematicsCalculator
-from polystab_drake.systems.tool_orientation import ToolAxisRateRows, ToolTargetError
+from polystab_drake.systems.tool_axis_task import ToolAxisRateRows
+from polystab_drake.systems.tool_orientation import ToolTargetError
 
 from .parts import (
     FixedFacetIndex,

@@ -39,20 +39,21 @@ from polystab_drake.systems._kernels import (
     MidPeriodTorque,
 )
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
+from polystab_drake.systems.null_space_torque import NullSpaceTorqueLaw
 from polystab_drake.systems.task_kinematics import (
     DecouplingMatrix,
-    NullSpaceAccelerations,
     TaskKinematics,
     TaskKinematicsCalculator,
 )
-from polystab_drake.systems.tool_orientation import ORIENTATION_STATE_SIZE, ToolAxisTask
+from polystab_drake.systems.tool_axis_task import ToolAxisTask
+from polystab_drake.systems.tool_orientation import ORIENTATION_STATE_SIZE
 
 
 class SingularConfigurationError(RuntimeError):
     """The decoupling matrix of the feedback linearization lost rank."""
 
 
-class TransverseFeedbackLinearization(LeafSystem):
+class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
     """Coordinates (xi, eta, zeta) of the selected facet, and the torques of eq. (3.15).
 
     .. pydrake_system::
@@ -72,6 +73,7 @@ class TransverseFeedbackLinearization(LeafSystem):
         - redundant_state
         - end_effector_state
         - torque
+        - active_constraints (with constraints)
         - orientation_state (with tool_axis)
         - tool_axis (with tool_axis)
         - tool_target (with tool_axis)
@@ -410,99 +412,6 @@ class TransverseFeedbackLinearization(LeafSystem):
 
     def _CalcToolTarget(self, context, output):
         output.SetFromVector(self._tool_axis_cache.Eval(context).target)
-
-    def _Task(self, jacobian, jacobian_dot_times_v, position_command, orientation):
-        """(A, A qdd target): J, over the tool axis rows when the axis is held."""
-        if orientation is None:
-            return jacobian, position_command - jacobian_dot_times_v
-        return ToolAxisTask.Stack(jacobian, jacobian_dot_times_v, position_command, *orientation)
-
-    def _CalcConstrainedCache(self, context, abstract_value):
-        abstract_value.set_value(self._NullSpaceTorque(context, None, constrained=True))
-
-    def _Constrained(
-        self, context, mass, bias, jacobian, jdv, rotation, commands, orientation, accelerations
-    ):
-        """(qdd, active) of the constrained solve, from the law's `accelerations`."""
-        state = self._arm_state_port.Eval(context)
-        transversal, tangential = commands
-        channels = [
-            (rotation[:1] @ jacobian, transversal - rotation[:1] @ jdv),
-            (rotation[1:] @ jacobian, tangential - rotation[1:] @ jdv),
-        ]
-        if orientation is not None:
-            terms, command = orientation
-            channels.append((terms.rows, command - terms.bias))
-        solution = self._constraints.Solve(
-            state[: self._num_q], state[self._num_q :], mass, bias, channels, accelerations
-        )
-        return solution.accelerations, solution.active
-
-    def _CalcNullSpaceTorque(self, context, output):
-        output.SetFromVector(self._NullSpaceTorque(context)[0])
-
-    def _NullSpaceTorque(self, context, _=None, constrained: bool = False):
-        """(torque, active constraints) of the null-space law (constrained: through the
-        constrained solve)."""
-        kin = self.EvalTaskKinematics(context)
-        signal = self._facet_port.Eval(context)
-        rotation = np.vstack([signal[1:4], signal[5:11].reshape(2, 3)])  # [a; Q]
-        transversal = self._transversal_command_port.Eval(context)
-        tangential = self._tangential_command_port.Eval(context)
-        task_acceleration = rotation.T @ np.concatenate([transversal, tangential])  # yddot*
-        posture = self._redundant_command_port.Eval(context)
-        orientation = None
-        if self._tool is not None:
-            orientation_command = self._orientation_command_port.Eval(context)
-            orientation = (self._tool_axis_cache.Eval(context), orientation_command)
-        task, target = self._Task(
-            kin.jacobian, kin.jacobian_dot_times_v, task_acceleration, orientation
-        )
-        self._CheckRank(task, context, kin)
-        accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
-        active = np.zeros(3)
-        if self._sampling_period == 0:
-            if constrained:
-                accelerations, active = self._Constrained(
-                    context,
-                    kin.mass_matrix,
-                    kin.bias - kin.gravity,
-                    kin.jacobian,
-                    kin.jacobian_dot_times_v,
-                    rotation,
-                    (transversal, tangential),
-                    orientation,
-                    accelerations,
-                )
-            return kin.mass_matrix @ accelerations + kin.bias - kin.gravity, active
-        # Sampled data: the same law at the state predicted for mid-period under the
-        # accelerations commanded at the sample (docs/sampled_data.md).
-        holder = self._kinematics_cache.Eval(context)
-        middle = MidPeriodState(holder[3], accelerations, self._sampling_period)
-        jacobian_W, jacobian_dot_times_v_W, mass, bias, gravity = (
-            self._kinematics.CalcWorldDynamicsTerms(holder[2], middle)
-        )
-        if orientation is not None:
-            orientation = (
-                self._ToolAxisTerms(context, holder[2], 0.5 * self._sampling_period),
-                orientation[1],
-            )
-        jacobian, jdv = self._R_TW @ jacobian_W, self._R_TW @ jacobian_dot_times_v_W[:, 0]
-        task, target = self._Task(jacobian, jdv, task_acceleration, orientation)
-        accelerations = NullSpaceAccelerations(task, mass, target, posture)
-        if constrained:
-            accelerations, active = self._Constrained(
-                context,
-                mass,
-                bias - gravity,
-                jacobian,
-                jdv,
-                rotation,
-                (transversal, tangential),
-                orientation,
-                accelerations,
-            )
-        return mass @ accelerations + bias - gravity, active
 
     def _CheckRank(self, matrix, context, kin, determinant=None, frobenius=None):
         """Raises SingularConfigurationError if the smallest singular value of `matrix` (the

@@ -24,27 +24,9 @@ projected onto the plane normal to d_0 (spray guns, milling leads). With
 (b_1, b_2) is an orthonormal basis of the plane normal to d (h also fixes the angles' frame;
 it must not come near d_0: `ToolTargetError`). `TransportedNormalTarget` instead carries the
 frame with the target by parallel transport (h normal to d, kept by `FacetNormalBlend`), so
-no fixed direction is ever met: b_1 = h x d, b_2 = h. The two outputs are the tangential parts of
-the tool axis u (world: u = R_WE axis):
-
-    theta_1 = c_1 . u,  theta_2 = c_2 . u,   c_1 = d x b_1 = b_2,  c_2 = d x b_2 = -b_1
-
-(zero iff u = d, for u . d > 0; the spin about the axis is left free for the null space),
-
-    theta_k'  = c_k' . u + (u x c_k) . omega,
-    theta_k'' = c_k'' . u + 2 c_k' . (omega x u) + (u x c_k) . (J_w qdd + Jdot_w v)
-                + ((omega x u) x c_k) . omega.
-
-A moving target's c_k'' is affine in the end-effector acceleration, c_k'' = M_k yddot + c_k0
-with yddot = J qdd + Jdot v, so theta'' = rows qdd + bias with
-
-    rows_k = (u x c_k)^T J_w + u^T M_k J,
-    bias_k = (u x c_k) . alpha_bias + ((omega x u) x c_k) . omega + u . (M_k Jdot v + c_k0)
-             + 2 c_k' . (omega x u),
-
-the rows the feedback linearization stacks under the position task's J: the closed loop is
-theta'' = v_orientation exactly, on a facet and across ridges alike, decoupled from (xi, eta)
-(docs/arms.md, "The tool axis"). Everything here is in the task frame.
+no fixed direction is ever met: b_1 = h x d, b_2 = h. The two outputs and the
+law that holds them: `tool_axis_task` (docs/arms.md, "The tool axis"). Everything here is
+in the task frame.
 """
 
 from __future__ import annotations
@@ -53,7 +35,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from polystab_drake.systems._kernels import SoftMaxPlaneMoments, ToolFrame
@@ -87,16 +68,16 @@ class TargetDirection(NamedTuple):
     constant: np.ndarray  # (3,)
 
 
-def _Cross(a, b) -> np.ndarray:
+def Cross(a, b) -> np.ndarray:
     """a x b of two 3-vectors (np.cross costs ~30 us a call; this ~2 us)."""
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
 
 
-def _CrossRows(a, rows) -> np.ndarray:
+def CrossRows(a, rows) -> np.ndarray:
     """a x r_k for each row r_k of `rows` (K, 3)."""
-    return np.array([_Cross(a, row) for row in rows])
+    return np.array([Cross(a, row) for row in rows])
 
 
 def HelperDirection(direction) -> np.ndarray:
@@ -153,7 +134,7 @@ class ToolTarget:
         d0_ddot = target.constant.reshape(3, 1)
         if self.moving:
             d0_ddot = np.column_stack([target.constant, target.constant[:, None] + target.linear])
-        sine = float(np.linalg.norm(_Cross(self.helper, d0)))
+        sine = float(np.linalg.norm(Cross(self.helper, d0)))
         if sine < MIN_HELPER_SINE:
             raise ToolTargetError(
                 f"the tool target {np.round(d0, 4).tolist()} came within "
@@ -366,7 +347,7 @@ def RestingTransport(facet_signal, duration: float = 1.0) -> np.ndarray:
 
 def _Rotate(vector, axis, cos: float, sin: float) -> np.ndarray:
     """Rodrigues: `vector` turned about the unit `axis` by the angle of (cos, sin)."""
-    return cos * vector + sin * _Cross(axis, vector) + (1.0 - cos) * (axis @ vector) * axis
+    return cos * vector + sin * Cross(axis, vector) + (1.0 - cos) * (axis @ vector) * axis
 
 
 def TransportedHelper(signal, t: float):
@@ -388,7 +369,7 @@ def TransportedHelper(signal, t: float):
     norm = math.sqrt(float(w @ w))
     if norm < 1e-9:  # opposite (a jump only): the half turn about h_s keeps h_s
         return h_s.copy(), zero, zero
-    n = _Cross(d_s, w / norm)
+    n = Cross(d_s, w / norm)
     phi = math.acos(cosine)
     if tau >= 1.0:
         return _Rotate(h_s, n, cosine, math.sin(phi)), zero, zero
@@ -399,8 +380,8 @@ def TransportedHelper(signal, t: float):
         phi * sigma_ddot / duration**2,
     )
     h = _Rotate(h_s, n, math.cos(angle), math.sin(angle))
-    n_h = _Cross(n, h)
-    return h, rate * n_h, acceleration * n_h + rate**2 * _Cross(n, n_h)
+    n_h = Cross(n, h)
+    return h, rate * n_h, acceleration * n_h + rate**2 * Cross(n, n_h)
 
 
 class TransportedNormalTarget(ToolTarget):
@@ -432,10 +413,10 @@ class TransportedNormalTarget(ToolTarget):
     def TargetFrame(self, target: TargetDirection, signal, t: float):
         d, d_dot, d_ddot = target.direction, target.rate, target.constant
         h, h_dot, h_ddot = TransportedHelper(signal, t)
-        c = np.array([h, _Cross(d, h)])
-        c_dot = np.array([h_dot, _Cross(d_dot, h) + _Cross(d, h_dot)])
+        c = np.array([h, Cross(d, h)])
+        c_dot = np.array([h_dot, Cross(d_dot, h) + Cross(d, h_dot)])
         c_ddot = np.array(
-            [h_ddot, _Cross(d_ddot, h) + 2.0 * _Cross(d_dot, h_dot) + _Cross(d, h_ddot)]
+            [h_ddot, Cross(d_ddot, h) + 2.0 * Cross(d_dot, h_dot) + Cross(d, h_ddot)]
         )
         return d, c, c_dot, c_ddot[:, :, None]
 
@@ -502,118 +483,3 @@ class SmoothedNormalTarget(ToolTarget):
             d0_dot @ d0_dot
         )
         return TargetDirection(d0, d0_dot, linear, constant)
-
-
-class ToolAxisTerms(NamedTuple):
-    """The orientation outputs and their model terms at one state (task frame)."""
-
-    angles: np.ndarray  # theta (2,)
-    rates: np.ndarray  # theta' (2,)
-    rows: np.ndarray  # (2, N): theta'' = rows qdd + bias
-    bias: np.ndarray  # beta (2,)
-    axis: np.ndarray  # u (3,)
-    target: np.ndarray  # d (3,)
-
-
-def CalcToolAxisTerms(
-    plant,
-    plant_context,
-    frame,
-    p_FE,
-    axis_E,
-    X_TW,
-    signal,
-    target: ToolTarget,
-    t: float = 0.0,
-) -> ToolAxisTerms:
-    """The orientation outputs of the tool axis `axis_E` (end-effector frame) against
-    `target` (with its `signal`: the facet signal, or its own), at the plant context's state
-    and time t; X_TW maps world into the task frame, p_FE is the end-effector point in
-    `frame`."""
-    world = plant.world_frame()
-    kV = JacobianWrtVariable.kV
-    v = plant.GetVelocities(plant_context)
-    R_TW = X_TW.rotation().matrix()
-    X_WF = frame.CalcPoseInWorld(plant_context)
-    u = R_TW @ (X_WF.rotation().matrix() @ axis_E)
-    J_W = plant.CalcJacobianSpatialVelocity(plant_context, kV, frame, p_FE, world, world)
-    J = R_TW @ J_W.reshape(2, 3, -1)  # (angular, translational) rows, task frame
-    bias_spatial = plant.CalcBiasSpatialAcceleration(plant_context, kV, frame, p_FE, world, world)
-    alpha_bias = R_TW @ np.asarray(bias_spatial.rotational()).reshape(3)
-    omega = J[0] @ v
-    d, c, c_dot, c_ddot = target.TargetFrame(
-        target.Direction(X_TW.multiply(X_WF.multiply(p_FE)), J[1] @ v, signal, t)
-        if target.moving
-        else target.Direction(None, None, signal, t),
-        signal,
-        t,
-    )
-    g = _CrossRows(u, c)  # rows u x c_k
-    omega_cross_u = _Cross(omega, u)
-    rows = g @ J[0]
-    bias = g @ alpha_bias + _CrossRows(omega_cross_u, c) @ omega + 2.0 * c_dot @ omega_cross_u
-    bias += c_ddot[:, :, 0] @ u
-    if target.moving:
-        acceleration_bias = R_TW @ np.asarray(bias_spatial.translational()).reshape(3)
-        M_u = np.einsum("i,kij->kj", u, c_ddot[:, :, 1:] - c_ddot[:, :, :1])  # u^T M_k
-        rows = rows + M_u @ J[1]
-        bias = bias + M_u @ acceleration_bias
-    return ToolAxisTerms(
-        angles=c @ u, rates=c_dot @ u + g @ omega, rows=rows, bias=bias, axis=u, target=d
-    )
-
-
-def ToolAxisRateRows(
-    plant, plant_context, frame, p_FE, axis_E, X_TW, signal, target: ToolTarget
-) -> np.ndarray:
-    """R (2, N) with theta' = R v at the context's positions (theta' is linear in v: the
-    target's rate is linear in the end-effector velocity); the plant context's velocities
-    are left at zero."""
-    num_v = plant.num_velocities()
-    rows = np.zeros((2, num_v))
-    for j in range(num_v):
-        plant.SetVelocities(plant_context, np.eye(num_v)[j])
-        rows[:, j] = CalcToolAxisTerms(
-            plant, plant_context, frame, p_FE, axis_E, X_TW, signal, target
-        ).rates
-    plant.SetVelocities(plant_context, np.zeros(num_v))
-    return rows
-
-
-class ToolAxisTask:
-    """The tool axis `axis` (end-effector frame, normalized) held along `target` (default:
-    the selected facet's inward normal), as the null-space feedback linearization stacks it
-    under the point task: its terms at a state (`Terms`) and the stacked task (`Stack`).
-
-    Args:
-        plant, frame, p_FE: the plant, the end-effector frame and the point in it.
-        axis: the tool axis in `frame`.
-        X_TW: the world in the task frame.
-        target: a `ToolTarget`; its helper direction defaults to the task frame's z.
-        time_offset: added to the time a time-dependent target is evaluated at.
-    """
-
-    def __init__(self, plant, frame, p_FE, axis, X_TW, target=None, time_offset: float = 0.0):
-        axis = np.asarray(axis, dtype=float).reshape(3)
-        self.axis = axis / np.linalg.norm(axis)
-        self.target = FacetNormalTarget() if target is None else target
-        if self.target.helper is None:
-            self.target.helper = np.array([0.0, 0.0, 1.0])
-        self.time_offset = float(time_offset)
-        self._plant, self._frame, self._X_TW = plant, frame, X_TW
-        self._p_FE = np.asarray(p_FE, dtype=float).reshape(3)
-
-    def Terms(self, plant_context, signal, t: float, delay: float = 0.0) -> ToolAxisTerms:
-        """`CalcToolAxisTerms` at the plant context's state, at time t + offset + delay."""
-        time = t + self.time_offset + delay
-        arguments = (self._plant, plant_context, self._frame, self._p_FE, self.axis, self._X_TW)
-        return CalcToolAxisTerms(*arguments, signal, self.target, time)
-
-    @staticmethod
-    def Stack(jacobian, jacobian_dot_times_v, position_command, terms, command) -> tuple:
-        """(A, b) with A qdd = b the point task (J qdd = yddot* - Jdot v) over the axis's
-        (rows qdd = v_orientation - bias)."""
-        return (
-            np.vstack([jacobian, terms.rows]),
-            np.concatenate([position_command - jacobian_dot_times_v, command - terms.bias]),
-        )
