@@ -19,10 +19,15 @@ HIDE = (
     'viewer.handle_command({{type: "set_property", path: "{path}", property: "visible", '
     "value: false}});"
 )
-# Smallest shares of the 900 x 700 view; measured (pytest -s prints them): plane_point
-# part 22 %, arm 7.6 %; cube_path part 5.6 %, arm 12.5 %.
+# Smallest shares of the 900 x 700 view; measured (pytest -s prints them) on 0.3 s
+# recordings: plane_point part 21 %, arm 7.8 %; cube_path part 5.3 %, arm 14.7 % (on 1.5 s
+# ones: 22 %, 7.6 %; 5.6 %, 12.5 %).
 MIN_PART_SHARE = 0.03
 MIN_ARM_SHARE = 0.03
+# A short recording: the camera is framed on the whole run (the arm at its start and end, the
+# part, the trail) whatever its length, and Chromium's software WebGL takes 2-3 times as long
+# on a 1.5 s one (50-80 s against 25 s a screenshot, measured on a loaded 2-core machine).
+DURATION = 0.3
 
 
 def _Covered(full: np.ndarray, hidden: np.ndarray) -> float:
@@ -32,7 +37,7 @@ def _Covered(full: np.ndarray, hidden: np.ndarray) -> float:
 @pytest.mark.parametrize("name", ["plane_point", "cube_path"])
 def test_recording_frames_part_and_arm(name, tmp_path):
     page = tmp_path / f"{name}.html"
-    ps.simulate(ps.LoadScenario(filename=name), duration=1.5, html_path=page)
+    ps.simulate(ps.LoadScenario(filename=name), duration=DURATION, html_path=page)
     shots = {}
     for key, hide in (("full", ""), ("part", "/polystab"), ("arm", "/drake")):
         variant = WithScript(
