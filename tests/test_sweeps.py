@@ -2,7 +2,9 @@
 that fail as rows, restarts that skip finished rows, the figure and the command line; every
 shipped scenario swept and Monte-Carlo'd, the true end-effector logged, the unguarded script.
 
-Every Dask cluster here is a LocalCluster started and shut down by `RunSweep` itself.
+Dask clusters here are LocalClusters: the module's one-worker cluster (`one_worker`, started
+once for the sweeps that only need a worker) and those `RunSweep` starts and stops itself (the
+two-worker table, the command line, the unguarded script).
 """
 
 import subprocess
@@ -95,9 +97,20 @@ def test_shipped_sweeps_load():
         assert sweep.runs, path.name
 
 
-def test_one_and_two_workers_give_the_same_table(tmp_path):
+@pytest.fixture(scope="module")
+def one_worker():
+    """The address of a LocalCluster of one worker process, one thread, as `RunSweep` starts
+    for ``workers=1``, shared by the module's sweeps that pass it as their scheduler."""
+    from polystab_drake.sweeps.running import _StartLocalCluster
+
+    cluster = _StartLocalCluster(1)
+    yield cluster.scheduler_address
+    cluster.close()
+
+
+def test_one_and_two_workers_give_the_same_table(tmp_path, one_worker):
     sweep = LoadSweep(data=SMALL)
-    one = RunSweep(sweep, workers=1, progress=False)
+    one = RunSweep(sweep, scheduler=one_worker, progress=False)
     two = RunSweep(sweep, workers=2, output=tmp_path / "two.parquet", progress=False)
     here = RunSweep(sweep, workers=0, progress=False)  # in this process, no Dask
     assert (one["error"] == "").all(), one["error"].tolist()
@@ -111,10 +124,12 @@ def test_one_and_two_workers_give_the_same_table(tmp_path):
     assert np.isfinite(one["final_distance"]).all()
 
 
-def test_diverging_runs_are_rows_with_their_error_and_restarts_skip_done_rows(tmp_path):
+def test_diverging_runs_are_rows_with_their_error_and_restarts_skip_done_rows(
+    tmp_path, one_worker
+):
     sweep = LoadSweep(data=DIVERGING)
     output = tmp_path / "diverging.parquet"
-    table = RunSweep(sweep, workers=1, output=output, progress=False)
+    table = RunSweep(sweep, scheduler=one_worker, output=output, progress=False)
     assert len(table) == 2
     soft, stiff = table.iloc[0], table.iloc[1]
     assert soft["error"].startswith("SimulationError: scenario 'plane_point' stopped at t")
@@ -126,7 +141,7 @@ def test_diverging_runs_are_rows_with_their_error_and_restarts_skip_done_rows(tm
     pd.testing.assert_frame_equal(table, again)
     # A partial table is completed: only the missing row is run.
     table.iloc[:1].to_parquet(output, index=False)
-    completed = RunSweep(sweep, workers=1, output=output, progress=False)
+    completed = RunSweep(sweep, scheduler=one_worker, output=output, progress=False)
     assert completed.loc[0, "wall_time"] == table.loc[0, "wall_time"]
     pd.testing.assert_frame_equal(
         completed.drop(columns="wall_time"), table.drop(columns="wall_time")
