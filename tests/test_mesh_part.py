@@ -10,8 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import polystab_drake as ps
-from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
-from polystab_drake.geometry import mesh_part as mesh_part_module
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError, mesh_reference
 
 CUBE_CORNERS = np.array([[x, y, z] for x in (0.1, 0.2) for y in (0.1, 0.2) for z in (0.1, 0.2)])
 CUBE_FACES = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1)]
@@ -154,7 +153,7 @@ def Reference(part: MeshPart, point: np.ndarray) -> float:
 
 
 def brute(part, point):
-    return mesh_part_module.BruteForceDistance(part.vertices, part.triangles, point)
+    return mesh_reference.BruteForceDistance(part.vertices, part.triangles, point)
 
 
 coordinates = st.floats(-0.6, 0.6, allow_nan=False)
@@ -194,7 +193,7 @@ def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
     within = part.facets_within(point, 0.05)
     np.testing.assert_array_equal(within, np.flatnonzero(facet_distance <= 0.05))
     if part.is_solid and abs(signed) > 1e-9:
-        winding = mesh_part_module.WindingNumbers(part.vertices, part.triangles, point[None])[0]
+        winding = mesh_reference.WindingNumbers(part.vertices, part.triangles, point[None])[0]
         assert round(winding) in (0, 1)
         assert part.contains(point) == (round(winding) == 1)
         assert (signed < 0) == (round(winding) == 1)
@@ -233,7 +232,7 @@ def test_a_real_cad_link_agrees_with_brute_force():
     answer = forearm.QueryMany(points)
     reference = np.array([brute(forearm, point).min() for point in points])
     np.testing.assert_allclose(np.abs(answer.signed), reference, rtol=0, atol=1e-9)
-    winding = mesh_part_module.WindingNumbers(forearm.vertices, forearm.triangles, points)
+    winding = mesh_reference.WindingNumbers(forearm.vertices, forearm.triangles, points)
     clear = np.abs(answer.signed) > 1e-9
     np.testing.assert_array_equal((answer.signed < 0)[clear], (np.round(winding) == 1)[clear])
     assert 0 < np.count_nonzero(answer.signed < 0) < len(points)  # both sides sampled

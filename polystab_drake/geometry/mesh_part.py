@@ -25,8 +25,8 @@ used as a solid, a solid whose triangles face inward, and a solid of several she
 overlap.
 
 Queries go through a compiled bounding-box tree of the triangles (`_mesh_kernels`: exact
-branch and bound, Ericson's point-triangle closest point); `BruteForceDistance` and
-`WindingNumbers` are the independent checks over every triangle.
+branch and bound, Ericson's point-triangle closest point); `mesh_reference`'s
+`BruteForceDistance` and `WindingNumbers` are the independent checks over every triangle.
 """
 
 from pathlib import Path
@@ -39,12 +39,10 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from polystab_drake.geometry import _mesh_kernels as kernels
 from polystab_drake.geometry import graph, hull
+from polystab_drake.geometry._locator_kernels import TIE_TOLERANCE
 from polystab_drake.geometry.errors import PolytopeError, as_finite_array
 from polystab_drake.geometry.mesh_io import read_mesh
-
-TIE_TOLERANCE = 1e-12
-"""Facets within this (m) of the nearest distance tie; the lowest index wins (as the
-facet index of a convex `Polytope`)."""
+from polystab_drake.geometry.mesh_reference import WindingNumbers
 
 _FLOAT64 = np.dtype(np.float64)
 
@@ -74,47 +72,6 @@ def Weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
     _, label = connected_components(links, directed=False)
     _, first, new = np.unique(label, return_index=True, return_inverse=True)
     return vertices[first], new[triangles].astype(np.int64)
-
-
-def BruteForceDistance(vertices, triangles, point) -> np.ndarray:
-    """The distance from one point (3,) to every triangle (T,), computed otherwise than the
-    compiled index (`_mesh_kernels`): the plane's foot when it falls inside the triangle, else the
-    nearest of the three edges (each a clamped segment projection)."""
-    a, b, c = (vertices[triangles[:, k]] for k in range(3))
-    normal = np.cross(b - a, c - a)
-    normal /= np.linalg.norm(normal, axis=1)[:, None]
-    height = np.einsum("ij,ij->i", point - a, normal)
-    foot = point - height[:, None] * normal
-    inside = np.ones(len(a), dtype=bool)
-    for u, v in ((a, b), (b, c), (c, a)):
-        inside &= np.einsum("ij,ij->i", np.cross(v - u, foot - u), normal) >= 0
-    best = np.where(inside, np.abs(height), np.inf)
-    for u, v in ((a, b), (b, c), (c, a)):
-        edge = v - u
-        t = np.clip(
-            np.einsum("ij,ij->i", point - u, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1
-        )
-        best = np.minimum(best, np.linalg.norm(point - (u + t[:, None] * edge), axis=1))
-    return best
-
-
-def WindingNumbers(vertices, triangles, points) -> np.ndarray:
-    """The generalized winding number of a closed mesh around points (N, 3): 1 inside, 0
-    outside (Van Oosterom and Strackee's solid angles over 4 pi), to check containment."""
-    result = np.empty(len(points))
-    a0, b0, c0 = (vertices[triangles[:, k]] for k in range(3))
-    for n, point in enumerate(points):
-        a, b, c = a0 - point, b0 - point, c0 - point
-        la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
-        numerator = np.einsum("ij,ij->i", a, np.cross(b, c))
-        denominator = (
-            la * lb * lc
-            + np.einsum("ij,ij->i", a, b) * lc
-            + np.einsum("ij,ij->i", b, c) * la
-            + np.einsum("ij,ij->i", c, a) * lb
-        )
-        result[n] = np.sum(np.arctan2(numerator, denominator)) / (2.0 * np.pi)
-    return result
 
 
 class MeshPart:

@@ -26,7 +26,6 @@ from polystab_drake.scenarios.laws import (
     PD,
     PID,
     Circle,
-    Constraints,
     DampedMotion,
     FixedDirection,
     LyapunovRedesign,
@@ -52,6 +51,7 @@ from polystab_drake.scenarios.parts import (
 )
 from polystab_drake.scenarios.scenario import Scenario, ScenarioError, SimulatorSettings
 from polystab_drake.scenarios.validation_beyond import (
+    ValidateConstraints,
     ValidateCoverage,
     ValidateCoverageNeeds,
     ValidateDisturbanceObserver,
@@ -124,7 +124,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     _ValidateSimulator(check, scenario.simulator)
     _ValidateRedundant(check, scenario.redundant)
     _ValidateToolOrientation(check, scenario)
-    _ValidateConstraints(check, scenario)
+    ValidateConstraints(check, scenario)
     _ValidateSampledData(check, scenario)
     ValidateDriver(check, scenario)
     ValidatePayload(check, "payload", scenario.payload)
@@ -363,31 +363,6 @@ def _ValidateToolOrientation(check: Checker, scenario: Scenario) -> None:
             "tool_orientation",
             "needs the null-space redundancy (redundant: !NullSpace {...} or none): the "
             "selected joints' PD would fight the tool axis",
-        )
-
-
-def _ValidateConstraints(check: Checker, scenario: Scenario) -> None:
-    config = scenario.constraints
-    if config is None:
-        return
-    if not isinstance(config, Constraints):
-        check.Fail("constraints", f"must be a mapping of limits, got {type(config).__name__}")
-    for key in ("joint_limits", "velocity_limits", "torque_limits"):
-        if not isinstance(getattr(config, key), bool):
-            value = getattr(config, key)
-            check.Fail(f"constraints.{key}", f"must be true or false, got {value!r}")
-    check.Nonnegative("constraints.margin", config.margin)
-    if not scenario.control_period > 0:
-        check.Fail(
-            "constraints", "needs control_period > 0 (the limits are kept one period ahead)"
-        )
-    if isinstance(scenario.redundant, SelectedJoints) or (
-        scenario.redundant is None and IsOurArm(scenario.arm)
-    ):
-        check.Fail(
-            "constraints",
-            "needs the null-space redundancy (redundant: !NullSpace {...}): the selected "
-            "joints' PD has no freedom to give way",
         )
 
 

@@ -1,17 +1,21 @@
 """Validation of the scenario fields beyond the thesis's experiments: the model mismatch
 (`uncertainty`), the painting course and the spray, the tool as a payload, the disturbance
-observer and the arm's LCM driver (called by `validation`; every error names its key)."""
+observer, the limits (`constraints`) and the arm's LCM driver (called by `validation`;
+every error names its key)."""
 
 import numpy as np
 
 from polystab_drake.scenarios.arms import (
+    IsOurArm,
     Payload,
     Uncertainty,
 )
 from polystab_drake.scenarios.checker import Checker
 from polystab_drake.scenarios.drivers import LcmDriverConfig, Simulated
 from polystab_drake.scenarios.laws import (
+    Constraints,
     DisturbanceObserver,
+    SelectedJoints,
 )
 from polystab_drake.scenarios.painting import (
     AllFacetsFacing,
@@ -235,3 +239,28 @@ def ValidateUncertaintyForArm(check: Checker, uncertainty, num_joints: int) -> N
                 f"has {count} entries: give one per link ({num_joints}) or a single entry "
                 "for every link",
             )
+
+
+def ValidateConstraints(check: Checker, scenario: Scenario) -> None:
+    config = scenario.constraints
+    if config is None:
+        return
+    if not isinstance(config, Constraints):
+        check.Fail("constraints", f"must be a mapping of limits, got {type(config).__name__}")
+    for key in ("joint_limits", "velocity_limits", "torque_limits"):
+        if not isinstance(getattr(config, key), bool):
+            value = getattr(config, key)
+            check.Fail(f"constraints.{key}", f"must be true or false, got {value!r}")
+    check.Nonnegative("constraints.margin", config.margin)
+    if not scenario.control_period > 0:
+        check.Fail(
+            "constraints", "needs control_period > 0 (the limits are kept one period ahead)"
+        )
+    if isinstance(scenario.redundant, SelectedJoints) or (
+        scenario.redundant is None and IsOurArm(scenario.arm)
+    ):
+        check.Fail(
+            "constraints",
+            "needs the null-space redundancy (redundant: !NullSpace {...}): the selected "
+            "joints' PD has no freedom to give way",
+        )
