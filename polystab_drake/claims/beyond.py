@@ -105,7 +105,59 @@ def _Painting(logs) -> list[Claim]:
     ]
 
 
+def _SteadyDistance(log) -> float:
+    """The mean distance to the surface over the run's last second (m)."""
+    return float(np.mean(log.distance_to_surface()[log.time >= log.time[-1] - 1.0]))
+
+
+def _Payload(logs) -> list[Claim]:
+    """An unknown tool held by the disturbance observer (ours, beyond the thesis:
+    docs/observer.md)."""
+    with_observer = logs["panda_cube_top_payload"]
+    without = logs.get("panda_cube_top_payload_no_observer")
+    steady = _SteadyDistance(with_observer)
+    measured = f"with the observer {_Mm(steady)}"
+    ok = steady <= 5e-5
+    if without is not None:
+        measured += f"; without it {_Mm(_SteadyDistance(without))}"
+        ok = ok and _SteadyDistance(without) > 1e-2
+    return [
+        Claim(
+            "panda_cube_top_payload",
+            "A 1 kg tool the controller does not know: the observer holds the surface",
+            "(beyond the thesis: its future work on model error)",
+            "steady distance (last 1 s) <= 0.05 mm with the observer, > 10 mm without",
+            measured,
+            _Verdict(ok),
+        )
+    ]
+
+
+def _Limits(logs) -> list[Claim]:
+    """The joint limits kept by the constrained torque solve (ours, beyond the thesis)."""
+    from polystab_drake.metrics import AwayFromSwitches
+
+    log = logs["panda_cube_damped_normal"]
+    distance = log.distance_to_surface()
+    away = AwayFromSwitches(log, window=1.5, start=2.0)
+    return [
+        Claim(
+            "panda_cube_damped_normal",
+            "Sliding over the whole cube with the tool normal, inside the joint limits",
+            "(beyond the thesis: limits)",
+            "runs to its end (the joint-limit monitor stops a run that passes a limit, with "
+            "its name); the surface within 1 mm from 2 s on, 1.5 s after each switch left out",
+            f"ran to {log.time[-1]:.1f} s; max distance away from switches "
+            f"{_Mm(distance[away].max())} (with them {_Mm(distance[log.time >= 2.0].max())}); "
+            f"{len(log.switches)} switches",
+            _Verdict(distance[away].max() < 1e-3),
+        )
+    ]
+
+
 TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
+PAYLOAD_SCENARIOS = ("panda_cube_top_payload", "panda_cube_top_payload_no_observer")
+LIMITS_SCENARIOS = ("panda_cube_damped_normal",)
 PAINTING_SCENARIOS = ("cube_top_paint",)
 
 # Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.

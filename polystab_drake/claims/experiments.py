@@ -6,11 +6,15 @@ from __future__ import annotations
 
 from .beyond import (
     ARM_SCENARIOS,
+    LIMITS_SCENARIOS,
     PAINTING_SCENARIOS,
+    PAYLOAD_SCENARIOS,
     TOOL_SCENARIOS,
     _CubeTracking,
+    _Limits,
     _OtherArms,
     _Painting,
+    _Payload,
     _ToolNormal,
 )
 from .common import NOT_RUN, Claim, Experiment
@@ -158,6 +162,19 @@ EXPERIMENTS = (
         "a boustrophedon at the spray footprint's spacing over the cube's top facet, and "
         "the paint computed from the log",
         PAINTING_SCENARIOS, _Painting,
+    ),
+    Experiment(
+        "payload", "An unknown tool and the disturbance observer (ours)", "ch. 6",
+        "(beyond the thesis)",
+        "the Panda on the cube's top facet with a 1 kg tool the controller does not know, "
+        "with and without the joint-space disturbance observer",
+        PAYLOAD_SCENARIOS, _Payload,
+    ),
+    Experiment(
+        "limits", "Inside the joint limits (ours)", "ch. 6", "(beyond the thesis)",
+        "damped sliding over the whole cube with the tool normal and the constrained torque "
+        "solve keeping the joint, velocity and torque limits",
+        LIMITS_SCENARIOS, _Limits,
     ),
 )  # fmt: skip
 

@@ -195,22 +195,40 @@ def _Build(resolution: Resolution, meshcat) -> StabilizationDiagram:
         builder.ExportOutput(signals[name], name)
     diagram = builder.Build()
     diagram.set_name(scenario.name or "polytope_stabilization")
+    return BuiltDiagram(
+        diagram,
+        resolution,
+        arm_plant.plant,
+        arm_plant.arm,
+        arm_plant.model,
+        X_WT,
+        log_period,
+        tuple(name for name in SIGNALS if name in signals),
+    )
+
+
+def BuiltDiagram(
+    diagram, resolution, plant, arm, model, X_WT, log_period, signals
+) -> StabilizationDiagram:
+    """The `StabilizationDiagram` of a built `diagram` and the `Resolution` it was built
+    from (the simulated loop, or an LCM driver's controller or simulated arm)."""
+    scenario = resolution.resolved_scenario
     return StabilizationDiagram(
         diagram=diagram,
-        plant=arm_plant.plant,
-        polytope=polytope,
+        plant=plant,
+        polytope=resolution.polytope,
         X_WT=X_WT,
         scenario=resolution.scenario,
         resolved_scenario=scenario,
         log_period=log_period,
         initial_velocities=np.asarray(scenario.initial_velocities, dtype=float),
         simulator_config=MakeSimulatorConfig(scenario.simulator),
-        signals=tuple(name for name in SIGNALS if name in signals),
+        signals=tuple(signals),
         path=resolution.path,
         reference=resolution.reference,
-        arm=arm_plant.arm,
+        arm=arm,
         placement_margin=resolution.placement_margin,
-        model=arm_plant.model,
+        model=model,
     )
 
 

@@ -26,13 +26,14 @@ from polystab_drake.systems.simulated_driver import SimulatedDriver
 
 from .diagram import (
     SIGNALS,
+    BuiltDiagram,
     LogPeriod,
     StabilizationDiagram,
     _AddControlLoop,
     _AddLoggers,
 )
 from .feedback import AddTrueEndEffector
-from .parts import MakeSimulatorConfig, TaskFrameTransform
+from .parts import TaskFrameTransform
 from .plant import AddArmPlant, ArmPlant, MakeControllerModel
 from .resolve import Resolve
 
@@ -80,22 +81,15 @@ def BuildController(scenario: Scenario) -> StabilizationDiagram:
         builder.ExportOutput(signals[name], name)
     diagram = builder.Build()
     diagram.set_name(f"{resolved.name or 'polytope_stabilization'}_controller")
-    return StabilizationDiagram(
-        diagram=diagram,
-        plant=model,
-        polytope=resolution.polytope,
-        X_WT=X_WT,
-        scenario=resolution.scenario,
-        resolved_scenario=resolved,
-        log_period=log_period,
-        initial_velocities=np.asarray(resolved.initial_velocities, dtype=float),
-        simulator_config=MakeSimulatorConfig(resolved.simulator),
-        signals=tuple(name for name in SIGNALS if name in signals),
-        path=resolution.path,
-        reference=resolution.reference,
-        arm=model_arm,
-        placement_margin=resolution.placement_margin,
-        model=model,
+    return BuiltDiagram(
+        diagram,
+        resolution,
+        model,
+        model_arm,
+        model,
+        X_WT,
+        log_period,
+        tuple(name for name in SIGNALS if name in signals),
     )
 
 
@@ -126,19 +120,15 @@ def BuildSimulatedDriver(scenario: Scenario, lcm: DrakeLcm) -> StabilizationDiag
     LogVectorOutput(holding, builder, publish_period=period).set_name("holding_log")
     diagram = builder.Build()
     diagram.set_name(f"{resolved.name or 'polytope_stabilization'}_sim_driver")
-    return StabilizationDiagram(
-        diagram=diagram,
-        plant=arm_plant.plant,
-        polytope=resolution.polytope,
-        X_WT=X_WT,
-        scenario=resolution.scenario,
-        resolved_scenario=resolved,
-        log_period=period,
-        initial_velocities=np.asarray(resolved.initial_velocities, dtype=float),
-        simulator_config=MakeSimulatorConfig(resolved.simulator),
-        signals=tuple(signals),
-        arm=arm_plant.arm,
-        model=arm_plant.model,
+    return BuiltDiagram(
+        diagram,
+        resolution,
+        arm_plant.plant,
+        arm_plant.arm,
+        arm_plant.model,
+        X_WT,
+        period,
+        tuple(signals),
     )
 
 
