@@ -5,6 +5,9 @@ pair is in test_hardware_udpm.py."""
 
 import dataclasses as dc
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -255,3 +258,39 @@ def test_the_computation_delay_and_its_compensation_run_on_hardware():
     assert [s[1:] for s in run.log.switches] == [s[1:] for s in simulated.switches] == [(1, 2)]
     gap = np.linalg.norm(run.log.end_effector - simulated.end_effector, axis=1)
     assert np.max(gap) < 2e-3
+
+
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--realtime-priority", "0"], "--realtime-priority 0: must be in 1-99"),
+        (["--realtime-priority", "100"], "--realtime-priority 100: must be in 1-99"),
+        (["--cpu", "4096"], "--cpu 4096: this machine's cores are [0"),
+    ],
+)
+def test_a_bad_realtime_setting_is_one_line_before_anything_runs(flags, message, capsys):
+    arguments = ["sim-driver", str(DIAGRAMS / "cube_path.yaml"), "--driver", "panda", *flags]
+    assert cli.main(arguments) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"polystab: error: {message}")
+
+
+def test_realtime_scheduling_is_set_in_the_process_that_asks():
+    # In a child process: the scheduler of the test's own worker is not changed.
+    code = (
+        "import os; from polystab_drake.hardware.realtime import SetRealtime; "
+        "print(SetRealtime(None, 0)); print(sorted(os.sched_getaffinity(0)))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split("\n")[:2] == ["core 0", "[0]"]
+    code = (
+        "import os; from polystab_drake.hardware.realtime import SetRealtime; "
+        "print(SetRealtime(10)); print(os.sched_getscheduler(0) == os.SCHED_FIFO)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if os.geteuid() != 0:  # unprivileged: the one line that says what to do
+        assert out.returncode == 1 and "not permitted (run as root" in out.stderr
+    else:
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.split("\n")[:2] == ["SCHED_FIFO priority 10", "True"]

@@ -67,6 +67,14 @@ def _Common(parser) -> None:
         choices=("panda", "iiwa"),
         help="the driver, for a scenario whose driver is !Simulated (its default settings)",
     )
+    parser.add_argument(
+        "--realtime-priority",
+        type=int,
+        metavar="N",
+        help="run under SCHED_FIFO at priority N (1-99; root or CAP_SYS_NICE), as a real "
+        "arm's control process is run",
+    )
+    parser.add_argument("--cpu", type=int, metavar="K", help="pin the process to core K")
 
 
 def _Fail(error, status: int = EXIT_USAGE) -> int:
@@ -96,6 +104,15 @@ def _Scenario(args):
     return scenario
 
 
+def _Realtime(args) -> None:
+    """``--realtime-priority`` / ``--cpu``, said on stderr when set."""
+    from polystab_drake.hardware.realtime import SetRealtime
+
+    done = SetRealtime(args.realtime_priority, args.cpu)
+    if done:
+        print(f"polystab: {args.command} runs on {done}", file=sys.stderr)
+
+
 def RunHardwareCommand(args, check_writable, summary) -> int:
     """Runs ``hardware``, ``sim-driver`` or ``replay``; `check_writable` and `summary` are
     the command line's own (`polystab_drake.cli`: one way to check a path, one summary)."""
@@ -113,6 +130,7 @@ def _Hardware(args, check_writable, summary) -> int:
     try:
         scenario = _Scenario(args)
         log_path = check_writable(args.log or f"out/{scenario.name}_hardware.lcmlog", "--log")
+        _Realtime(args)
         run = RunController(
             scenario, duration=args.duration, log_path=log_path, progress=not args.no_progress
         )
@@ -147,6 +165,7 @@ def _SimDriver(args) -> int:
 
     try:
         scenario = _Scenario(args)
+        _Realtime(args)
         run = RunSimulatedDriver(scenario, duration=args.duration)
     except ValueError as error:
         return _Fail(error)
