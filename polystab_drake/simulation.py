@@ -291,6 +291,7 @@ def simulate(
     meshcat=None,
     html_path: str | Path | None = None,
     progress: bool = False,
+    share_resolution: bool = False,
 ) -> SimulationLog:
     """Builds the scenario's diagram, simulates it and returns the log.
 
@@ -304,6 +305,8 @@ def simulate(
             made for the recording.
         html_path: write a self-contained HTML recording (opens with no network).
         progress: show a progress bar.
+        share_resolution: resolve once in this process for scenarios that differ only in
+            fields the resolution never reads (`factory.ResolveShared`; a sweep's runs).
 
     Raises:
         ScenarioError: the scenario is malformed or infeasible (polytope out of reach,
@@ -317,7 +320,7 @@ def simulate(
         from polystab_drake.visualization import StartLocalMeshcat
 
         meshcat = StartLocalMeshcat()
-    built = BuildPolytopeStabilization(scenario, meshcat)
+    built = BuildPolytopeStabilization(scenario, meshcat, share_resolution=share_resolution)
     diagram = built.diagram
     simulator = Simulator(diagram)
     ApplySimulatorConfig(built.simulator_config, simulator)

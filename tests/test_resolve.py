@@ -145,3 +145,52 @@ def test_cli_resolve_errors_are_one_line_and_exit_2(argv, message, capsys, tmp_p
     out, err = capsys.readouterr()
     assert message in err and out == ""
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+# Shipped scenarios whose fields the resolution never reads are not the defaults (gains,
+# friction, simulator, model errors, the observer), and an !Auto arm with none of them.
+SHARED_CASES = [
+    "circle_friction_robust",  # transversal, simulator, friction
+    "cube_damped_push",  # external_force
+    "cube_path_lqr",  # transversal
+    "sphere_damped_1200",  # simulator
+    "three_joint_plane_point",  # !Auto, initial_end_effector_position
+    pytest.param("panda_cube_top_payload", marks=needs_arms),  # !Auto, uncertainty, observer
+]
+
+
+@pytest.mark.parametrize("name", SHARED_CASES)
+def test_a_shared_resolution_is_the_scenario_s_own(name):
+    given = ps.LoadScenario(filename=name)
+    own = factory.Resolve(given)
+    shared = factory.ResolveShared(given)
+    assert shared.scenario is given
+    assert yaml_dump_typed(shared.resolved_scenario) == yaml_dump_typed(own.resolved_scenario)
+    assert shared.placement_margin == own.placement_margin
+
+
+@needs_arms
+def test_a_sweep_s_runs_share_one_resolution_and_run_as_their_own():
+    from polystab_drake.sweeps import LoadSweep
+
+    sweep = LoadSweep(
+        data=f"""
+scenario: {DIAGRAMS / "panda_cube_top_payload.yaml"}
+scenario_name: panda_cube_top_payload_no_observer
+duration: 0.2
+samples: 2
+seed: 5
+grid: {{transversal.kp: [9.0, 16.0]}}
+uncertainty: {{mass: 0.2, payload_mass: 1.0}}
+"""
+    )
+    first, *others = [factory.ResolveShared(run.scenario) for run in sweep.runs]
+    assert len(others) == 3
+    assert all(other.model is first.model for other in others)  # placed once
+    assert isinstance(first.scenario.task_frame, schema.Auto)
+    for run in sweep.runs[::3]:  # kp 9 and 16, different draws
+        shared = ps.simulate(run.scenario, share_resolution=True)
+        own = ps.simulate(run.scenario)
+        assert yaml_dump_typed(shared.resolved_scenario) == yaml_dump_typed(own.resolved_scenario)
+        for field in ("q", "v", "torque", "end_effector"):
+            np.testing.assert_array_equal(getattr(shared, field), getattr(own, field))

@@ -44,10 +44,12 @@ from polystab_drake.factory.plant import (
     PlantEffortLimits,
 )
 from polystab_drake.factory.resolve import (
+    RESOLUTION_NEUTRAL_FIELDS,
     CheckScenarioFeasible,
     Resolution,
     Resolve,
     ResolveScenario,
+    ResolveShared,
 )
 from polystab_drake.factory.start import (
     CheckDecouplingRank,
@@ -57,6 +59,7 @@ from polystab_drake.factory.start import (
 )
 
 __all__ = [
+    "RESOLUTION_NEUTRAL_FIELDS",
     "SIGNALS",
     "AddArmPlant",
     "AddExternalForce",
@@ -86,6 +89,7 @@ __all__ = [
     "Resolve",
     "ResolveRedundancy",
     "ResolveScenario",
+    "ResolveShared",
     "ResolveStart",
     "PerturbedFriction",
     "PlantEffortLimits",

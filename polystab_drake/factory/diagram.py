@@ -58,7 +58,7 @@ from .plant import (
     AddJointFriction,
     AddTorqueLimits,
 )
-from .resolve import Resolution, Resolve
+from .resolve import Resolution, Resolve, ResolveShared
 
 SIGNALS = {
     "arm_state": "(q, v) of the plant",
@@ -159,7 +159,10 @@ def LogPeriod(scenario: Scenario) -> float:
 
 
 def BuildPolytopeStabilization(
-    scenario: Scenario, meshcat=None, polytope: Polytope | None = None
+    scenario: Scenario,
+    meshcat=None,
+    polytope: Polytope | None = None,
+    share_resolution: bool = False,
 ) -> StabilizationDiagram:
     """Builds the diagram of `scenario`; returns it with its plant, polytope and task frame.
 
@@ -171,11 +174,14 @@ def BuildPolytopeStabilization(
             built or changed in code is checked as a loaded one is.
         meshcat: a `pydrake.geometry.Meshcat` to draw in, or None for headless.
         polytope: the scenario's polytope if the caller built it already.
+        share_resolution: resolve through `ResolveShared` (once in this process for
+            scenarios that differ only in fields the resolution never reads: a sweep).
 
     Raises:
         ScenarioError: a bad value, or an infeasible experiment (out of reach, singular).
     """
-    return _Build(Resolve(scenario, polytope), meshcat)
+    resolution = (ResolveShared if share_resolution else Resolve)(scenario, polytope)
+    return _Build(resolution, meshcat)
 
 
 def _Build(resolution: Resolution, meshcat) -> StabilizationDiagram:

@@ -15,9 +15,11 @@ itself, so ``polystab resolve`` prints a scenario that runs exactly as the given
 
 from __future__ import annotations
 
+import collections
 import dataclasses as dc
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
@@ -99,6 +101,62 @@ def Resolve(scenario: Scenario, polytope: Polytope | None = None) -> Resolution:
         initial_end_effector_velocity=None,
     )
     return Resolution(given, resolved, polytope, path, reference, margin, (plant, arm))
+
+
+RESOLUTION_NEUTRAL_FIELDS = (
+    "description",
+    "duration",
+    "log_period",
+    "transversal",
+    "external_force",
+    "divergence_distance",
+    "simulator",
+    "friction",
+    "uncertainty",
+    "disturbance_observer",
+)
+"""Scenario fields the compute stage never reads (the transversal law, the simulated arm's
+errors and friction, the simulator, the run's length): scenarios that differ only in them
+resolve alike, so a sweep over gains and model errors resolves once (`ResolveShared`)."""
+
+SHARED_RESOLUTIONS = 4
+"""How many resolutions `ResolveShared` keeps (the least recently used goes first)."""
+
+_shared: collections.OrderedDict[str, Resolution] = collections.OrderedDict()
+
+
+def ResolveShared(scenario: Scenario, polytope: Polytope | None = None) -> Resolution:
+    """`Resolve`, computed once in this process for all scenarios that differ only in
+    `RESOLUTION_NEUTRAL_FIELDS`: the scenario with those fields at their defaults is resolved
+    (or found resolved before), then its own values are put back. The result equals
+    `Resolve(scenario)` (tests/test_resolve.py, on every shipped scenario); the controller's
+    model, the polytope and the path are shared by the diagrams built from it (they are
+    read, never changed, by the build). A sweep's runs use it (`RunSweepRow`): an ``!Auto``
+    arm is placed once per worker, not once per run.
+
+    Raises:
+        ScenarioError: as `Resolve`.
+    """
+    ValidateScenario(scenario, where=f"scenario {scenario.name!r}")
+    defaults = Scenario()
+    core = dc.replace(
+        scenario, **{name: getattr(defaults, name) for name in RESOLUTION_NEUTRAL_FIELDS}
+    )
+    key = yaml_dump_typed(core)
+    shared = _shared.get(key)
+    if shared is None:
+        try:
+            shared = Resolve(core, polytope)
+        except ScenarioError:  # the defaults do not fit the rest: as given (its own error)
+            return Resolve(scenario, polytope)
+        _shared[key] = shared
+        while len(_shared) > SHARED_RESOLUTIONS:
+            _shared.popitem(last=False)
+    _shared.move_to_end(key)
+    own = {name: getattr(scenario, name) for name in RESOLUTION_NEUTRAL_FIELDS}
+    return dc.replace(
+        shared, scenario=scenario, resolved_scenario=dc.replace(shared.resolved_scenario, **own)
+    )
 
 
 def ResolveScenario(scenario: Scenario, polytope: Polytope | None = None) -> Scenario:

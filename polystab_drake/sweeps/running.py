@@ -28,7 +28,9 @@ def RunSweepRow(run: SweepRun) -> dict:
     """Simulates one run and returns its row; an error becomes the row's `error` (its type
     and first line) with NaN metrics. Runs in a Dask worker (or anywhere). The distances are
     the true end-effector's (`metrics.TrueDistances`: with measurement noise or delay the
-    log's end-effector is what the controller saw).
+    log's end-effector is what the controller saw). Runs that differ only in fields the
+    resolution never reads (gains, model errors, friction) share one resolution in a
+    worker (`factory.ResolveShared`): an ``!Auto`` arm is placed once per worker.
 
     Raises:
         KeyboardInterrupt: the run was interrupted (Ctrl-C): a partial run is no row.
@@ -39,7 +41,7 @@ def RunSweepRow(run: SweepRun) -> dict:
     row = _UnfinishedRow(run)
     start = wall_clock.perf_counter()
     try:
-        log = simulate(run.scenario, duration=run.duration)
+        log = simulate(run.scenario, duration=run.duration, share_resolution=True)
         if log.interrupted:
             raise KeyboardInterrupt
         row.update(RunMetrics(log, epsilon=run.scenario.selection.epsilon))
