@@ -19,7 +19,6 @@ import collections
 import dataclasses as dc
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
@@ -142,7 +141,7 @@ def ResolveShared(scenario: Scenario, polytope: Polytope | None = None) -> Resol
     core = dc.replace(
         scenario, **{name: getattr(defaults, name) for name in RESOLUTION_NEUTRAL_FIELDS}
     )
-    key = yaml_dump_typed(core)
+    key = repr(core)  # every field, floats exactly (a YAML dump: 20 ms a run)
     shared = _shared.get(key)
     if shared is None:
         try:
