@@ -1,7 +1,10 @@
 """Sweep throughput on Dask: runs per second with 1 and 2 (or more) local worker processes.
 
 Run: ``python benchmarks/bench_sweep.py [--workers 1 2] [--samples 24] [--duration 4]
-[--repeat 3]``
+[--repeat 3] [--auto]``
+
+``--auto``: the sweep of benchmarks/bench_sweep_auto.py instead (an ``!Auto`` Panda, 2 gains x
+`--samples` mass draws; each worker's warm-up resolves it once, as its first run would).
 
 The sweep is plane_friction (LuGre, the symbolic friction) under a +-20 % mass and +-50 %
 friction Monte Carlo, `--samples` draws of `--duration` s. For each worker count one
@@ -26,7 +29,11 @@ from polystab_drake.sweeps import LoadSweep, RunSweep
 DIAGRAMS = Path(__file__).resolve().parents[1] / "diagrams"
 
 
-def _Sweep(samples: int, duration: float):
+def _Sweep(samples: int, duration: float, auto: bool = False):
+    if auto:
+        from bench_sweep_auto import MakeSweep
+
+        return MakeSweep(samples, duration)
     return LoadSweep(
         data=f"""
 scenario: {DIAGRAMS / "plane_friction.yaml"}
@@ -38,10 +45,13 @@ uncertainty: {{mass: 0.2, friction: 0.5}}
     )
 
 
-def _WarmUp(dask_worker=None):
+def _WarmUp(auto=False, dask_worker=None):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
     from polystab_drake.sweeps import RunSweepRow
 
-    row = RunSweepRow(_Sweep(1, 0.05).runs[0])
+    row = RunSweepRow(_Sweep(1, 0.05, auto).runs[0])
     return row["error"]
 
 
@@ -63,7 +73,9 @@ def _Time(cluster, sweep, workers: int) -> float:
     return elapsed
 
 
-def Measure(worker_counts, samples: int, duration: float, repeat: int) -> dict[int, float]:
+def Measure(
+    worker_counts, samples: int, duration: float, repeat: int, auto: bool = False
+) -> dict[int, float]:
     """Runs per second for each worker count: the median of `repeat` timings, the counts
     interleaved (1, 2, 1, 2, ...) so that a change of the machine's load hits all alike."""
     import contextlib
@@ -71,7 +83,7 @@ def Measure(worker_counts, samples: int, duration: float, repeat: int) -> dict[i
 
     from distributed import Client, LocalCluster
 
-    sweep = _Sweep(samples, duration)
+    sweep = _Sweep(samples, duration, auto)
     with contextlib.ExitStack() as stack:
         clusters = {}
         for workers in worker_counts:
@@ -85,7 +97,7 @@ def Measure(worker_counts, samples: int, duration: float, repeat: int) -> dict[i
                 )
             )
             client = stack.enter_context(Client(cluster))
-            errors = client.run(_WarmUp)
+            errors = client.run(_WarmUp, auto)
             assert all(error == "" for error in errors.values()), errors
             clusters[workers] = cluster
         times = {workers: [] for workers in worker_counts}
@@ -101,9 +113,10 @@ def main() -> int:
     parser.add_argument("--samples", type=int, default=24)
     parser.add_argument("--duration", type=float, default=4.0)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--auto", action="store_true")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores; load average {_Load()}")
-    rates = Measure(args.workers, args.samples, args.duration, args.repeat)
+    rates = Measure(args.workers, args.samples, args.duration, args.repeat, args.auto)
     base = rates[args.workers[0]]
     for workers, rate in rates.items():
         print(f"{workers} worker(s): {rate:.3f} runs/s, {rate / base:.2f}x {args.workers[0]}")

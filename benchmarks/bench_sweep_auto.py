@@ -61,6 +61,7 @@ def main() -> None:
     sweep = MakeSweep(arguments.samples, arguments.duration)
     simulate(sweep.runs[0].scenario, duration=0.05)  # imports, numba kernels: not timed
     import pandas  # noqa: F401  (the table's import: not timed)
+
     load = os.getloadavg()[0]
     start = time.perf_counter()
     table = RunSweep(sweep, workers=0, progress=False)
