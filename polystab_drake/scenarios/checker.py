@@ -62,6 +62,15 @@ class Checker:
             self.Fail(f"{key}[{bad[0]}]", f"must be finite, got {list(values[bad[0]])}")
         return array
 
+    def Bool(self, key, value) -> None:
+        if not isinstance(value, bool):
+            self.Fail(key, f"must be true or false, got {value!r}")
+
+    def Instance(self, key, value, kind, description: str) -> None:
+        """Fails unless `value` is a `kind`: "must be `description`, got <its type>"."""
+        if not isinstance(value, kind):
+            self.Fail(key, f"must be {description}, got {type(value).__name__}")
+
     def Choice(self, key, value, choices):
         if value not in choices:
             self.Fail(key, f"must be one of {', '.join(choices)}, got {value!r}")

@@ -113,8 +113,7 @@ def ValidateScenario(scenario: Scenario, *, where: str = "scenario") -> None:
     check.Positive("log_period", scenario.log_period)
     check.Positive("min_singular_value", scenario.min_singular_value)
     check.Positive("divergence_distance", scenario.divergence_distance)
-    if not isinstance(scenario.torque_limits, bool):
-        check.Fail("torque_limits", f"must be true or false, got {scenario.torque_limits!r}")
+    check.Bool("torque_limits", scenario.torque_limits)
     _ValidatePolytope(check, scenario)
     _ValidateTransversal(check, scenario.transversal)
     _ValidateTangential(check, scenario.tangential)
@@ -170,10 +169,7 @@ def _ValidatePolytope(check: Checker, scenario: Scenario) -> None:
     elif isinstance(config, MeshFile):
         check.Positive("polytope.scale", config.scale)
         path = MeshPath(scenario)
-        if not isinstance(config.convex_hull, bool):
-            check.Fail(
-                "polytope.convex_hull", f"must be true or false, got {config.convex_hull!r}"
-            )
+        check.Bool("polytope.convex_hull", config.convex_hull)
         if not path.is_file():
             check.Fail("polytope.filename", f"mesh file {path} does not exist")
         elif isinstance(config.convex_hull, bool):
@@ -416,9 +412,7 @@ def ValidateForArm(scenario: Scenario, num_joints: int, *, where: str = "scenari
 
 def _ValidateSampledData(check: Checker, scenario: Scenario) -> None:
     for name in ("sampled_data_linearization", "delay_compensation"):
-        value = getattr(scenario, name)
-        if not isinstance(value, bool):
-            check.Fail(name, f"must be true or false, got {value!r}")
+        check.Bool(name, getattr(scenario, name))
     delay = scenario.computation_delay
     if isinstance(delay, bool) or delay not in (0, 1):
         check.Fail("computation_delay", f"must be 0 or 1 (samples), got {delay!r}")

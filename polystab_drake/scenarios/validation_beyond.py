@@ -31,13 +31,6 @@ from polystab_drake.scenarios.parts import (
 )
 from polystab_drake.scenarios.scenario import Scenario
 
-# The option strings are each defined once, beside the code that takes them (the distance
-# methods in geometry/, the ridge scores in parameters.py, the level sets in paths.py); the
-# friction implementations are the factory's choice, named here.
-FRICTION_IMPLEMENTATIONS = ("symbolic", "python")
-"""`friction.implementation`: the factory's choice of system (`MakeLuGreFrictionSymbolic` or
-the `LuGreFriction` LeafSystem)."""
-
 
 def ValidateCoverage(check: Checker, config: Coverage) -> None:
     facets = config.facets
@@ -118,8 +111,7 @@ def ValidatePayload(check: Checker, key: str, payload) -> None:
     zero (a point mass) or positive definite with the triangle inequality."""
     if payload is None:
         return
-    if not isinstance(payload, Payload):
-        check.Fail(key, f"must be a Payload, got {type(payload).__name__}")
+    check.Instance(key, payload, Payload, "a Payload")
     check.Nonnegative(f"{key}.mass", payload.mass)
     check.Vector(f"{key}.center_of_mass", payload.center_of_mass, 3)
     inertia = check.Vector(f"{key}.inertia", payload.inertia, 6)
@@ -156,11 +148,7 @@ def ValidateDisturbanceObserver(check: Checker, scenario: Scenario) -> None:
     observer = scenario.disturbance_observer
     if observer is None:
         return
-    if not isinstance(observer, DisturbanceObserver):
-        check.Fail(
-            "disturbance_observer",
-            f"must be a DisturbanceObserver, got {type(observer).__name__}",
-        )
+    check.Instance("disturbance_observer", observer, DisturbanceObserver, "a DisturbanceObserver")
     bandwidth = check.Positive("disturbance_observer.bandwidth", observer.bandwidth)
     limit = ObserverBandwidthLimit(scenario.control_period)
     if not bandwidth < limit:
@@ -208,8 +196,7 @@ def ValidateUncertainty(check: Checker, scenario: Scenario) -> None:
     uncertainty = scenario.uncertainty
     if uncertainty is None:
         return
-    if not isinstance(uncertainty, Uncertainty):
-        check.Fail("uncertainty", f"must be an Uncertainty, got {type(uncertainty).__name__}")
+    check.Instance("uncertainty", uncertainty, Uncertainty, "an Uncertainty")
     for key in ("mass", "friction"):
         values = getattr(uncertainty, key)
         array = check.Vector(f"uncertainty.{key}", values)
@@ -245,12 +232,9 @@ def ValidateConstraints(check: Checker, scenario: Scenario) -> None:
     config = scenario.constraints
     if config is None:
         return
-    if not isinstance(config, Constraints):
-        check.Fail("constraints", f"must be a mapping of limits, got {type(config).__name__}")
+    check.Instance("constraints", config, Constraints, "a mapping of limits")
     for key in ("joint_limits", "velocity_limits", "torque_limits"):
-        if not isinstance(getattr(config, key), bool):
-            value = getattr(config, key)
-            check.Fail(f"constraints.{key}", f"must be true or false, got {value!r}")
+        check.Bool(f"constraints.{key}", getattr(config, key))
     check.Nonnegative("constraints.margin", config.margin)
     if not scenario.control_period > 0:
         check.Fail(
