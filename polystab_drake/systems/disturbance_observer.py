@@ -40,6 +40,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
+from polystab_drake.systems.plant_context import DeclareScratchPlantContext, DenseActuationMatrix
+
 
 class JointDisturbanceObserver(LeafSystem):
     """The generalized disturbance torque's estimate, and the torque corrected by it.
@@ -79,10 +81,7 @@ class JointDisturbanceObserver(LeafSystem):
         self._period = float(period)
         num_q, num_v = plant.num_positions(), plant.num_velocities()
         self._num_q, self._num_v = num_q, num_v
-        actuation = plant.MakeActuationMatrix()
-        self._actuation = np.asarray(
-            actuation.todense() if hasattr(actuation, "todense") else actuation
-        )
+        self._actuation = DenseActuationMatrix(plant)
         self._arm_state_port = self.DeclareVectorInputPort("arm_state", num_q + num_v)
         self._commanded_torque_port = self.DeclareVectorInputPort(
             "commanded_torque", plant.num_actuators()
@@ -90,14 +89,8 @@ class JointDisturbanceObserver(LeafSystem):
         self._applied_torque_port = self.DeclareVectorInputPort(
             "applied_torque", plant.num_actuators()
         )
-        plant_context = plant.CreateDefaultContext()
-        self._scratch = self.DeclareCacheEntry(
-            description="plant context of the observer's model terms",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make([plant_context.Clone()]),
-                calc=lambda context, value: None,
-            ),
-            prerequisites_of_calc={self.nothing_ticket()},
+        self._scratch = DeclareScratchPlantContext(
+            self, plant, "plant context of the observer's model terms"
         )
         if self._period > 0:
             self._gain = 1.0 - np.exp(-self._bandwidth * self._period)  # (O2)

@@ -10,12 +10,12 @@ is (docs/sweeps.md).
 
 from __future__ import annotations
 
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from polystab_drake.systems.plant_context import DeclarePlantContextCache
 from polystab_drake.systems.task_kinematics import TaskKinematicsCalculator
 
 
@@ -40,21 +40,11 @@ class EndEffectorPosition(LeafSystem):
 
     def __init__(self, plant: MultibodyPlant, frame: Frame, p_FE, X_WT: RigidTransform):
         super().__init__()
-        self._plant = plant
         self._kinematics = TaskKinematicsCalculator(plant, frame, p_FE, X_WT.inverse())
-        self._num_positions = plant.num_positions()
         self._arm_state_port = self.DeclareVectorInputPort(
             "arm_state", plant.num_positions() + plant.num_velocities()
         )
-        plant_context = plant.CreateDefaultContext()
-        self._plant_context_cache = self.DeclareCacheEntry(
-            description="plant context at the input's positions",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(plant_context.Clone()),
-                calc=self._CalcPlantContext,
-            ),
-            prerequisites_of_calc={self._arm_state_port.ticket()},
-        )
+        self._plant_context_cache = DeclarePlantContextCache(self, plant, self._arm_state_port)
         self._end_effector_position_port = self.DeclareVectorOutputPort(
             "end_effector_position",
             3,
@@ -67,10 +57,6 @@ class EndEffectorPosition(LeafSystem):
 
     def get_end_effector_position_output_port(self):
         return self._end_effector_position_port
-
-    def _CalcPlantContext(self, context, abstract_value):
-        positions = self._arm_state_port.Eval(context)[: self._num_positions]
-        self._plant.SetPositions(abstract_value.get_mutable_value(), positions)
 
     def _CalcEndEffectorPosition(self, context, output):
         output.SetFromVector(self._kinematics.Position(self._plant_context_cache.Eval(context)))

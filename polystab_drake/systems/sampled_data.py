@@ -10,8 +10,9 @@ it will act on (docs/sampled_data.md, "Computation delay").
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
+
+from polystab_drake.systems.plant_context import DeclareScratchPlantContext, DenseActuationMatrix
 
 
 class OnePeriodStatePredictor(LeafSystem):
@@ -47,19 +48,8 @@ class OnePeriodStatePredictor(LeafSystem):
         num_x = plant.num_positions() + plant.num_velocities()
         self._arm_state_port = self.DeclareVectorInputPort("arm_state", num_x)
         self._held_torque_port = self.DeclareVectorInputPort("held_torque", plant.num_actuators())
-        plant_context = plant.CreateDefaultContext()
-        self._scratch = self.DeclareCacheEntry(
-            description="plant context for the prediction",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make([plant_context.Clone()]),
-                calc=lambda context, value: None,
-            ),
-            prerequisites_of_calc={self.nothing_ticket()},
-        )
-        actuation = plant.MakeActuationMatrix()  # B, scipy sparse from pydrake
-        self._actuation = np.asarray(
-            actuation.todense() if hasattr(actuation, "todense") else actuation
-        )
+        self._scratch = DeclareScratchPlantContext(self, plant, "plant context for the prediction")
+        self._actuation = DenseActuationMatrix(plant)
         self._predicted_port = self.DeclareVectorOutputPort(
             "predicted_arm_state", num_x, self._CalcPrediction
         )

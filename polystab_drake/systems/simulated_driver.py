@@ -20,7 +20,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from polystab_drake.systems.plant_context import DeclarePlantContextCache
 
 # Discrete state layout: [last command utime, when it changed (s), holding (0/1),
 # held positions (N), latched command torque (N), actuation (N)].
@@ -82,15 +84,7 @@ class SimulatedDriver(LeafSystem):
         )
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(status_period, 0.0, self._Latch)
-        plant_context = plant.CreateDefaultContext()
-        self._plant_context_cache = self.DeclareCacheEntry(
-            description="plant context at the input's positions",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(plant_context.Clone()),
-                calc=self._CalcPlantContext,
-            ),
-            prerequisites_of_calc={self._arm_state_port.ticket()},
-        )
+        self._plant_context_cache = DeclarePlantContextCache(self, plant, self._arm_state_port)
         self.DeclareVectorOutputPort("actuation", n, self._CalcActuation, {self.xd_ticket()})
         self.DeclareAbstractOutputPort(
             "status",
@@ -120,10 +114,6 @@ class SimulatedDriver(LeafSystem):
             x[_FIXED : _FIXED + n] = self._arm_state_port.Eval(context)[:n]
         x[_FIXED + 2 * n :] = self._Actuation(context, x)
         discrete_state.get_mutable_vector(self._state).SetFromVector(x)
-
-    def _CalcPlantContext(self, context, abstract_value):
-        positions = self._arm_state_port.Eval(context)[: self._n]
-        self._plant.SetPositions(abstract_value.get_mutable_value(), positions)
 
     def _Actuation(self, context, x) -> np.ndarray:
         """The driver loop's torque: the command plus gravity, or the hold."""
