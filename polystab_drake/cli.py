@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130
+from polystab_drake.exits import EXIT_USAGE, Fail, Interrupted
 
 
 class _Parser(argparse.ArgumentParser):
@@ -167,13 +166,6 @@ def main(argv=None) -> int:
     return _Run(args)
 
 
-def _Fail(error) -> int:
-    """One line on stderr (the error's first), exit status 2."""
-    message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
-    print(f"polystab: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
-
-
 def _LoadScenarioArgument(args):
     """The scenario of ``SCENARIO [--scenario-name N]``; `LoadScenario` names a missing,
     unknown or inapplicable --scenario-name itself."""
@@ -212,10 +204,9 @@ def _Resolve(args) -> int:
 
         resolved = ResolveScenario(_LoadScenarioArgument(args))
     except (ScenarioError, PolytopeError) as error:
-        return _Fail(error)
+        return Fail(error)
     except KeyboardInterrupt:
-        print("polystab: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted()
     print(yaml_dump_typed(resolved), end="")
     return 0
 
@@ -248,11 +239,9 @@ def _Report(args) -> int:
         AnnounceCompilation()
         page = WriteReport(out, quick=args.quick, only=only)
     except (UsageError, ValueError) as error:
-        print(f"polystab: error: {str(error).strip().splitlines()[0]}", file=sys.stderr)
-        return EXIT_USAGE
+        return Fail(error)
     except KeyboardInterrupt:
-        print("polystab: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted()
     print(f"report          {page}")
     return 0
 
@@ -275,10 +264,9 @@ def _Run(args) -> int:
             scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )
     except (UsageError, ScenarioError, SimulationError, PolytopeError) as error:
-        return _Fail(error)
+        return Fail(error)
     except KeyboardInterrupt:  # before the simulation started: nothing to write
-        print("polystab: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted()
     print(_Summary(log))
     try:
         if html is not None:
@@ -289,14 +277,12 @@ def _Run(args) -> int:
             PlotRun(log, plot)
             print(f"plot            {plot}")
     except OSError as error:
-        return _Fail(error)
+        return Fail(error)
     except KeyboardInterrupt:  # while drawing the figure: the recording is written
         Path(plot).unlink(missing_ok=True)  # a half-written figure is no figure
-        print(f"polystab: interrupted while writing {plot} (not written)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted(f"while writing {plot} (not written)")
     if log.interrupted:
-        print(f"polystab: interrupted at t = {log.time[-1]:.3f} s", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted(f"at t = {log.time[-1]:.3f} s")
     return 0
 
 
@@ -357,10 +343,9 @@ def _Sweep(args) -> int:
             progress=not args.no_progress,
         )
     except (UsageError, ScenarioError, PolytopeError, OSError) as error:
-        return _Fail(error)
+        return Fail(error)
     except KeyboardInterrupt:
-        print("polystab: interrupted (rows finished so far are in --out)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted("(rows finished so far are in --out)")
     print(SummarizeSweep(table))
     try:
         if out is not None:
@@ -369,7 +354,7 @@ def _Sweep(args) -> int:
             PlotSweep(table, path=plot)
             print(f"plot            {plot}")
     except OSError as error:
-        return _Fail(error)
+        return Fail(error)
     return 0
 
 

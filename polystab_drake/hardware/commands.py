@@ -8,9 +8,7 @@ import dataclasses as dc
 import sys
 from pathlib import Path
 
-EXIT_USAGE = 2
-EXIT_SAFETY_STOP = 3
-EXIT_INTERRUPTED = 130
+from polystab_drake.exits import EXIT_INTERRUPTED, EXIT_SAFETY_STOP, Fail, Interrupted
 
 
 def AddHardwareCommands(commands) -> None:
@@ -69,15 +67,6 @@ def _Common(parser) -> None:
     )
 
 
-def _Fail(error, status: int = EXIT_USAGE) -> int:
-    message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
-    print(
-        f"polystab: {'stopped' if status == EXIT_SAFETY_STOP else 'error'}: {message}",
-        file=sys.stderr,
-    )
-    return status
-
-
 def _Scenario(args):
     from polystab_drake import scenarios as schema
 
@@ -117,12 +106,11 @@ def _Hardware(args, check_writable, summary) -> int:
             scenario, duration=args.duration, log_path=log_path, progress=not args.no_progress
         )
     except SafeStopError as error:
-        return _Fail(error, EXIT_SAFETY_STOP)
+        return Fail(error, EXIT_SAFETY_STOP)
     except ValueError as error:
-        return _Fail(error)
+        return Fail(error)
     except KeyboardInterrupt:
-        print("polystab: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted()
     print(summary(run.log))
     print(
         f"messages        {run.statuses} statuses received, {len(run.latency)} commands sent, "
@@ -135,10 +123,9 @@ def _Hardware(args, check_writable, summary) -> int:
     )
     print(f"lcm log         {log_path}")
     if run.stopped is not None:
-        return _Fail(run.stopped, EXIT_SAFETY_STOP)
+        return Fail(run.stopped, EXIT_SAFETY_STOP)
     if run.interrupted:
-        print("polystab: interrupted (zero torque sent)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return Interrupted("(zero torque sent)")
     return 0
 
 
@@ -149,7 +136,7 @@ def _SimDriver(args) -> int:
         scenario = _Scenario(args)
         run = RunSimulatedDriver(scenario, duration=args.duration)
     except ValueError as error:
-        return _Fail(error)
+        return Fail(error)
     simulated = run.time[-1] if len(run.time) else 0.0
     print(
         f"sim-driver      {scenario.name}: {simulated:.3f} s simulated in {run.wall_time:.2f} s "
@@ -175,7 +162,7 @@ def _Replay(args, check_writable) -> int:
             raise ValueError(f"{args.log}: no such file")
         frames = ReplayLcmLog(args.log, html)
     except ValueError as error:
-        return _Fail(error)
+        return Fail(error)
     print(f"replay          {frames} statuses drawn")
     print(f"recording       {html}")
     return 0
