@@ -4,7 +4,8 @@ Run: ``python benchmarks/bench_constraints.py [--duration 20]``
 
 Runs ``panda_cube_damped_normal`` (7 joints, tool axis, constraints on, 10 ms) and times
 every call of `ConstrainedAccelerations.Solve` that ran the QP (the law broke a limit), as
-wall clock around the whole call (bounds, matrices, OSQP) and as OSQP's own run time; then
+wall clock around the whole call (bounds, matrices, the QP) and around the QP solver's call
+alone (`ConstrainedAccelerations._Qp`, quadprog; two when the recovery QP runs); then
 the loop's real-time factor, and that of the same resolved run with ``constraints: null``
 over the time it lasts (it stops at a joint limit) for the cost per step.
 """
@@ -26,31 +27,42 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=20.0)
     args = parser.parse_args()
-    calls, osqp_times, law_times = [], [], []
+    calls, qp_times, law_times = [], [], []
     solve = constrained_torque.ConstrainedAccelerations.Solve
+    qp = constrained_torque.ConstrainedAccelerations._Qp
+    step_qp = []
+
+    def TimedQp(*a, **k):
+        start = time.perf_counter()
+        result = qp(*a, **k)
+        step_qp.append(time.perf_counter() - start)
+        return result
 
     def Timed(self, *a, **k):
+        step_qp.clear()
         start = time.perf_counter()
         solution = solve(self, *a, **k)
         elapsed = time.perf_counter() - start
         if solution.solved:
             calls.append(elapsed)
-            osqp_times.append(self._last.info.run_time)
+            qp_times.append(sum(step_qp))
         else:
             law_times.append(elapsed)
         return solution
 
     constrained_torque.ConstrainedAccelerations.Solve = Timed
+    constrained_torque.ConstrainedAccelerations._Qp = staticmethod(TimedQp)
     scenario = ps.LoadScenario(filename="panda_cube_damped_normal")
     log = ps.simulate(scenario, duration=args.duration)
     constrained_torque.ConstrainedAccelerations.Solve = solve
+    constrained_torque.ConstrainedAccelerations._Qp = staticmethod(qp)
     print(f"load average {os.getloadavg()[0]:.2f}")
     us = 1e6 * np.array(calls)
-    osqp_us = 1e6 * np.array(osqp_times)
+    qp_us = 1e6 * np.array(qp_times)
     print(
         f"QP solves {len(calls)} of {len(calls) + len(law_times)} steps: whole call median "
-        f"{np.median(us):.0f} us, 99th percentile {np.percentile(us, 99):.0f} us; OSQP alone "
-        f"median {np.median(osqp_us):.0f} us, 99th {np.percentile(osqp_us, 99):.0f}"
+        f"{np.median(us):.0f} us, 99th percentile {np.percentile(us, 99):.0f} us; the QP solver "
+        f"alone median {np.median(qp_us):.0f} us, 99th {np.percentile(qp_us, 99):.0f}"
         f" us; the check when the law keeps every limit median "
         f"{1e6 * np.median(law_times):.0f} us"
     )

@@ -11,7 +11,7 @@ hold period and m the margin, are linear in qdd (discrete-time barriers one peri
     -tau_max <= M qdd + h <= tau_max                        (torque_limits)
 
 If qdd_law meets them all, it is returned as it is (the torque is today's, bit for bit).
-Otherwise OSQP solves, over qdd,
+Otherwise a dense quadratic program solves, over qdd,
 
     min  sum_k w_k |A_k qdd - b_k|^2 + w_p |qdd - qdd_law|^2   subject to the limits,
 
@@ -20,8 +20,14 @@ task (1e5), the tool axis (1e2), the posture (w_p = 1e-2, a pull towards the law
 null-space motion): when the tasks cannot all hold, the lower priorities give way first;
 the limits (and the torque bounds) are hard constraints. If the position and velocity
 barriers cannot hold within the torque bounds, a second QP makes them soft (slacks weighted
-`RECOVERY_WEIGHT`) with the torque bounds still hard. Each QP is set up once (every matrix
-entry stored, so the sparsity is fixed), then updated and warm-started.
+`RECOVERY_WEIGHT`) with the torque bounds still hard.
+
+The QPs are small and dense (N unknowns, or 3N with the slacks; 2N to 6N inequality rows) and
+are solved exactly by the Goldfarb-Idnani dual active-set method (quadprog, compiled): the
+weighted task rows are folded into the Hessian, the position and velocity rows (both on qdd
+itself) merged into one box. 10-40 us a solve for the Panda (benchmarks/README.md), where
+OSQP on the stacked residual form took 120-190 us and needed thousands of iterations at the
+weights' 1e9 spread.
 """
 
 from __future__ import annotations
@@ -29,8 +35,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import osqp
-import scipy.sparse as sparse
+import quadprog
 
 PRIORITY_WEIGHTS = (1e6, 1e3, 1.0)
 """The weights of the surface, tangential and tool-axis channels (in that order)."""
@@ -41,10 +46,6 @@ BARRIER_RATE = 0.1
 most this fraction (1: the state one period ahead merely inside)."""
 RECOVERY_WEIGHT = 1e8
 """The weight of the position and velocity barriers' slacks when they cannot hold."""
-OSQP_SOLVED = (int(osqp.SolverStatus.OSQP_SOLVED), int(osqp.SolverStatus.OSQP_SOLVED_INACCURATE))
-"""OSQP's status values of a solution."""
-OSQP_MAX_ITERATIONS = int(osqp.SolverStatus.OSQP_MAX_ITER_REACHED)
-"""OSQP's status value for "maximum iterations reached"."""
 ACTIVE_TOLERANCE = 1e-9
 """A limit row counts as active within this of its bound (in its own units)."""
 CONSTRAINT_KINDS = ("joint_limits", "velocity_limits", "torque_limits")
@@ -54,21 +55,6 @@ CONSTRAINT_KINDS = ("joint_limits", "velocity_limits", "torque_limits")
 class ConstraintError(RuntimeError):
     """The limits admit no joint acceleration (the torque bounds cannot keep the joints
     inside their position or velocity limits one period ahead)."""
-
-
-def _DenseCsc(matrix, upper: bool = False):
-    """`matrix` as a CSC matrix holding every entry (the upper triangle with `upper`), zeros
-    included, so OSQP's sparsity pattern is the same at every step."""
-    rows, cols = matrix.shape
-    indices, data, indptr = [], [], [0]
-    for j in range(cols):
-        stop = j + 1 if upper else rows
-        indices.extend(range(stop))
-        data.extend(matrix[:stop, j])
-        indptr.append(len(indices))
-    return sparse.csc_matrix(
-        (np.asarray(data, float), np.asarray(indices), np.asarray(indptr)), shape=(rows, cols)
-    )
 
 
 class JointLimits(NamedTuple):
@@ -95,8 +81,6 @@ class ConstrainedAccelerations:
             raise ValueError(f"the constrained solve needs a control period > 0 s, got {period}")
         self.limits = JointLimits(*(np.asarray(x, dtype=float) for x in limits))
         self.period = float(period)
-        self._solver = self._recovery = None
-        self._last = None
 
     def Bounds(self, q, v, mass_matrix, bias):
         """(C, lower, upper) with lower <= C qdd <= upper the three kinds stacked (3N rows)."""
@@ -117,32 +101,19 @@ class ConstrainedAccelerations:
         upper = np.concatenate([position[1], velocity[1], torque[1]])
         return C, lower, upper
 
-    def _Qp(self, name, matrix, diagonal, linear, lower, upper):
-        """OSQP on min x' diag(`diagonal`) x / 2 + `linear` x, `lower` <= `matrix` x <= `upper`,
-        the solver kept as attribute `name` (set up once, then updated and warm-started)."""
-        solver = getattr(self, name)
-        if solver is None:
-            solver = osqp.OSQP()
-            solver.setup(
-                sparse.diags(diagonal).tocsc(),
-                linear,
-                _DenseCsc(matrix),
-                lower,
-                upper,
-                verbose=False,
-                eps_abs=1e-5,
-                eps_rel=1e-5,
-                polishing=True,
-                max_iter=20000,
-                warm_starting=True,
-            )
-            setattr(self, name, solver)
-        else:
-            # every entry stored, column by column: the CSC data is the column-major ravel
-            solver.update(q=linear, l=lower, u=upper, Ax=matrix.ravel(order="F"))
-        result = solver.solve(raise_error=False)
-        self._last = result
-        return result
+    @staticmethod
+    def _Qp(hessian, linear, rows, lower, upper):
+        """argmin x' `hessian` x / 2 - `linear` x subject to `lower` <= `rows` x <= `upper`
+        (infinite bounds dropped), exactly; None when the rows admit no x."""
+        keep_low, keep_high = np.isfinite(lower), np.isfinite(upper)
+        constraints = np.vstack([rows[keep_low], -rows[keep_high]])
+        bounds = np.concatenate([lower[keep_low], -upper[keep_high]])
+        try:
+            return quadprog.solve_qp(hessian, linear, constraints.T, bounds)[0]
+        except ValueError as error:
+            if "inconsistent" in str(error):  # "constraints are inconsistent, no solution"
+                return None
+            raise ConstraintError(f"the torque solve's QP: {error}") from error
 
     def Solve(self, q, v, mass_matrix, bias, channels, law) -> ConstrainedSolution:
         """qdd for the state (q, v), tau = `mass_matrix` qdd + `bias`; `channels` the task
@@ -164,41 +135,43 @@ class ConstrainedAccelerations:
             targets.append(np.asarray(target, dtype=float).reshape(-1))
             weights.append(np.full(matrix.shape[0], weight))
         rows, targets, weights = np.vstack(rows), np.concatenate(targets), np.concatenate(weights)
-        m = rows.shape[0]
-        # x = (qdd, s): s = rows qdd - targets the task residuals, weighted in the cost
-        matrix = np.block([[rows, -np.eye(m)], [C, np.zeros((3 * n, m))]])
-        lower_all = np.concatenate([targets, np.where(np.isfinite(lower), lower, -np.inf)])
-        upper_all = np.concatenate([targets, np.where(np.isfinite(upper), upper, np.inf)])
-        linear = np.concatenate([-POSTURE_WEIGHT * np.asarray(law, dtype=float), np.zeros(m)])
-        diagonal = np.concatenate([np.full(n, POSTURE_WEIGHT), weights])
-        result = self._Qp("_solver", matrix, diagonal, linear, lower_all, upper_all)
-        qdd = np.asarray(result.x[:n], dtype=float)
-        if result.info.status_val not in OSQP_SOLVED or not np.all(np.isfinite(qdd)):
+        law = np.asarray(law, dtype=float)
+        # sum_k w_k |A_k qdd - b_k|^2 + w_p |qdd - law|^2 = qdd' G qdd - 2 a' qdd + const
+        weighted = rows.T * weights
+        hessian = weighted @ rows + POSTURE_WEIGHT * np.eye(n)
+        linear = weighted @ targets + POSTURE_WEIGHT * law
+        # the position and velocity rows are both on qdd itself: one box
+        box_lower = np.maximum(lower[:n], lower[n : 2 * n])
+        box_upper = np.minimum(upper[:n], upper[n : 2 * n])
+        hard = np.vstack([np.eye(n), mass_matrix])
+        hard_lower = np.concatenate([box_lower, lower[2 * n :]])
+        hard_upper = np.concatenate([box_upper, upper[2 * n :]])
+        qdd = None
+        if np.all(box_lower <= box_upper):
+            qdd = self._Qp(hessian, linear, hard, hard_lower, hard_upper)
+        if qdd is None:
             # The position and velocity barriers cannot hold within the torque bounds (the
             # arm's true dynamics took it past one, or it moves too fast to stop in time):
             # they turn soft (slacks r weighted above every task, `RECOVERY_WEIGHT`), the
             # torque bounds stay hard, so the arm is pushed back as hard as it can be.
             k = 2 * n
-            soft = np.block(
-                [
-                    [rows, -np.eye(m), np.zeros((m, k))],
-                    [C[:k], np.zeros((k, m)), np.eye(k)],
-                    [C[k:], np.zeros((n, m + k))],
-                ]
+            soft_hessian = np.zeros((n + k, n + k))
+            soft_hessian[:n, :n] = hessian
+            soft_hessian[n:, n:] = RECOVERY_WEIGHT * np.eye(k)
+            soft_rows = np.block([[C[:k], np.eye(k)], [mass_matrix, np.zeros((n, k))]])
+            solution = self._Qp(
+                soft_hessian,
+                np.concatenate([linear, np.zeros(k)]),
+                soft_rows,
+                lower,
+                upper,
             )
-            diagonal = np.concatenate([diagonal, np.full(k, RECOVERY_WEIGHT)])
-            linear = np.concatenate([linear, np.zeros(k)])
-            result = self._Qp("_recovery", soft, diagonal, linear, lower_all, upper_all)
-            qdd = np.asarray(result.x[:n], dtype=float)
-            if result.info.status_val == OSQP_MAX_ITERATIONS and np.all(np.isfinite(qdd)):
-                # an unconverged iterate: its torque projected onto the bounds, which hold
-                torque = np.clip(mass_matrix @ qdd + bias, -self.limits.torque, self.limits.torque)
-                qdd = np.linalg.solve(mass_matrix, torque - bias)
-            elif result.info.status_val not in OSQP_SOLVED or not np.all(np.isfinite(qdd)):
+            if solution is None or not np.all(np.isfinite(solution)):
                 raise ConstraintError(
                     f"the torque solve failed at q = {np.round(q, 4).tolist()}, v = "
-                    f"{np.round(v, 4).tolist()} (OSQP: {result.info.status})"
+                    f"{np.round(v, 4).tolist()}: the torque limits admit no acceleration"
                 )
+            qdd = solution[:n]
         values = C @ qdd
         finite = np.isfinite(lower) | np.isfinite(upper)
         near = finite & (
