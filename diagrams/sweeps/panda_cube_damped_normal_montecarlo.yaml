@@ -8,12 +8,13 @@
 # 10 s runs (the first four switches). The acceptance: no constrained run stops at a joint
 # limit.
 #
-# Measured (20 draws, 2026-12-22): free: 19 of 20 stop at joint 2's limit (0.22-0.39 s);
-# constrained: 0 of 20 stop at a joint limit, 1 stops at a singular task Jacobian (3.72 s,
-# joints 2 and 4 near their limits), 19 run the 10 s, but they end a median 63 mm (max
-# 240 mm) off the surface: with the mass error the limits, kept hard, push the surface task
-# aside (it gives way last, but it does give way). Not yet a usable controller under a
-# 20 % mass error; 200 draws not run.
+# Measured (200 draws, 2026-12-22, 2 workers, 3.7 min): free: 199 of 200 stop at a joint
+# limit (joint 2, 0.22-0.39 s); constrained: 1 of 200 stops at a joint limit (joint 3 at
+# 9.70 s, 1.2 mrad past it, moving too fast to stop within the torque limits), 17 at a
+# singular task Jacobian (joints pressed against their limits), 182 run the 10 s but end a
+# median 96 mm (95th percentile 231 mm) off the surface, 26 of them after losing it: with the
+# mass error the limits, kept hard, push the surface task aside (it gives way last, but it
+# gives way). Not yet a usable controller under a 20 % mass error.
 #
 #   polystab sweep diagrams/sweeps/panda_cube_damped_normal_montecarlo.yaml --workers 1 \
 #       --out panda_cube_damped_normal_montecarlo.parquet
@@ -25,6 +26,6 @@ variants:
   free:
     constraints: null
   constrained: {}
-samples: 20
+samples: 200
 seed: 22
 uncertainty: {mass: 0.2}

@@ -204,7 +204,9 @@ def _StartLocalCluster(workers: int):
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=":0",  # any free port: several sweeps may run at once
-                silence_logs=logging.ERROR,
+                # CRITICAL: a worker's heartbeat that races the cluster's close logs a
+                # CommClosedError traceback at ERROR; a run's failure is its row anyway.
+                silence_logs=logging.CRITICAL,
             )
         except Exception:
             if marker.exists():

@@ -154,24 +154,28 @@ class ConstrainedAccelerations:
             # arm's true dynamics took it past one, or it moves too fast to stop in time):
             # they turn soft (slacks r weighted above every task, `RECOVERY_WEIGHT`), the
             # torque bounds stay hard, so the arm is pushed back as hard as it can be.
+            # The slacks scaled by sqrt(RECOVERY_WEIGHT): an identity block in the Hessian
+            # (the weight in the rows instead), which keeps the dual method well conditioned.
             k = 2 * n
             soft_hessian = np.zeros((n + k, n + k))
             soft_hessian[:n, :n] = hessian
-            soft_hessian[n:, n:] = RECOVERY_WEIGHT * np.eye(k)
-            soft_rows = np.block([[C[:k], np.eye(k)], [mass_matrix, np.zeros((n, k))]])
+            soft_hessian[n:, n:] = np.eye(k)
+            scale = 1.0 / np.sqrt(RECOVERY_WEIGHT)
+            soft_rows = np.block([[C[:k], scale * np.eye(k)], [mass_matrix, np.zeros((n, k))]])
             solution = self._Qp(
-                soft_hessian,
-                np.concatenate([linear, np.zeros(k)]),
-                soft_rows,
-                lower,
-                upper,
+                soft_hessian, np.concatenate([linear, np.zeros(k)]), soft_rows, lower, upper
             )
-            if solution is None or not np.all(np.isfinite(solution)):
-                raise ConstraintError(
-                    f"the torque solve failed at q = {np.round(q, 4).tolist()}, v = "
-                    f"{np.round(v, 4).tolist()}: the torque limits admit no acceleration"
+            if solution is not None and np.all(np.isfinite(solution)):
+                qdd = solution[:n]
+            else:
+                # The torque bounds alone always admit a qdd (M is invertible): a solve the
+                # dual method could not finish (its tolerance at the weights' spread) falls
+                # back to the tasks' own optimum with its torque clipped onto the bounds.
+                free = np.linalg.solve(hessian, linear)
+                torque = np.clip(
+                    mass_matrix @ free + bias, -self.limits.torque, self.limits.torque
                 )
-            qdd = solution[:n]
+                qdd = np.linalg.solve(mass_matrix, torque - bias)
         values = C @ qdd
         finite = np.isfinite(lower) | np.isfinite(upper)
         near = finite & (
