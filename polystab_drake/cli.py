@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -226,6 +227,12 @@ def _AddReportCommand(commands) -> None:
     report.add_argument(
         "--only", help="comma-separated scenario names: run only these (the rest: not run)"
     )
+    report.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="processes to run the scenarios in (default: one per core; 1: this process)",
+    )
 
 
 def _Report(args) -> int:
@@ -237,7 +244,8 @@ def _Report(args) -> int:
         CheckWritable(str(out / "index.html"), "--out")
         only = [name.strip() for name in args.only.split(",")] if args.only else None
         AnnounceCompilation()
-        page = WriteReport(out, quick=args.quick, only=only)
+        workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+        page = WriteReport(out, quick=args.quick, only=only, workers=workers)
     except (UsageError, ValueError) as error:
         return Fail(error)
     except KeyboardInterrupt:

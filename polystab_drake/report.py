@@ -52,11 +52,13 @@ def _Say(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def RunScenarios(out: Path, quick: bool, only=None, say=_Say) -> list[ScenarioRun]:
-    """Simulates the shipped scenarios (those named in `only`, if given) into `out`."""
-    from polystab_drake.plotting import PlotRun
+def RunScenarios(
+    out: Path, quick: bool, only=None, say=_Say, workers: int = 1
+) -> list[ScenarioRun]:
+    """Simulates the shipped scenarios (those named in `only`, if given) into `out`, in this
+    process (`workers` 1) or in `workers` processes (the logs come back pickled; the
+    slowest scenarios first, so no worker is left with one at the end)."""
     from polystab_drake.scenarios import LoadScenario
-    from polystab_drake.simulation import simulate
 
     runs = ShippedScenarios()
     if only:
@@ -67,27 +69,72 @@ def RunScenarios(out: Path, quick: bool, only=None, say=_Say) -> list[ScenarioRu
                 f"{', '.join(run.name for run in runs)})"
             )
         runs = [run for run in runs if run.name in only]
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"--workers: must be an integer >= 1, got {workers!r}")
     (out / "recordings").mkdir(parents=True, exist_ok=True)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    for k, run in enumerate(runs, 1):
+    for run in runs:
         scenario = LoadScenario(filename=run.file, scenario_name=run.scenario_name)
         run.duration = (
             thesis.QUICK_DURATIONS.get(run.name, scenario.duration) if quick else scenario.duration
         )
         run.recording = out / "recordings" / f"{run.name}.html"
         run.figure = out / "figures" / f"{run.name}.png"
-        start = wall_clock.perf_counter()
-        try:
-            run.log = simulate(scenario, duration=run.duration, html_path=run.recording)
-            PlotRun(run.log, run.figure)
-        except ValueError as error:  # a run that fails is reported, not fatal
-            run.error = str(error).strip().splitlines()[0]
-            run.recording = run.recording if run.recording.exists() else None
-            run.figure = None
-        run.build_and_run_time = wall_clock.perf_counter() - start
+
+    def Said(k, run):
         rate = f"{run.log.realtime_rate:.1f}x real time" if run.log is not None else run.error
         say(f"[{k}/{len(runs)}] {run.name}: {run.duration:g} s simulated, {rate}")
+
+    if workers == 1 or len(runs) <= 1:
+        for k, run in enumerate(runs, 1):
+            runs[k - 1] = RunOne(run)
+            Said(k, runs[k - 1])
+        return runs
+    import concurrent.futures
+    import multiprocessing
+
+    order = sorted(range(len(runs)), key=lambda i: -_ExpectedCost(runs[i]))
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(min(workers, len(runs)), context) as pool:
+        futures = {pool.submit(RunOne, runs[i]): i for i in order}
+        try:
+            for k, future in enumerate(concurrent.futures.as_completed(futures), 1):
+                runs[futures[future]] = future.result()
+                Said(k, runs[futures[future]])
+        except KeyboardInterrupt:  # Ctrl-C: no scenario not yet started is started
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
     return runs
+
+
+def RunOne(run: ScenarioRun) -> ScenarioRun:
+    """Simulates one scenario of the report (its recording and figure written), in this
+    process or a worker's; a run that fails is reported (``error``), not fatal."""
+    from polystab_drake.plotting import PlotRun
+    from polystab_drake.scenarios import LoadScenario
+    from polystab_drake.simulation import simulate
+
+    start = wall_clock.perf_counter()
+    try:
+        scenario = LoadScenario(filename=run.file, scenario_name=run.scenario_name)
+        run.log = simulate(scenario, duration=run.duration, html_path=run.recording)
+        PlotRun(run.log, run.figure)
+    except ValueError as error:
+        run.error = str(error).strip().splitlines()[0]
+        run.recording = run.recording if run.recording.exists() else None
+        run.figure = None
+    run.build_and_run_time = wall_clock.perf_counter() - start
+    return run
+
+
+def _ExpectedCost(run: ScenarioRun) -> float:
+    """A rough order of a run's cost, for the workers' order: an ``!Auto`` URDF arm's
+    placement (seconds), a 1 kHz loop or LuGre friction (slow simulation), the duration."""
+    text = Path(run.file).read_text()
+    cost = run.duration
+    cost += 100.0 if "!Auto" in text and "!Urdf" in text else 0.0
+    cost += 20.0 if "friction" in run.name else 0.0
+    return cost
 
 
 def WriteComparisons(runs: list[ScenarioRun], out: Path) -> dict[str, Path]:
@@ -252,7 +299,7 @@ browser.</p>
 """
 
 
-def WriteReport(out, quick: bool = False, only=None, say=_Say) -> Path:
+def WriteReport(out, quick: bool = False, only=None, say=_Say, workers: int = 1) -> Path:
     """Runs the scenarios, checks the claims and writes ``out/index.html``; returns its path.
 
     Args:
@@ -260,10 +307,11 @@ def WriteReport(out, quick: bool = False, only=None, say=_Say) -> Path:
         quick: shortened runs (`claims.QUICK_DURATIONS`).
         only: run only these scenarios (names); the other claims are "not run".
         say: where progress lines go (stderr by default).
+        workers: processes to run the scenarios in (1: this one).
     """
     out = Path(out)
     start = wall_clock.perf_counter()
-    runs = RunScenarios(out, quick, only, say)
+    runs = RunScenarios(out, quick, only, say, workers)
     checked = CheckClaims(runs)
     say(ClaimTable(checked))
     comparisons = WriteComparisons(runs, out)

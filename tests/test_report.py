@@ -58,3 +58,28 @@ def test_report_page_claims_and_links(report):
 def test_report_renders_offline(report, tmp_path):
     shot = Screenshot(report / "index.html", tmp_path / "report.png", size=(1200, 1600))
     assert shot.std() > 0.05, "the report rendered blank"
+
+
+def test_report_in_this_process_judges_as_the_workers_do(report, tmp_path, capsys):
+    # The fixture ran the subset in worker processes (the default, one per core); here the
+    # same subset in this process: the same claims, measured to the same digits.
+    out = tmp_path / "one"
+    only = ",".join(SUBSET)
+    assert (
+        polystab_main(["report", "--quick", "--out", str(out), "--only", only, "--workers", "1"])
+        == 0
+    )
+    page, again = (report / "index.html").read_text(), (out / "index.html").read_text()
+    rows = re.compile(r"<tr><td>(plane_[a-z]+)</td>(.*?)</tr>", re.S)
+
+    def Claims(text):  # the claim rows (a verdict cell), not the speed rows (wall times)
+        return [row for row in rows.findall(text) if '<td class="' in row[1]]
+
+    assert Claims(again) == Claims(page)
+    assert len(Claims(page)) == 4
+
+
+def test_report_workers_must_be_positive(tmp_path, capsys):
+    assert polystab_main(["report", "--out", str(tmp_path), "--workers", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["polystab: error: --workers: must be an integer >= 1, got 0"]
