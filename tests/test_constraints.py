@@ -71,6 +71,27 @@ def test_past_a_limit_with_too_little_torque_the_barriers_turn_soft_not_the_torq
     assert solution.accelerations[0] < 0 and np.isclose(np.abs(torque).max(), 5.0, atol=1e-6)
 
 
+def test_a_braking_acceleration_slows_a_joint_while_it_can_still_stop():
+    """Joint 0 at 1.5 rad moving out at 1.8 rad/s (limit 2): the barrier alone allows it (the
+    law keeps every limit); with a braking acceleration of 2 rad/s^2 the speed after the
+    period is within sqrt(2 a d), d the room left after a period at 1.8 rad/s."""
+    mass, bias, channels, law = _Problem()
+    q, v = np.zeros(7), np.zeros(7)
+    q[0], v[0] = 1.5, 1.8
+    law = law.copy()
+    law[0] = 0.0  # the law keeps the speed
+    free = ConstrainedAccelerations(_Limits(), 0.01).Solve(q, v, mass, bias, channels, law)
+    assert not free.solved
+    braked = ConstrainedAccelerations(_Limits(), 0.01, braking=2.0)
+    solution = braked.Solve(q, v, mass, bias, channels, law)
+    room = 2.0 - 1.5 - 0.01 * 1.8
+    speed = v[0] + 0.01 * solution.accelerations[0]
+    assert solution.solved and solution.active[1] >= 1
+    assert speed <= np.sqrt(2 * 2.0 * room) + 1e-7 and speed < 1.5
+    with pytest.raises(ValueError, match="braking acceleration must be > 0"):
+        ConstrainedAccelerations(_Limits(), 0.01, braking=0.0)
+
+
 def test_with_no_limit_near_the_constrained_run_is_the_unconstrained_one():
     """plane_point (the null-space posture held at the start, as without constraints):
     constraints on, nothing active, the same torques and states to 1e-9."""
@@ -90,6 +111,11 @@ def test_with_no_limit_near_the_constrained_run_is_the_unconstrained_one():
         ("constraints: {joint_limits: maybe}", "joint_limits"),
         ("constraints: {}\ncontrol_period: 0.0", "constraints: needs control_period"),
         ("constraints: {}\nredundant: null", "constraints: needs the null-space"),
+        ("constraints: {braking_acceleration: 0.0}", "constraints.braking_acceleration"),
+        (
+            "constraints: {braking_acceleration: 5.0, joint_limits: false}",
+            "braking_acceleration: needs joint_limits",
+        ),
     ],
 )
 def test_bad_constraints_are_named(data, message):

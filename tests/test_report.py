@@ -76,7 +76,7 @@ def test_report_in_this_process_judges_as_the_workers_do(report, tmp_path, capsy
         return [row for row in rows.findall(text) if '<td class="' in row[1]]
 
     assert Claims(again) == Claims(page)
-    assert len(Claims(page)) == 4
+    assert sum('class="reproduced"' in row for _, row in Claims(page)) == 4  # 3 + 1
 
 
 def test_report_workers_must_be_positive(tmp_path, capsys):

@@ -101,7 +101,11 @@ def MakeConstrainedSolve(scenario: Scenario, model) -> ConstrainedAccelerations 
     """The constrained torque solve of `constraints` (None without)."""
     if scenario.constraints is None:
         return None
-    return ConstrainedAccelerations(ModelJointLimits(scenario, model), scenario.control_period)
+    return ConstrainedAccelerations(
+        ModelJointLimits(scenario, model),
+        scenario.control_period,
+        braking=scenario.constraints.braking_acceleration,
+    )
 
 
 def ToolAxisArguments(config, polytope) -> dict:

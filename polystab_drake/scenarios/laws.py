@@ -361,3 +361,9 @@ class Constraints:
     margin: float = 0.05
     """How far inside its position limits each joint is kept (rad or m, >= 0, less than half
     each joint's range); also the start's and placement's distance from the limits."""
+    braking_acceleration: float | None = None
+    """With a value a (rad/s^2 or m/s^2, > 0), each joint's velocity towards a position limit
+    is also kept within sqrt(2 a d), d its distance to the limit (less `margin`) after one
+    period at its present speed: the joint can always stop before the limit decelerating at
+    a, so a fast joint slows before the position barrier has to stop it at once (choose a
+    below what the torque limits give against gravity). None: off (only the barrier)."""

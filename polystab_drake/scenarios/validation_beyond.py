@@ -236,6 +236,10 @@ def ValidateConstraints(check: Checker, scenario: Scenario) -> None:
     for key in ("joint_limits", "velocity_limits", "torque_limits"):
         check.Bool(f"constraints.{key}", getattr(config, key))
     check.Nonnegative("constraints.margin", config.margin)
+    if config.braking_acceleration is not None:
+        check.Positive("constraints.braking_acceleration", config.braking_acceleration)
+        if not config.joint_limits:
+            check.Fail("constraints.braking_acceleration", "needs joint_limits: true")
     if not scenario.control_period > 0:
         check.Fail(
             "constraints", "needs control_period > 0 (the limits are kept one period ahead)"

@@ -8,6 +8,8 @@ hold period and m the margin, are linear in qdd (discrete-time barriers one peri
 
     q_min + m <= q + T v + T^2 / 2 qdd <= q_max - m        (joint_limits)
     -v_max <= v + T qdd <= v_max                            (velocity_limits)
+    v + T qdd <= sqrt(2 a d+), -(v + T qdd) <= sqrt(2 a d-)   (with a braking acceleration
+        a: d+- the distances to the limits, less the margin, after one period at |v|)
     -tau_max <= M qdd + h <= tau_max                        (torque_limits)
 
 If qdd_law meets them all, it is returned as it is (the torque is today's, bit for bit).
@@ -76,9 +78,12 @@ class ConstrainedAccelerations:
     """The constrained solve for an arm of N joints held every `period` seconds (the module
     docstring). `limits` is a `JointLimits`; a kind left out has infinite bounds."""
 
-    def __init__(self, limits: JointLimits, period: float):
+    def __init__(self, limits: JointLimits, period: float, braking: float | None = None):
         if not (np.isfinite(period) and period > 0):
             raise ValueError(f"the constrained solve needs a control period > 0 s, got {period}")
+        if braking is not None and not (np.isfinite(braking) and braking > 0):
+            raise ValueError(f"the braking acceleration must be > 0, got {braking}")
+        self.braking = None if braking is None else float(braking)
         self.limits = JointLimits(*(np.asarray(x, dtype=float) for x in limits))
         self.period = float(period)
 
@@ -94,7 +99,13 @@ class ConstrainedAccelerations:
             (lim.lower + keep * (q - lim.lower) - q - T * v) * scale,
             (lim.upper - keep * (lim.upper - q) - q - T * v) * scale,
         )
-        velocity = (-lim.velocity - v) / T, (lim.velocity - v) / T
+        speed_up, speed_down = lim.velocity, lim.velocity
+        if self.braking is not None:  # within the speed that can still stop at the limit
+            room_up = np.maximum(lim.upper - q - T * np.maximum(v, 0.0), 0.0)
+            room_down = np.maximum(q - lim.lower - T * np.maximum(-v, 0.0), 0.0)
+            speed_up = np.minimum(speed_up, np.sqrt(2.0 * self.braking * room_up))
+            speed_down = np.minimum(speed_down, np.sqrt(2.0 * self.braking * room_down))
+        velocity = (-speed_down - v) / T, (speed_up - v) / T
         torque = -lim.torque - bias, lim.torque - bias
         C = np.vstack([np.eye(n), np.eye(n), mass_matrix])
         lower = np.concatenate([position[0], velocity[0], torque[0]])
