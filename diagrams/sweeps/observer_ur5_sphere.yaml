@@ -7,6 +7,10 @@
 # - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
 # - observer_fast: the same at 60 rad/s.
 #
+# Measured (200 draws, 2026-12-22, 2 workers, 5.1 min): thesis_pd never reaches the surface
+# (44 stop at the shoulder pan limit), pid_redesign neither (34); observer: 0 errors, 0 lost,
+# steady distance median 0.0007 mm, 95 % 0.0087 mm; observer_fast: 0 / 0, 0.0003 / 0.0081 mm.
+#
 #   polystab sweep diagrams/sweeps/observer_ur5_sphere.yaml --workers 1 \
 #       --out observer_ur5_sphere.parquet --plot observer_ur5_sphere.png
 scenario: ../ur5_sphere_damped_12000.yaml
