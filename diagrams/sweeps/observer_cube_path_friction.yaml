@@ -10,6 +10,10 @@
 # - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
 # - observer_fast: the same at 60 rad/s.
 #
+# Measured (200 draws, 2026-12-22, 2 workers, 8.2 min): lost the surface / errors / steady
+# median: thesis_pd 100 / 33 / 13.5 mm, pid_redesign 105 / 33 / 15.8 mm, observer 12 / 0 /
+# 1.51 mm, observer_fast 17 / 0 / 1.41 mm.
+#
 #   polystab sweep diagrams/sweeps/observer_cube_path_friction.yaml --workers 1 \
 #       --out observer_cube_path_friction.parquet --plot observer_cube_path_friction.png
 scenario: ../cube_path_friction.yaml

@@ -7,6 +7,10 @@
 # - observer:     the thesis's PD with the joint-space disturbance observer (20 rad/s);
 # - observer_fast: the same at 60 rad/s.
 #
+# Measured (200 draws, 2026-12-22, 2 workers, 7.2 min): lost the surface / errors / steady
+# median: thesis_pd 149 / 0 / 95.9 mm, pid_redesign 155 / 0 / 54.3 mm, observer 32 / 0 /
+# 0.85 mm, observer_fast 71 / 0 / 0.84 mm.
+#
 #   polystab sweep diagrams/sweeps/observer_panda_cube_path.yaml --workers 1 \
 #       --out observer_panda_cube_path.parquet --plot observer_panda_cube_path.png
 scenario: ../panda_cube_path.yaml
