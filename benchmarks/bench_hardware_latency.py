@@ -11,12 +11,8 @@ import os
 import sys
 import time
 
-from pydrake.lcm import DrakeLcm
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-
-from polystab_drake.factory import ResolveScenario, SetInitialState
-from polystab_drake.factory.drivers import BuildSimulatedDriver
-from polystab_drake.hardware.controller import RunController
+from polystab_drake.factory import ResolveScenario
+from polystab_drake.hardware.loopback import RunLoopback
 from polystab_drake.scenarios import LoadScenario, PandaLcm
 
 
@@ -26,19 +22,7 @@ def main(name: str = "panda_cube_path", duration: float = 3.0) -> None:
     scenario = dc.replace(
         scenario, duration=duration, driver=PandaLcm(lcm_url="memq://", watchdog_periods=1e4)
     )
-    lcm = DrakeLcm("memq://")
-    driver = BuildSimulatedDriver(scenario, lcm)
-    simulator = Simulator(driver.diagram)
-    ApplySimulatorConfig(driver.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    SetInitialState(driver, context)
-    simulator.Initialize()
-
-    def poll(seconds):
-        simulator.AdvanceTo(context.get_time() + scenario.driver.status_period)
-        lcm.HandleSubscriptions(0)
-
-    run = RunController(scenario, lcm=lcm, clock=time.perf_counter, poll=poll)
+    run = RunLoopback(scenario, clock=time.perf_counter).run
     print(
         f"{name}, {duration:g} s: controller latency {run.LatencySummary()}; "
         f"load average {os.getloadavg()[0]:.1f}"

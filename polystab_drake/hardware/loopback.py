@@ -33,10 +33,13 @@ def RunLoopback(
     duration: float | None = None,
     driver_stops_at: float = math.inf,
     log_path=None,
+    clock=None,
 ) -> Loopback:
     """Runs the pair in one process; the simulated driver stops (as if killed) at
     `driver_stops_at` (s): from then on the clock runs on without it, so the controller's
-    watchdog sees the status age grow."""
+    watchdog sees the status age grow. `clock`: the controller's clock (default the
+    driver's simulated time; a wall clock measures the controller's own latency,
+    benchmarks/bench_hardware_latency.py)."""
     lcm = DrakeLcm("memq://")
     scenario = dc.replace(scenario, driver=dc.replace(scenario.driver, lcm_url="memq://"))
     driver = BuildSimulatedDriver(scenario, lcm)
@@ -50,7 +53,7 @@ def RunLoopback(
     # handling delivers the status), then time running on without it.
     stopped_for = [0.0]
 
-    def clock() -> float:
+    def DriverClock() -> float:
         return context.get_time() + stopped_for[0]
 
     def poll(seconds: float) -> None:
@@ -65,7 +68,7 @@ def RunLoopback(
         lcm=lcm,
         duration=duration,
         log_path=log_path,
-        clock=clock,
+        clock=DriverClock if clock is None else clock,
         poll=poll,
     )
     return Loopback(run, driver, context)
