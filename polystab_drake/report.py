@@ -29,6 +29,7 @@ class ScenarioRun:
     name: str
     file: Path
     scenario_name: str | None
+    scenario: object = None
     log: object = None
     duration: float = 0.0
     build_and_run_time: float = 0.0
@@ -74,10 +75,9 @@ def RunScenarios(
     (out / "recordings").mkdir(parents=True, exist_ok=True)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     for run in runs:
-        scenario = LoadScenario(filename=run.file, scenario_name=run.scenario_name)
-        run.duration = (
-            thesis.QUICK_DURATIONS.get(run.name, scenario.duration) if quick else scenario.duration
-        )
+        run.scenario = LoadScenario(filename=run.file, scenario_name=run.scenario_name)
+        full = run.scenario.duration
+        run.duration = thesis.QUICK_DURATIONS.get(run.name, full) if quick else full
         run.recording = out / "recordings" / f"{run.name}.html"
         run.figure = out / "figures" / f"{run.name}.png"
 
@@ -111,13 +111,11 @@ def RunOne(run: ScenarioRun) -> ScenarioRun:
     """Simulates one scenario of the report (its recording and figure written), in this
     process or a worker's; a run that fails is reported (``error``), not fatal."""
     from polystab_drake.plotting import PlotRun
-    from polystab_drake.scenarios import LoadScenario
     from polystab_drake.simulation import simulate
 
     start = wall_clock.perf_counter()
     try:
-        scenario = LoadScenario(filename=run.file, scenario_name=run.scenario_name)
-        run.log = simulate(scenario, duration=run.duration, html_path=run.recording)
+        run.log = simulate(run.scenario, duration=run.duration, html_path=run.recording)
         PlotRun(run.log, run.figure)
     except ValueError as error:
         run.error = str(error).strip().splitlines()[0]
@@ -129,12 +127,12 @@ def RunOne(run: ScenarioRun) -> ScenarioRun:
 
 def _ExpectedCost(run: ScenarioRun) -> float:
     """A rough order of a run's cost, for the workers' order: an ``!Auto`` URDF arm's
-    placement (seconds), a 1 kHz loop or LuGre friction (slow simulation), the duration."""
-    text = Path(run.file).read_text()
-    cost = run.duration
-    cost += 100.0 if "!Auto" in text and "!Urdf" in text else 0.0
-    cost += 20.0 if "friction" in run.name else 0.0
-    return cost
+    placement (seconds), LuGre friction (slow simulation), the duration."""
+    from polystab_drake.scenarios import Auto, IsOurArm
+
+    scenario = run.scenario
+    placed = isinstance(scenario.task_frame, Auto) and not IsOurArm(scenario.arm)
+    return run.duration + (100.0 if placed else 0.0) + (20.0 if scenario.friction else 0.0)
 
 
 def WriteComparisons(runs: list[ScenarioRun], out: Path) -> dict[str, Path]:
