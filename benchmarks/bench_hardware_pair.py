@@ -196,8 +196,7 @@ def KillRuns(pair, realtime_driver: list[str], realtime_controller: list[str]) -
         events = ReadLcmLog(log)
         last_status = max(e.utime for e in events if e.channel == pair.driver.status_channel)
         safe = events[-1].utime
-        lines = [line for line in err.strip().splitlines() if not line.endswith("priority 50")]
-        lines = [line for line in lines if " runs on " not in line]
+        lines = [line for line in err.strip().splitlines() if " runs on " not in line]
         print(
             f"kill the driver: controller exit {controller.returncode}, {len(lines)} line: "
             f"{lines[-1] if lines else ''}\n  safe command {safe * 1e-3 - killed * 1e3:.1f} ms "
