@@ -50,6 +50,7 @@ def _ScenarioFile(tmp_path, url, duration, **driver):
     driver = schema.PandaLcm(lcm_url=url, startup_timeout=60.0, **driver)
     scenario = dc.replace(scenario, duration=duration, driver=driver)
     path = tmp_path / "pair.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml_dump_typed(scenario))
     assert "ttl=0" in path.read_text()
     return path
@@ -137,12 +138,19 @@ def _Torque(event):
 
 
 def test_killing_the_controller_leaves_the_arm_held(tmp_path):
-    scenario = _ScenarioFile(tmp_path, _Url(), 30.0, watchdog_periods=100.0)
-    driver = _Start("sim-driver", scenario, "--duration", 60)
+    # The controller's watchdog at 100 periods (a loaded machine starves the pair before the
+    # kill); the driver's command timeout at its default 3 periods, as a real driver's: with
+    # 100 it would apply the dead controller's last torque for 1 s before holding, and the
+    # arm would enter the hold at whatever speed that torque gave it (1.07 mm in a loaded CI
+    # run). Killed after 150 commands, on the path, not in the approach's transient.
+    url = _Url()
+    scenario = _ScenarioFile(tmp_path, url, 30.0, watchdog_periods=100.0)
+    driver_scenario = _ScenarioFile(tmp_path / "driver", url, 30.0)
+    driver = _Start("sim-driver", driver_scenario, "--duration", 60)
     log = tmp_path / "run.lcmlog"
     controller = _Start("hardware", scenario, "--log", log, "--no-progress")
     try:
-        _WaitForCommands(log, 30, controller)
+        _WaitForCommands(log, 150, controller)
     finally:
         controller.kill()
         controller.communicate()
@@ -154,4 +162,5 @@ def test_killing_the_controller_leaves_the_arm_held(tmp_path):
     assert holds, out + err
     held = float(holds[-1].split(" for ")[1].split(" s")[0])
     moved = float(holds[-1].split("moved ")[1].split(" mm")[0])
-    assert held >= 1.0 and moved < 1.0  # < 1 mm in the second after the hold engaged
+    # < 1 mm in the second after the hold engaged (measured 0.32-0.36 mm, loaded or not)
+    assert held >= 1.0 and moved < 1.0, holds[-1]
