@@ -333,17 +333,22 @@ class CoursePiece:
 
     `elements` are ("line", start, end) and ("arc", center, radius, start, sweep) tuples in
     travel order (task frame; `sweep` in rad, positive counter-clockwise about the facet's
-    outward normal). On the element nearest eta1, rho is the signed distance to it (positive
-    to the left of travel, seen from outside P) and varpi the arc length along the course; on
-    an arc both are the circle's (`CirclePiece`), with their Hessians.
+    outward normal), one after another from `start_arc_length`, or, for a course over several
+    facets that visits this one many times, each from its own arc coordinate in `arcs`. On
+    the element nearest eta1, rho is the signed distance to it (positive to the left of
+    travel, seen from outside P) and varpi the arc length along the course; on an arc both
+    are the circle's (`CirclePiece`), with their Hessians.
     """
 
-    def __init__(self, facet: int, elements, normal, start_arc_length: float = 0.0):
+    def __init__(self, facet: int, elements, normal, start_arc_length: float = 0.0, arcs=None):
         self.facet = int(facet)
         self.normal = np.asarray(normal, dtype=float).reshape(3)
         self.elements = []
         arc = float(start_arc_length)
-        for element in elements:
+        total = 0.0
+        for k, element in enumerate(elements):
+            if arcs is not None:  # a course's elements on this facet, not one after another
+                arc = float(arcs[k])
             if element[0] == "line":
                 start, end = (np.asarray(p, dtype=float) for p in element[1:])
                 length = float(np.linalg.norm(end - start))
@@ -354,8 +359,13 @@ class CoursePiece:
                 length = abs(float(sweep)) * float(radius)
                 self.elements.append(("arc", center, float(radius), start, float(sweep), arc))
             arc += length
-        self.start_arc_length = float(start_arc_length)
-        self.length = arc - self.start_arc_length
+            total += length
+        if arcs is None:
+            self.start_arc_length = float(start_arc_length)
+            self.length = arc - self.start_arc_length
+        else:
+            self.start_arc_length = float(min(arcs))
+            self.length = total  # of this facet's elements (the course's is its path's)
 
     def _Coordinates(self, element, eta, Q, handedness):
         """(gap, PathCoordinates) of one element at eta."""

@@ -313,10 +313,22 @@ def PlotComparison(logs: dict, path: str | Path | None = None, title: str = ""):
     return _Finish(fig, path)
 
 
+def _CoverageCourse(log):
+    """The coverage course of a `!Coverage` run, else None."""
+    from polystab_drake.painting import MakeCoverageCourse
+    from polystab_drake.scenarios import Coverage
+
+    scenario = log.resolved_scenario or log.scenario
+    if not isinstance(scenario.tangential, Coverage):
+        return None
+    return MakeCoverageCourse(scenario, log.polytope)
+
+
 def PlotThickness(log, path: str | Path | None = None, deposit=None):
     """The paint a spray run left (docs/painting.md): the thickness map of the region's facets
-    (projected on the plane normal to their mean normal; the judged interior outlined by its
-    cells' extent), in micrometres. `deposit`: a `painting.Deposit` (default: `log.paint`).
+    (projected on the plane normal to their mean normal, or for a coverage course over
+    several facets unrolled flat; the judged interior outlined by its cells' extent), in
+    micrometres. `deposit`: a `painting.Deposit` (default: `log.paint`).
     Returns the figure; with `path`, also writes it."""
     import matplotlib
 
@@ -330,23 +342,33 @@ def PlotThickness(log, path: str | Path | None = None, deposit=None):
         raise ValueError(f"run {log.scenario.name!r} has no spray")
     grid = deposit.grid
     shown = np.isin(grid.facets, deposit.region_facets)
-    normal = log.polytope.normals[deposit.region_facets].mean(axis=0)
-    normal /= np.linalg.norm(normal)
-    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    u = np.cross(normal, helper)
-    u /= np.linalg.norm(u)
-    v = np.cross(normal, u)
     corners = grid.triangles[shown]
-    flat = np.stack([corners @ u, corners @ v], axis=-1) * 1e3  # mm
+    course = _CoverageCourse(log)
+    if course is not None and len(course.facets) > 1:
+        # A course over several facets: the region unrolled flat (course coordinates).
+        cells = np.repeat(grid.facets[shown], 3)
+        flat = course.Unroll(corners.reshape(-1, 3), cells).reshape(-1, 3, 2) * 1e3  # mm
+        interior_flat = course.Unroll(grid.centers[deposit.region], grid.facets[deposit.region])
+        labels = ("along the passes, unrolled [mm]", "across the passes [mm]")
+    else:
+        normal = log.polytope.normals[deposit.region_facets].mean(axis=0)
+        normal /= np.linalg.norm(normal)
+        helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+        u = np.cross(normal, helper)
+        u /= np.linalg.norm(u)
+        v = np.cross(normal, u)
+        flat = np.stack([corners @ u, corners @ v], axis=-1) * 1e3  # mm
+        interior = grid.centers[deposit.region]
+        interior_flat = np.column_stack([interior @ u, interior @ v])
+        labels = ("along the part [mm]", "across the part [mm]")
     values = deposit.thickness[shown] * 1e6  # um
     fig, ax = plt.subplots(figsize=(7, 6))
     cells = PolyCollection(flat, array=values, cmap="viridis", edgecolors="face", linewidths=0.1)
     ax.add_collection(cells)
     ax.autoscale_view()
     ax.set_aspect("equal")
-    interior = grid.centers[deposit.region]
-    if len(interior):
-        a, b = interior @ u * 1e3, interior @ v * 1e3
+    if len(interior_flat):
+        a, b = interior_flat[:, 0] * 1e3, interior_flat[:, 1] * 1e3
         ax.plot(
             [a.min(), a.max(), a.max(), a.min(), a.min()],
             [b.min(), b.min(), b.max(), b.max(), b.min()],
@@ -354,8 +376,8 @@ def PlotThickness(log, path: str | Path | None = None, deposit=None):
         )  # fmt: skip
         _Legend(ax)
     fig.colorbar(cells, ax=ax, label="thickness [um]", shrink=0.8)
-    ax.set_xlabel("along the part [mm]")
-    ax.set_ylabel("across the part [mm]")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
     mean = deposit.MeanThickness() if deposit.region.any() else float("nan")
     ax.set_title(
         f"{log.scenario.name}: mean {mean * 1e6:.1f} um, coverage (90 %) "

@@ -27,147 +27,380 @@ class CourseError(ValueError):
     """A coverage course cannot be laid on the facet."""
 
 
+class _Strip:
+    """The region unrolled flat: course coordinates (a, u) on it, a along the passes and u
+    across them (docs/painting.md, "Several facets").
+
+    One facet: its plane, a along the raster direction d projected onto it and u along
+    n = normal x d, from the facet's centroid. Several facets: every normal is normal to one
+    direction c (the slicing direction, the mean normal x d), so the region is a strip of
+    facets side by side whose ridges all run along c, and it unrolls without stretching;
+    on facet f, a runs along e_f = c x n_f (the passes' travel) from an offset that makes
+    it continuous across each ridge, and u = c . p.
+    """
+
+    def __init__(self, polytope: Polytope, facets, direction):
+        facets = [int(f) for f in facets]
+        normals = polytope.normals[facets]
+        areas = polytope.facet_areas[facets]
+        mean = normals[0] if len(facets) == 1 else (areas[:, None] * normals).sum(axis=0)
+        if not np.linalg.norm(mean) > 1e-9:
+            raise CourseError(f"the facets {facets} face opposite ways (their mean normal is 0)")
+        mean = mean / np.linalg.norm(mean)
+        d = np.asarray(direction, dtype=float)
+        d = d - (d @ mean) * mean
+        if not np.linalg.norm(d) > 1e-9:
+            where = f"facet {facets[0]}" if len(facets) == 1 else "the region's mean normal"
+            raise CourseError(f"the raster direction {list(direction)} is normal to {where}")
+        d /= np.linalg.norm(d)
+        c = np.cross(mean, d)
+        self.polytope, self.direction, self.across = polytope, d, c
+        corners = [polytope.vertices[polytope.facet_vertices(f)] for f in facets]
+        if len(facets) == 1:
+            self.facets, self.along = facets, [d]
+            self.origins, self.offsets = [corners[0].mean(axis=0)], [0.0]
+        else:
+            c /= np.linalg.norm(c)
+            self.across = c
+            tilted = np.abs(normals @ c)
+            if tilted.max() > 1e-9:
+                raise CourseError(
+                    f"facet {facets[int(np.argmax(tilted))]} is not parallel to the slicing "
+                    f"direction {np.round(c, 6).tolist()} (the region's mean normal x the "
+                    "raster direction): a course over several facets needs facets side by "
+                    "side whose ridges all run across the passes (a curved region, a cap of "
+                    "a sphere, is not built yet)"
+                )
+            self._Unroll(facets, normals, corners)
+        self.slot = {f: k for k, f in enumerate(self.facets)}
+        # Each facet's extent along a, and the region's border: the facets' edges that no
+        # other facet of the region shares, in (a, u).
+        points = [self.Coordinates(self.polytope.vertices[self.Loop(f)], f) for f in self.facets]
+        self.bounds = np.array([(a.min(), a.max()) for a, _ in points])
+        shared = set()
+        if len(self.facets) > 1:
+            inside = set(self.facets)
+            for (i, j), (v, w) in zip(polytope.ridge_facets, polytope.ridges, strict=True):
+                if int(i) in inside and int(j) in inside:
+                    shared.add(frozenset((int(v), int(w))))
+        self.edges = []
+        for f, (a, u) in zip(self.facets, points, strict=True):
+            loop = self.Loop(f)
+            for k in range(len(loop)):
+                following = (k + 1) % len(loop)
+                if frozenset((int(loop[k]), int(loop[following]))) not in shared:
+                    self.edges.append((a[k], u[k], a[following], u[following]))
+
+    def Loop(self, facet: int) -> np.ndarray:
+        return self.polytope.facet_vertices(facet)
+
+    def _Unroll(self, facets, normals, corners):
+        """Orders the facets along a and sets each one's offset from its neighbour's across
+        their common ridge (breadth first from the first facet)."""
+        polytope, c = self.polytope, self.across
+        along = {f: np.cross(c, n) for f, n in zip(facets, normals, strict=True)}
+        origins = {f: p.mean(axis=0) for f, p in zip(facets, corners, strict=True)}
+        inside = set(facets)
+        ridges = {}
+        for (i, j), (v, _) in zip(polytope.ridge_facets, polytope.ridges, strict=True):
+            if int(i) in inside and int(j) in inside:
+                ridges.setdefault(int(i), []).append((int(j), int(v)))
+                ridges.setdefault(int(j), []).append((int(i), int(v)))
+        offsets = {facets[0]: 0.0}
+        queue = [facets[0]]
+        while queue:
+            f = queue.pop(0)
+            for g, vertex in ridges.get(f, []):
+                if g not in offsets:
+                    q = polytope.vertices[vertex]
+                    offsets[g] = (
+                        offsets[f] + along[f] @ (q - origins[f]) - along[g] @ (q - origins[g])
+                    )
+                    queue.append(g)
+        if len(offsets) < len(facets):
+            apart = sorted(inside - set(offsets))
+            raise CourseError(
+                f"the region's facets are not connected: facet {apart[0]} shares no ridge "
+                f"with facet {facets[0]}'s side of the region"
+            )
+        self.facets = sorted(
+            facets,
+            key=lambda f: (
+                offsets[f] + float(np.min((corners[facets.index(f)] - origins[f]) @ along[f]))
+            ),
+        )
+        self.along = [along[f] for f in self.facets]
+        self.origins = [origins[f] for f in self.facets]
+        self.offsets = [offsets[f] for f in self.facets]
+        self.origin = self.origins[0]
+        # Side by side: each facet's a-interval starts where the previous one's ends.
+        bounds = []
+        for f in self.facets:
+            k = self.facets.index(f)
+            a = self.offsets[k] + (corners[facets.index(f)] - self.origins[k]) @ self.along[k]
+            bounds.append((a.min(), a.max()))
+        for (_, high), (low, _), f, g in zip(
+            bounds[:-1], bounds[1:], self.facets[:-1], self.facets[1:], strict=True
+        ):
+            if abs(high - low) > 1e-9 or g not in [h for h, _ in ridges.get(f, [])]:
+                raise CourseError(
+                    f"the region's facets do not lie side by side across the passes (facets "
+                    f"{f} and {g} overlap or leave a gap when unrolled; a ring of facets all "
+                    "round the part: leave one out)"
+                )
+
+    def Coordinates(self, points, facet: int) -> tuple[np.ndarray, np.ndarray]:
+        """(a, u) of points on `facet` (task frame)."""
+        k = self.slot[facet]
+        local = np.asarray(points, dtype=float) - self.origins[k]
+        return self.offsets[k] + local @ self.along[k], local @ self.across + (
+            0.0
+            if len(self.facets) == 1
+            else float((self.origins[k] - self.origins[0]) @ self.across)
+        )
+
+    def Point(self, a: float, u: float, facet: int) -> np.ndarray:
+        """The point of `facet` at (a, u) (task frame)."""
+        k = self.slot[facet]
+        if len(self.facets) == 1:
+            return self.origins[0] + a * self.direction + u * self.across
+        shift = float((self.origins[k] - self.origins[0]) @ self.across)
+        return self.origins[k] + (a - self.offsets[k]) * self.along[k] + (u - shift) * self.across
+
+    def FacetAt(self, low: float, high: float, what: str) -> int:
+        """The facet whose a-interval holds [low, high] (a turn, the return leg)."""
+        for f, (a0, a1) in zip(self.facets, self.bounds, strict=True):
+            if a0 - 1e-12 <= low and high <= a1 + 1e-12:
+                return f
+        raise CourseError(
+            f"{what} does not fit on one facet of the region (it spans a = {low:.4g} to "
+            f"{high:.4g} m, across a ridge): a larger facet at the passes' ends, or a "
+            "smaller spacing"
+        )
+
+    def Split(self, a0: float, a1: float) -> list[tuple[int, float, float]]:
+        """(facet, from, to) of the straight run from a0 to a1 (either way), cut at ridges."""
+        cuts = [float(b) for b in self.bounds[:-1, 1] if min(a0, a1) < b < max(a0, a1)]
+        cuts = sorted(cuts, reverse=bool(a1 < a0))
+        stops = [a0, *cuts, a1]
+        runs = []
+        for start, stop in zip(stops[:-1], stops[1:], strict=True):
+            middle = 0.5 * (start + stop)
+            runs.append((self.FacetAt(middle, middle, "a pass"), start, stop))
+        return runs
+
+
 @dc.dataclass(frozen=True)
 class Course:
     """A coverage course and what the deposit needs of it."""
 
     path: SurfacePath
-    facet: int
+    facet: int  # the first of `facets` (one facet: the facet)
     spacing: float  # the passes' spacing (m)
     raster_length: float  # arc length of the raster, from 0 (m)
     passes: np.ndarray  # (N, 2, 3) each pass's straight part, start and end (task frame)
-    frame: np.ndarray  # (3, 3) rows: the facet's centre, the raster direction d, across n
-    extent: np.ndarray  # (2, 2) the passes' rectangle: along d (near, far), across n
+    frame: np.ndarray  # (3, 3) rows: the first facet's centre, the raster direction d, across
+    extent: np.ndarray  # (2, 2) the passes' rectangle in (a, u): along (near, far), across
+    facets: tuple = ()  # the region's facets, in order along the passes
+    start: np.ndarray = None  # the return leg's first point: a start at full speed (task frame)
+    straights: tuple = ()  # (arc at start, length) of each pass and of the return leg
+    strip: _Strip = dc.field(default=None, repr=False, compare=False)
 
-    def Interior(self, points: np.ndarray) -> np.ndarray:
-        """(P,) bool: the points (on the facet) one spacing inside the passes' rectangle,
-        the region the coat is judged on (outside it the passes' ends and the outer passes'
+    def Interior(self, points: np.ndarray, facets=None) -> np.ndarray:
+        """(P,) bool: the points (on the region's facets: `facets`, each point's, needed
+        with several) one spacing inside the passes' rectangle in course coordinates, the
+        region the coat is judged on (outside it the passes' ends and the outer passes'
         edges fall off)."""
-        origin, d, n = self.frame
-        local = np.asarray(points, dtype=float) - origin
-        along, across = local @ d, local @ n
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        if facets is None:
+            if len(self.facets) > 1:
+                raise ValueError("a course over several facets needs each point's facet")
+            facets = np.full(len(points), self.facet)
+        along, across = self.Unroll(points, facets).T
         (a0, a1), (c0, c1) = self.extent
         s = self.spacing
         return (along >= a0 + s) & (along <= a1 - s) & (across >= c0 + s) & (across <= c1 - s)
 
+    def Unroll(self, points: np.ndarray, facets) -> np.ndarray:
+        """(P, 2) course coordinates (a along the passes, u across them; m) of points on the
+        region's facets, the region unrolled flat (NaN for a point on another facet). With a
+        standoff the points may be on the part itself: its facets are the grown ones moved
+        along their normals, which leaves (a, u) as they are."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        facets = np.broadcast_to(np.asarray(facets, dtype=int), (len(points),))
+        flat = np.full((len(points), 2), np.nan)
+        for f in self.facets:
+            on = facets == f
+            if on.any():
+                flat[on] = np.column_stack(self.strip.Coordinates(points[on], f))
+        return flat
+
     def OnStraight(self, arc: np.ndarray, margin: float) -> np.ndarray:
-        """(K,) bool: arc coordinates on a straight part of the course, at least `margin`
-        (m) past its start and before its end (away from the turns)."""
+        """(K,) bool: arc coordinates on a straight part of the course (a pass or the return
+        leg), at least `margin` (m) past its start and before its end (away from the turns;
+        a pass over several facets is one straight part, its ridges included)."""
         arc = np.asarray(arc, dtype=float) % self.path.length
         inside = np.zeros(arc.shape, dtype=bool)
-        for element in self.path.pieces[0].elements:
-            if element[0] == "line":
-                length = float(np.linalg.norm(element[2] - element[1]))
-                start = element[3]
-                inside |= (arc >= start + margin) & (arc <= start + length - margin)
+        for start, length in self.straights:
+            inside |= (arc >= start + margin) & (arc <= start + length - margin)
         return inside
-
-    @property
-    def start(self) -> np.ndarray:
-        """The return leg's first point: a start at full speed by the raster (task frame)."""
-        return self.path.pieces[0].elements[-3][3]
 
 
 def RasterCourse(
-    polytope: Polytope, facet: int, spacing: float, direction, clearance: float
+    polytope: Polytope,
+    facet,
+    spacing: float,
+    direction,
+    clearance: float,
+    standoff: float = 0.0,
 ) -> Course:
-    """The boustrophedon over `facet` (module docstring): passes along `direction` (task
-    frame, projected onto the facet), `spacing` apart (m, shrunk to give an even count),
-    every point at least `clearance` (m) inside the facet's edges.
+    """The boustrophedon over `facet` (module docstring), or over several facets side by
+    side (a list: docs/painting.md, "Several facets"): passes along `direction` (task
+    frame, projected onto the facet or the region's mean plane), `spacing` apart (m,
+    shrunk to give an even count), every point at least `clearance` (m) inside the
+    region's border. `standoff` (m): the polytope is the part grown by it; the passes then
+    reach at most one spacing beyond the part's own border across them.
 
     Raises:
-        CourseError: the facet is too small for two passes and their turns, or the direction
-            is normal to it.
+        CourseError: the region is too small for two passes and their turns, the direction
+            is normal to it, or its facets do not lie side by side across the passes.
     """
     if not spacing > 0:
         raise CourseError(f"the spacing must be > 0, got {spacing}")
-    normal = polytope.normals[facet]
-    d = np.asarray(direction, dtype=float)
-    d = d - (d @ normal) * normal
-    if not np.linalg.norm(d) > 1e-9:
-        raise CourseError(f"the raster direction {list(direction)} is normal to facet {facet}")
-    d /= np.linalg.norm(d)
-    n = np.cross(normal, d)
-    corners = polytope.vertices[polytope.facet_vertices(facet)]
-    origin = corners.mean(axis=0)
-    along = (corners - origin) @ d
-    across = (corners - origin) @ n
+    facets = [int(facet)] if np.ndim(facet) == 0 else [int(f) for f in facet]
+    strip = _Strip(polytope, facets, direction)
+    edges = strip.edges
+    across_all = np.array([[e[1], e[3]] for e in edges]).ravel()
     # The passes' cross offsets: N even, spacing apart, within [low, high].
-    low, high = across.min() + clearance, across.max() - clearance
+    low = max(across_all.min() + clearance, across_all.min() + standoff - spacing)
+    high = min(across_all.max() - clearance, across_all.max() - standoff + spacing)
     width = high - low
     count = int(math.floor(width / spacing + 1e-9)) + 1
     if count % 2:
         count += 1
         spacing = width / (count - 1)
     if count < 4 or width <= 0:
+        where = f"facet {facets[0]}" if len(facets) == 1 else f"the region {strip.facets}"
         raise CourseError(
-            f"facet {facet} is too small for a raster at spacing {spacing:.4g} m "
+            f"{where} is too small for a raster at spacing {spacing:.4g} m "
             f"({width:.4g} m across inside the clearance)"
         )
     offsets = low + 0.5 * (width - (count - 1) * spacing) + spacing * np.arange(count)
     radius = spacing / 2
-    # Each pass's extent along d inside the facet (less the clearance) at its offset, at
+    # Each pass's extent along d inside the region (less the clearance) at its offset, at
     # the half circles' room on the far side and the return leg's on the near side.
     ends = []
     for c in offsets:
-        lo, hi = _Extent(along, across, c, radius)
+        lo, hi = _Extent(edges, c, radius)
         ends.append((lo + clearance + 2 * spacing, hi - clearance - radius))
     near = max(e[0] for e in ends)  # one near end for all: the return leg runs straight
     far = np.array([e[1] for e in ends])
     for k in range(0, count - 1, 2):  # half circles on the far side: a common end per pair
         far[k] = far[k + 1] = min(far[k], far[k + 1])
     if np.any(far <= near):
-        raise CourseError(f"facet {facet} is too short along the raster direction")
+        where = f"facet {facets[0]}" if len(facets) == 1 else f"the region {strip.facets}"
+        raise CourseError(f"{where} is too short along the raster direction")
+    first, last = strip.facets[0], strip.facets[-1]
 
-    def Point(a, c):
-        return origin + a * d + c * n
-
+    # (element, facet) in travel order; a pass over several facets is cut at the ridges.
     elements = []
     passes = []
+    straights = []
+    arc = 0.0
+
+    def Add(element, facet):
+        nonlocal arc
+        elements.append((element, facet, arc))
+        if element[0] == "line":
+            arc += float(np.linalg.norm(element[2] - element[1]))
+        else:
+            arc += abs(element[4]) * element[2]
+
+    def Straight(a0, a1, c):
+        start_arc = arc
+        for f, start, stop in strip.Split(a0, a1):
+            Add(("line", strip.Point(start, c, f), strip.Point(stop, c, f)), f)
+        straights.append((start_arc, arc - start_arc))
+
+    def Turn(a_center, c_center, turn_radius, start, sweep, what):
+        f = strip.FacetAt(a_center - turn_radius, a_center + turn_radius, what)
+        Add(("arc", strip.Point(a_center, c_center, f), turn_radius, start, sweep), f)
+
     for k in range(count):
         c = offsets[k]
-        start, end = (Point(near, c), Point(far[k], c)) if k % 2 == 0 else (
-            Point(far[k], c), Point(near, c)
-        )  # fmt: skip
-        elements.append(("line", start, end))
-        passes.append((start, end))
+        a0, a1 = (near, far[k]) if k % 2 == 0 else (far[k], near)
+        end_facet = last if k % 2 == 0 else first
+        Straight(a0, a1, c)
+        passes.append(
+            (strip.Point(a0, c, first if k % 2 == 0 else last), strip.Point(a1, c, end_facet))
+        )
         if k < count - 1:
             # Turning from +d to -d towards +n is counter-clockwise about the normal (n = a x d).
             sweep = math.pi if k % 2 == 0 else -math.pi
             side = far[k] if k % 2 == 0 else near
-            elements.append(("arc", Point(side, c + radius), radius, end, sweep))
-    raster_length = sum(
-        np.linalg.norm(e[2] - e[1]) if e[0] == "line" else abs(e[4]) * e[2] for e in elements
-    )
+            Turn(side, c + radius, radius, passes[-1][1], sweep, "a turn between passes")
+    raster_length = arc
     # The return: pass N ends at `near` heading -d; a quarter turn towards -n (counter-
     # clockwise: -n is left of -d), the leg along -n, and a quarter turn into pass 1 (+d is
     # left of -n).
     top, bottom = offsets[-1], offsets[0]
-    elements.append(("arc", Point(near, top - spacing), spacing, Point(near, top), math.pi / 2))
-    elements.append(
-        ("line", Point(near - spacing, top - spacing), Point(near - spacing, bottom + spacing))
+    leg = near - spacing
+    Turn(
+        near, top - spacing, spacing, strip.Point(near, top, first), math.pi / 2, "the return leg"
     )
-    corner = Point(near - spacing, bottom + spacing)
-    elements.append(("arc", Point(near, bottom + spacing), spacing, corner, math.pi / 2))
+    start_arc = arc
+    Add(
+        (
+            "line",
+            strip.Point(leg, top - spacing, first),
+            strip.Point(leg, bottom + spacing, first),
+        ),
+        first,
+    )
+    straights.append((start_arc, arc - start_arc))
+    corner = strip.Point(leg, bottom + spacing, first)
+    Turn(near, bottom + spacing, spacing, corner, math.pi / 2, "the return leg")
+    if len(facets) == 1:
+        pieces = [CoursePiece(facets[0], [e for e, _, _ in elements], polytope.normals[facets[0]])]
+    else:
+        pieces = []
+        for f in strip.facets:
+            mine = [(e, a) for e, g, a in elements if g == f]
+            pieces.append(
+                CoursePiece(
+                    f, [e for e, _ in mine], polytope.normals[f], arcs=[a for _, a in mine]
+                )
+            )
     return Course(
-        path=SurfacePath([CoursePiece(facet, elements, normal)]),
-        facet=int(facet),
+        path=_CoursePath(pieces, arc),
+        facet=int(strip.facets[0]),
         spacing=float(spacing),
         raster_length=float(raster_length),
         passes=np.array(passes),
-        frame=np.array([origin, d, n]),
+        frame=np.array([strip.origins[0], strip.direction, strip.across]),
         extent=np.array([[near, float(far.min())], [bottom, top]]),
+        facets=tuple(int(f) for f in strip.facets),
+        start=elements[-3][0][3],
+        straights=tuple(straights),
+        strip=strip,
     )
 
 
-def _Extent(along, across, c, margin):
-    """The facet polygon's extent along d over the cross band [c - margin, c + margin]."""
+def _CoursePath(pieces, length: float) -> SurfacePath:
+    """The course's `SurfacePath`: one piece per facet (with several facets each holds all
+    the course's elements on it, visited many times), its length the whole course's."""
+    path = SurfacePath(pieces)
+    path.length = float(length) if len(pieces) > 1 else path.length
+    return path
+
+
+def _Extent(edges, c, margin):
+    """The region's extent along d over the cross band [c - margin, c + margin] (`edges`:
+    its border in (a, u), (a0, u0, a1, u1) each)."""
     lows, highs = [], []
     for offset in (c - margin, c, c + margin):
         hits = []
-        for k in range(len(along)):
-            a0, c0 = along[k], across[k]
-            a1, c1 = along[(k + 1) % len(along)], across[(k + 1) % len(along)]
+        for a0, c0, a1, c1 in edges:
             if (c0 - offset) * (c1 - offset) <= 0 and c0 != c1:
                 hits.append(a0 + (offset - c0) / (c1 - c0) * (a1 - a0))
         lows.append(min(hits))
