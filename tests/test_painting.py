@@ -282,6 +282,78 @@ def test_the_course_coordinates_have_their_derivatives():
             )  # fmt: skip
 
 
+GROWN = ps.Polytope.box([0.05, 0.05, 0.05], [0.25, 0.25, 0.25])  # BOX grown by 5 cm
+SIDES = [1, 2, 0]  # +x, -y, -x: side by side across the passes
+
+
+def _InTravelOrder(course):
+    """(element, facet) of the whole course, sorted by the arc coordinate they start at."""
+    elements = [(e, piece.facet) for piece in course.path.pieces for e in piece.elements]
+    return sorted(elements, key=lambda item: item[0][-1])
+
+
+def test_a_course_over_three_sides_unrolls_them():
+    course = painting.RasterCourse(GROWN, SIDES, 0.018, [-1.0, 0.0, 0.0], 0.015, standoff=0.05)
+    assert course.facets == (1, 2, 0)  # in travel order of the first pass
+    # The levels: horizontal (z = const: the slicing direction is -z), `spacing` apart, at
+    # most one spacing beyond the part's sides (z in [0.1, 0.2]) and clear of the grown edges.
+    levels = course.passes[:, 0, 2]
+    assert len(levels) % 2 == 0 and len(levels) == 8
+    np.testing.assert_allclose(np.diff(levels), -course.spacing, atol=1e-12)
+    np.testing.assert_allclose(course.passes[:, 1, 2], levels, atol=1e-12)
+    assert levels.max() <= 0.2 + course.spacing + 1e-12 and levels.min() >= 0.1 - course.spacing
+    elements = _InTravelOrder(course)
+    arcs = np.array([e[-1] for e, _ in elements])
+    assert arcs[0] == 0.0 and np.all(np.diff(arcs) > 0)
+    # Every pass is one straight run round the three sides, cut at the two ridges: a line
+    # on +x, one on -y, one on -x (or back), joined end to start, on the grown surface.
+    lines = [(e, f) for e, f in elements if e[0] == "line"]
+    for k in range(len(levels)):
+        run = lines[3 * k : 3 * k + 3]
+        assert [f for _, f in run] == ([1, 2, 0] if k % 2 == 0 else [0, 2, 1])
+        for (first, _), (second, _) in zip(run[:-1], run[1:], strict=True):
+            np.testing.assert_allclose(first[2], second[1], atol=1e-12)  # at the ridge
+        ridge_points = np.array([run[0][0][2], run[1][0][2]])
+        assert np.all(np.abs(np.abs(ridge_points[:, :2] - 0.15) - 0.1) < 1e-12)  # on grown edges
+        length = sum(np.linalg.norm(e[2] - e[1]) for e, _ in run)
+        start, straight_length = course.straights[k]
+        assert start == pytest.approx(run[0][0][3], abs=1e-12)
+        assert straight_length == pytest.approx(length, abs=1e-12)
+    points = np.vstack([piece.Sample() for piece in course.path.pieces])
+    assert np.abs(GROWN.distance_to_surface(points)).max() < 1e-12
+    # Each facet's piece sees its own visits: on every sampled point of a facet's elements
+    # rho = 0 and varpi is the course's arc coordinate (the pieces' arcs are global).
+    for piece in course.path.pieces:
+        Q = GROWN.tangent_bases[piece.facet]
+        for element in piece.elements:
+            if element[0] != "line":
+                continue
+            middle = 0.5 * (element[1] + element[2])
+            at = piece.Evaluate(Q @ middle, Q)
+            assert abs(at.transversal_error) < 1e-12
+            half = 0.5 * np.linalg.norm(element[2] - element[1])
+            assert at.arc_length == pytest.approx(element[3] + half, abs=1e-12)
+    assert course.path.length == pytest.approx(arcs[-1] + 2 * math.pi * course.spacing / 4)
+    # The unrolled coordinates: a point on -y at x = 0.2 is 0.05 m past the +x/-y ridge.
+    a_ridge = course.Unroll(lines[0][0][2], 1)[0, 0]
+    assert course.Unroll([0.2, 0.05, 0.15], 2)[0, 0] - a_ridge == pytest.approx(0.05, abs=1e-12)
+    np.testing.assert_allclose(course.Unroll([0.2, 0.05, 0.15], 2)[0, 1],
+                               course.Unroll([0.25, 0.05, 0.15], 1)[0, 1], atol=1e-12)  # fmt: skip
+
+
+def test_a_course_over_facets_that_do_not_unroll_is_named():
+    for facets, direction, message in [
+        ([1, 3, 5], [1.0, 0.0, 0.0], "is not parallel to the slicing direction"),
+        ([0, 1], [0.0, 1.0, 0.0], "face opposite ways"),
+        ([2, 3, 5], [1.0, 0.0, 0.0], "is not parallel"),  # passes along the ridges
+    ]:
+        with pytest.raises(painting.coverage.CourseError, match=message):
+            painting.RasterCourse(GROWN, facets, 0.018, direction, 0.015)
+    # The top and two opposite sides, passes across the two ridges: a strip (no error).
+    course = painting.RasterCourse(GROWN, [2, 3, 5], 0.018, [0.0, 1.0, 0.0], 0.015)
+    assert course.facets == (2, 5, 3)
+
+
 def CoverageScenario(diagrams_dir, **changes):
     scenario = ps.LoadScenario(filename=diagrams_dir / "cube_top_paint.yaml")
     return dc.replace(scenario, tangential=dc.replace(scenario.tangential, **changes))
@@ -307,7 +379,9 @@ def test_coverage_errors_are_named(diagrams_dir):
     for changes, message in [
         ({"facets": [6]}, "facet 6 does not exist"),
         ({"facets": scenarios.AllFacetsFacing([1.0, 1.0, 1.0], 10.0)}, "empty region"),
-        ({"facets": [0, 1]}, "one facet today"),
+        ({"facets": [0, 1]}, "face opposite ways"),
+        # The cube's corner: no direction runs across all three ridges.
+        ({"facets": [1, 3, 5]}, "is not parallel to the slicing direction"),
         ({"spacing": 0.2}, "too small"),
     ]:
         with pytest.raises(scenarios.ScenarioError, match=message):
@@ -362,6 +436,84 @@ def test_the_paint_is_drawn_on_the_part(cube_top):
     drawn = DrawThickness(meshcat, cube_top, RigidTransform())
     assert drawn == int(np.count_nonzero(cube_top.thickness > 0)) > 1000
     assert meshcat.HasPath(f"{TASK}/paint")
+
+
+# --- three sides at a standoff --------------------------------------------------------------
+@pytest.fixture(scope="module")
+def three_sides(diagrams_dir):
+    return ps.simulate(ps.LoadScenario(filename=diagrams_dir / "panda_cube_sides_paint.yaml"))
+
+
+def test_panda_cube_sides_paint_meets_its_targets(three_sides):
+    from polystab_drake.metrics import AwayFromSwitches
+
+    log = three_sides
+    scenario = log.resolved_scenario
+    course = painting.MakeCoverageCourse(scenario, log.polytope)
+    assert course.facets == (1, 2, 0) and len(course.passes) == 8
+    assert len(log.switch_times) == 16  # two ridges a pass
+    # The coat on the part's three sides: >= 99 % of the interior at >= 90 % of the mean,
+    # CV <= 10 % (3.5 %); the mean near flow / (v s) (3 % above it: the grazing spray that
+    # lands on a side from the passes' ends beyond its ridges).
+    expected = scenario.spray.flow / (scenario.tangential.speed * course.spacing)
+    assert log.paint.MeanThickness() == pytest.approx(expected, rel=0.05)
+    assert set(log.paint.region_facets) == {0, 1, 2}
+    assert log.coverage(0.9) >= 0.99
+    assert log.thickness_cv <= 0.05
+    gate = painting.CourseGate(course, log.path_state) > 0
+    away = AwayFromSwitches(log, 0.5) & gate
+    # The tool point on the part grown by 5 cm (the standoff) within 0.5 mm, the nozzle
+    # within 1 degree of the side's normal, 0.5 s from switches.
+    assert np.abs(log.distance_to_surface())[away].max() < 5e-4
+    normals = -log.polytope.normals[log.facet]
+    cosine = np.clip(np.einsum("ij,ij->i", normals, log.tool_axis), -1.0, 1.0)
+    assert np.degrees(np.arccos(cosine))[away].max() < 1.0
+    # The speed on the passes, 1.5 cm from the turns and 0.5 s from switches: 95 % of the
+    # samples within 2 % of the set speed (0.08 %; at worst 2.7 %, 0.5 s after a switch).
+    straight = course.OnStraight(log.path_state[:, 2], 0.015) & away
+    speed = np.linalg.norm(log.end_effector_velocity[straight], axis=1)
+    error = np.abs(speed / scenario.tangential.speed - 1)
+    assert np.percentile(error, 95) < 0.02 and error.max() < 0.03
+
+
+def test_the_trigger_closes_the_gun(three_sides):
+    from polystab_drake.painting.run import Part, ToolAxes, TriggerGate
+
+    log = three_sides
+    spray = log.resolved_scenario.spray
+    part, facets = Part(log), np.asarray(log.facet)
+    gate = TriggerGate(spray, part, log.end_effector, ToolAxes(log), facets)
+    never = dc.replace(spray, close_beyond_degrees=math.inf, close_beyond_edge=math.inf)
+    assert np.all(TriggerGate(never, part, log.end_effector, ToolAxes(log), facets) == 1)
+    # Closed for the axis's turn after each switch (blend 0.5 s) and while aimed off the part.
+    after = np.searchsorted(log.time, np.asarray(log.switch_times) + 0.1)
+    assert np.all(gate[after] == 0)
+    # One sample by hand: the nozzle 5 cm off the +x side, 2 degrees off its normal.
+    tilt = math.radians(2.0)
+    axis = np.array([[-math.cos(tilt), math.sin(tilt), 0.0]])
+    point = np.array([[0.25, 0.15, 0.15]])
+    assert TriggerGate(spray, part, point, axis, np.array([1]))[0] == 0
+    assert TriggerGate(dc.replace(spray, close_beyond_degrees=3.0), part, point, axis,
+                       np.array([1]))[0] == 1  # fmt: skip
+    # Aimed 2 cm beyond the part's edge (y = 0.22 on the +x side's plane): closed at 15 mm.
+    point = np.array([[0.25, 0.22, 0.15]])
+    axis = np.array([[-1.0, 0.0, 0.0]])
+    assert TriggerGate(spray, part, point, axis, np.array([1]))[0] == 0
+    assert TriggerGate(dc.replace(spray, close_beyond_edge=0.025), part, point, axis,
+                       np.array([1]))[0] == 1  # fmt: skip
+
+
+def test_trigger_errors_are_named(diagrams_dir):
+    scenario = ps.LoadScenario(filename=diagrams_dir / "panda_cube_sides_paint.yaml")
+    for changes, key in [
+        ({"close_beyond_degrees": 0.0}, "spray.close_beyond_degrees"),
+        ({"close_beyond_degrees": 90.0}, "spray.close_beyond_degrees"),
+        ({"close_beyond_edge": -0.01}, "spray.close_beyond_edge"),
+        ({"close_beyond_edge": float("nan")}, "spray.close_beyond_edge"),
+    ]:
+        changed = dc.replace(scenario, spray=dc.replace(scenario.spray, **changes))
+        with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
+            scenarios.ValidateScenario(changed)
 
 
 # --- the standoff -----------------------------------------------------------------------------

@@ -92,7 +92,7 @@ def _Painting(logs) -> list[Claim]:
     """A coverage course painted (ours, beyond the thesis: docs/painting.md)."""
     log = logs["cube_top_paint"]
     coverage, cv = log.coverage(0.9), log.thickness_cv
-    return [
+    claims = [
         Claim(
             "cube_top_paint",
             "A coverage course over the cube's top facet leaves an even coat",
@@ -103,6 +103,27 @@ def _Painting(logs) -> list[Claim]:
             _Verdict(coverage >= 0.99 and cv <= 0.10),
         )
     ]
+    sides = logs.get("panda_cube_sides_paint")
+    if sides is not None:
+        from polystab_drake.metrics import AwayFromSwitches
+
+        away = AwayFromSwitches(sides, 0.5)
+        standoff = float(np.abs(sides.distance_to_surface())[away].max())
+        coverage, cv = sides.coverage(0.9), sides.thickness_cv
+        claims.append(
+            Claim(
+                "panda_cube_sides_paint",
+                "One course over three sides of the cube at a 5 cm standoff, the nozzle normal",
+                "(beyond the thesis: its first page's painting)",
+                ">= 99 % of the interior at >= 90 % of the mean; CV <= 10 %; the standoff "
+                "within 0.5 mm 0.5 s from switches",
+                f"{coverage * 100:.1f} % at >= 90 % of {sides.paint.MeanThickness() * 1e6:.1f} "
+                f"um; CV {cv * 100:.1f} %; {len(sides.switch_times)} switches; standoff within "
+                f"{_Mm(standoff)}",
+                _Verdict(coverage >= 0.99 and cv <= 0.10 and standoff < 5e-4),
+            )
+        )
+    return claims
 
 
 def _SteadyDistance(log) -> float:
@@ -158,7 +179,7 @@ def _Limits(logs) -> list[Claim]:
 TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
 PAYLOAD_SCENARIOS = ("panda_cube_top_payload", "panda_cube_top_payload_no_observer")
 LIMITS_SCENARIOS = ("panda_cube_damped_normal",)
-PAINTING_SCENARIOS = ("cube_top_paint",)
+PAINTING_SCENARIOS = ("cube_top_paint", "panda_cube_sides_paint")
 
 # Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
 ARM_SCENARIOS = (

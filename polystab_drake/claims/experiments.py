@@ -157,10 +157,11 @@ EXPERIMENTS = (
         TOOL_SCENARIOS, _ToolNormal,
     ),
     Experiment(
-        "painting", "Painting a facet along a coverage course (ours)", "ch. 1",
+        "painting", "Painting along a coverage course (ours)", "ch. 1",
         "(beyond the thesis)",
-        "a boustrophedon at the spray footprint's spacing over the cube's top facet, and "
-        "the paint computed from the log",
+        "a boustrophedon at the spray footprint's spacing over the cube's top facet (our "
+        "arm) and round three of its sides at a 5 cm standoff (a Panda), and the paint "
+        "computed from the log",
         PAINTING_SCENARIOS, _Painting,
     ),
     Experiment(

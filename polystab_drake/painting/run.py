@@ -74,6 +74,28 @@ def ToolAxes(log) -> np.ndarray:
     return -log.polytope.normals[np.asarray(log.facet, dtype=int)]
 
 
+def TriggerGate(spray: Spray, part, tool_points, axes, facets) -> np.ndarray:
+    """(K,) 1 while the trigger lets the gun open (docs/painting.md, "The trigger"): the tool
+    axis within `close_beyond_degrees` of the selected facet's inward normal, and its aim on
+    that facet's plane of the part within `close_beyond_edge` of the part."""
+    gate = np.ones(len(facets))
+    if spray.close_beyond_degrees == math.inf and spray.close_beyond_edge == math.inf:
+        return gate
+    axes = np.asarray(axes, dtype=float)
+    axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    normals, offsets = part.normals[facets], part.offsets[facets]
+    incidence = -np.einsum("ij,ij->i", normals, axes)  # cos of the axis to the inward normal
+    if spray.close_beyond_degrees != math.inf:
+        gate[incidence < math.cos(math.radians(spray.close_beyond_degrees))] = 0.0
+    if spray.close_beyond_edge != math.inf:
+        points = np.asarray(tool_points, dtype=float)
+        height = np.einsum("ij,ij->i", normals, points) + offsets  # above the facet's plane
+        aim = points + (height / np.where(incidence > 1e-6, incidence, 1.0))[:, None] * axes
+        beyond = np.asarray(part.distance_to_surface(aim), dtype=float)
+        gate[(incidence <= 1e-6) | (beyond > spray.close_beyond_edge)] = 0.0
+    return gate
+
+
 def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit | None:
     """The paint of `log`'s run (None if its scenario has no spray).
 
@@ -94,13 +116,19 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
         course = MakeCoverageCourse(scenario, log.polytope)
         seconds = seconds * CourseGate(course, log.path_state)  # open on the raster only
     facets = np.asarray(log.facet, dtype=int)
+    seconds = seconds * TriggerGate(spray, part, log.end_effector, ToolAxes(log), facets)
     thickness = ComputeThickness(
         grid, part, model, log.end_effector, ToolAxes(log), facets, seconds,
         model.reference_distance - Standoff(scenario),
     )  # fmt: skip
     if course is not None and region_facets is None:
-        region_facets = np.array([course.facet])
-        region = (grid.facets == course.facet) & course.Interior(grid.centers)
+        # The course's interior (one spacing inside its passes' rectangle) on the part's
+        # facets of the region, less one spacing along the part's own border there.
+        region_facets = np.array(course.facets)
+        on = np.isin(grid.facets, region_facets)
+        region = np.zeros(len(grid.facets), dtype=bool)
+        region[on] = course.Interior(grid.centers[on], grid.facets[on])
+        region &= RegionCells(part, grid, region_facets, course.spacing)
     else:
         if region_facets is None:
             region_facets = np.unique(facets[seconds > 0])
@@ -153,19 +181,15 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
     """The coverage course of a `Coverage` scenario.
 
     Raises:
-        ScenarioError: the region is empty, names a facet that does not exist, has more than
-            one facet (not built yet), or is too small for the course."""
+        ScenarioError: the region is empty, names a facet that does not exist, is too
+            small for the course, or its facets do not lie side by side across the passes
+            (docs/painting.md, "Several facets")."""
     config = scenario.tangential
     facets = CoverageFacets(config, polytope)
-    if len(facets) != 1:
-        raise ScenarioError(
-            f"tangential.facets: the coverage course covers one facet today, got "
-            f"{len(facets)} ({facets[:6].tolist()}{'...' if len(facets) > 6 else ''})"
-        )
     try:
         return RasterCourse(
-            polytope, int(facets[0]), CoverageSpacing(scenario), config.pattern.direction,
-            config.clearance,
+            polytope, facets if len(facets) > 1 else int(facets[0]), CoverageSpacing(scenario),
+            config.pattern.direction, config.clearance, Standoff(scenario),
         )  # fmt: skip
     except CourseError as error:
         raise ScenarioError(f"tangential: {error}") from error

@@ -54,6 +54,13 @@ class Spray:
     cell_size: float | None = None
     """The edge of the paint grid's cells on the part (m, > 0); None: a tenth of the
     footprint's radius (a quarter of sigma for a Gaussian)."""
+    close_beyond_degrees: float = math.inf
+    """The gun is closed while the tool axis is more than this from the selected facet's
+    inward normal (degrees, in (0, 90); .inf: never), as while the axis turns to a new side
+    after a switch (docs/painting.md, "The trigger")."""
+    close_beyond_edge: float = math.inf
+    """The gun is closed while its aim (the axis's point on the selected facet's plane of the
+    part) is more than this beyond the part (m, >= 0; .inf: never)."""
 
 
 @dc.dataclass
@@ -90,11 +97,11 @@ class Coverage:
     """Paint a region: a coverage course generated over it, followed by the nested
     path-following law at a constant speed (docs/painting.md, "The coverage course").
 
-    Today the region is one facet; the course keeps `clearance` from its edges."""
+    The region is one facet, or several side by side across the passes (docs/painting.md,
+    "Several facets"); the course keeps `clearance` from its border."""
 
     facets: FacetsConfig = dc.field(default_factory=lambda: [0])
-    """The region: facet indices, or ``!AllFacetsFacing {direction, within_degrees}`` (one
-    facet today)."""
+    """The region: facet indices, or ``!AllFacetsFacing {direction, within_degrees}``."""
     spacing: float | None = None
     """The passes' spacing (m, > 0; shrunk to give an even number of passes); None: the
     footprint's (`spray` needed; docs/painting.md, "The pass spacing")."""

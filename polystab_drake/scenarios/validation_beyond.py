@@ -3,6 +3,8 @@
 observer, the limits (`constraints`) and the arm's LCM driver (called by `validation`;
 every error names its key)."""
 
+import math
+
 import numpy as np
 
 from polystab_drake.scenarios.arms import (
@@ -104,6 +106,12 @@ def ValidateSpray(check: Checker, scenario: Scenario) -> None:
         check.Fail("spray.end_time", f"must be > start_time {start:g}, got {end:g}")
     if spray.cell_size is not None:
         check.Positive("spray.cell_size", spray.cell_size)
+    angle = check.Positive(
+        "spray.close_beyond_degrees", spray.close_beyond_degrees, allow_inf=True
+    )
+    if angle != math.inf and not angle < 90:
+        check.Fail("spray.close_beyond_degrees", f"must be < 90 (or .inf), got {angle:g}")
+    check.Number("spray.close_beyond_edge", spray.close_beyond_edge, low=0.0, allow_inf=True)
 
 
 def ValidatePayload(check: Checker, key: str, payload) -> None:
