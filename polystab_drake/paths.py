@@ -183,9 +183,11 @@ class SurfacePath:
     Build one with `CirclePath` or `PolylinePath`.
     """
 
-    def __init__(self, pieces):
+    def __init__(self, pieces, length: float | None = None):
         self.pieces = list(pieces)
-        self.length = float(sum(piece.length for piece in self.pieces))
+        # A coverage course's pieces hold many visits each, not one interval each: its
+        # length is given (`painting.coverage`); otherwise the pieces' sum.
+        self.length = float(sum(p.length for p in self.pieces) if length is None else length)
         self._piece_of_facet = {piece.facet: piece for piece in self.pieces}
 
     @property

@@ -313,17 +313,6 @@ def PlotComparison(logs: dict, path: str | Path | None = None, title: str = ""):
     return _Finish(fig, path)
 
 
-def _CoverageCourse(log):
-    """The coverage course of a `!Coverage` run, else None."""
-    from polystab_drake.painting import MakeCoverageCourse
-    from polystab_drake.scenarios import Coverage
-
-    scenario = log.resolved_scenario or log.scenario
-    if not isinstance(scenario.tangential, Coverage):
-        return None
-    return MakeCoverageCourse(scenario, log.polytope)
-
-
 def PlotThickness(log, path: str | Path | None = None, deposit=None):
     """The paint a spray run left (docs/painting.md): the thickness map of the region's facets
     (projected on the plane normal to their mean normal, or for a coverage course over
@@ -343,8 +332,12 @@ def PlotThickness(log, path: str | Path | None = None, deposit=None):
     grid = deposit.grid
     shown = np.isin(grid.facets, deposit.region_facets)
     corners = grid.triangles[shown]
-    course = _CoverageCourse(log)
-    if course is not None and len(course.facets) > 1:
+    course = deposit.course
+    if (
+        course is not None
+        and len(course.facets) > 1
+        and set(deposit.region_facets.tolist()) <= set(course.facets)
+    ):
         # A course over several facets: the region unrolled flat (course coordinates).
         cells = np.repeat(grid.facets[shown], 3)
         flat = course.Unroll(corners.reshape(-1, 3), cells).reshape(-1, 3, 2) * 1e3  # mm

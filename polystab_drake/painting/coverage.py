@@ -55,10 +55,17 @@ class _Strip:
         d /= np.linalg.norm(d)
         c = np.cross(mean, d)
         self.polytope, self.direction, self.across = polytope, d, c
-        corners = [polytope.vertices[polytope.facet_vertices(f)] for f in facets]
+        corners = {f: polytope.vertices[polytope.facet_vertices(f)] for f in facets}
+        # The region's own ridges: (facet, facet, vertex, vertex), both facets in it.
+        inside = set(facets)
+        ridges = [
+            (int(i), int(j), int(v), int(w))
+            for (i, j), (v, w) in zip(polytope.ridge_facets, polytope.ridges, strict=True)
+            if int(i) in inside and int(j) in inside
+        ]
         if len(facets) == 1:
             self.facets, self.along = facets, [d]
-            self.origins, self.offsets = [corners[0].mean(axis=0)], [0.0]
+            self.origins, self.offsets = [corners[facets[0]].mean(axis=0)], [0.0]
         else:
             c /= np.linalg.norm(c)
             self.across = c
@@ -71,46 +78,42 @@ class _Strip:
                     "side whose ridges all run across the passes (a curved region, a cap of "
                     "a sphere, is not built yet)"
                 )
-            self._Unroll(facets, normals, corners)
+            self._Unroll(facets, normals, corners, ridges)
         self.slot = {f: k for k, f in enumerate(self.facets)}
+        self.name = f"facet {facets[0]}" if len(facets) == 1 else f"the region {self.facets}"
+        # u of each facet's origin: what u = c . (p - first origin) adds to c . (p - origin).
+        self.shifts = [float((o - self.origins[0]) @ self.across) for o in self.origins]
         # Each facet's extent along a, and the region's border: the facets' edges that no
         # other facet of the region shares, in (a, u).
-        points = [self.Coordinates(self.polytope.vertices[self.Loop(f)], f) for f in self.facets]
-        self.bounds = np.array([(a.min(), a.max()) for a, _ in points])
-        shared = set()
+        points = {f: self.Coordinates(corners[f], f) for f in self.facets}
+        self.bounds = np.array([(points[f][0].min(), points[f][0].max()) for f in self.facets])
         if len(self.facets) > 1:
-            inside = set(self.facets)
-            for (i, j), (v, w) in zip(polytope.ridge_facets, polytope.ridges, strict=True):
-                if int(i) in inside and int(j) in inside:
-                    shared.add(frozenset((int(v), int(w))))
+            self._CheckSideBySide(ridges)
+        shared = {frozenset((v, w)) for _, _, v, w in ridges}
         self.edges = []
-        for f, (a, u) in zip(self.facets, points, strict=True):
-            loop = self.Loop(f)
+        for f in self.facets:
+            a, u = points[f]
+            loop = polytope.facet_vertices(f)
             for k in range(len(loop)):
                 following = (k + 1) % len(loop)
                 if frozenset((int(loop[k]), int(loop[following]))) not in shared:
                     self.edges.append((a[k], u[k], a[following], u[following]))
 
-    def Loop(self, facet: int) -> np.ndarray:
-        return self.polytope.facet_vertices(facet)
-
-    def _Unroll(self, facets, normals, corners):
+    def _Unroll(self, facets, normals, corners, ridges):
         """Orders the facets along a and sets each one's offset from its neighbour's across
         their common ridge (breadth first from the first facet)."""
         polytope, c = self.polytope, self.across
         along = {f: np.cross(c, n) for f, n in zip(facets, normals, strict=True)}
-        origins = {f: p.mean(axis=0) for f, p in zip(facets, corners, strict=True)}
-        inside = set(facets)
-        ridges = {}
-        for (i, j), (v, _) in zip(polytope.ridge_facets, polytope.ridges, strict=True):
-            if int(i) in inside and int(j) in inside:
-                ridges.setdefault(int(i), []).append((int(j), int(v)))
-                ridges.setdefault(int(j), []).append((int(i), int(v)))
+        origins = {f: corners[f].mean(axis=0) for f in facets}
+        neighbours = {}
+        for i, j, vertex, _ in ridges:
+            neighbours.setdefault(i, []).append((j, vertex))
+            neighbours.setdefault(j, []).append((i, vertex))
         offsets = {facets[0]: 0.0}
         queue = [facets[0]]
         while queue:
             f = queue.pop(0)
-            for g, vertex in ridges.get(f, []):
+            for g, vertex in neighbours.get(f, []):
                 if g not in offsets:
                     q = polytope.vertices[vertex]
                     offsets[g] = (
@@ -118,31 +121,26 @@ class _Strip:
                     )
                     queue.append(g)
         if len(offsets) < len(facets):
-            apart = sorted(inside - set(offsets))
+            apart = sorted(set(facets) - set(offsets))
             raise CourseError(
                 f"the region's facets are not connected: facet {apart[0]} shares no ridge "
                 f"with facet {facets[0]}'s side of the region"
             )
         self.facets = sorted(
             facets,
-            key=lambda f: (
-                offsets[f] + float(np.min((corners[facets.index(f)] - origins[f]) @ along[f]))
-            ),
+            key=lambda f: offsets[f] + float(np.min((corners[f] - origins[f]) @ along[f])),
         )
         self.along = [along[f] for f in self.facets]
         self.origins = [origins[f] for f in self.facets]
         self.offsets = [offsets[f] for f in self.facets]
-        self.origin = self.origins[0]
-        # Side by side: each facet's a-interval starts where the previous one's ends.
-        bounds = []
-        for f in self.facets:
-            k = self.facets.index(f)
-            a = self.offsets[k] + (corners[facets.index(f)] - self.origins[k]) @ self.along[k]
-            bounds.append((a.min(), a.max()))
+
+    def _CheckSideBySide(self, ridges):
+        """Each facet's a-interval starts where the previous one's ends, across a ridge."""
+        adjacent = {frozenset((i, j)) for i, j, _, _ in ridges}
         for (_, high), (low, _), f, g in zip(
-            bounds[:-1], bounds[1:], self.facets[:-1], self.facets[1:], strict=True
+            self.bounds[:-1], self.bounds[1:], self.facets[:-1], self.facets[1:], strict=True
         ):
-            if abs(high - low) > 1e-9 or g not in [h for h, _ in ridges.get(f, [])]:
+            if abs(high - low) > 1e-9 or frozenset((f, g)) not in adjacent:
                 raise CourseError(
                     f"the region's facets do not lie side by side across the passes (facets "
                     f"{f} and {g} overlap or leave a gap when unrolled; a ring of facets all "
@@ -153,19 +151,16 @@ class _Strip:
         """(a, u) of points on `facet` (task frame)."""
         k = self.slot[facet]
         local = np.asarray(points, dtype=float) - self.origins[k]
-        return self.offsets[k] + local @ self.along[k], local @ self.across + (
-            0.0
-            if len(self.facets) == 1
-            else float((self.origins[k] - self.origins[0]) @ self.across)
-        )
+        return self.offsets[k] + local @ self.along[k], local @ self.across + self.shifts[k]
 
     def Point(self, a: float, u: float, facet: int) -> np.ndarray:
         """The point of `facet` at (a, u) (task frame)."""
         k = self.slot[facet]
-        if len(self.facets) == 1:
-            return self.origins[0] + a * self.direction + u * self.across
-        shift = float((self.origins[k] - self.origins[0]) @ self.across)
-        return self.origins[k] + (a - self.offsets[k]) * self.along[k] + (u - shift) * self.across
+        return (
+            self.origins[k]
+            + (a - self.offsets[k]) * self.along[k]
+            + (u - self.shifts[k]) * self.across
+        )
 
     def FacetAt(self, low: float, high: float, what: str) -> int:
         """The facet whose a-interval holds [low, high] (a turn, the return leg)."""
@@ -201,10 +196,10 @@ class Course:
     passes: np.ndarray  # (N, 2, 3) each pass's straight part, start and end (task frame)
     frame: np.ndarray  # (3, 3) rows: the first facet's centre, the raster direction d, across
     extent: np.ndarray  # (2, 2) the passes' rectangle in (a, u): along (near, far), across
-    facets: tuple = ()  # the region's facets, in order along the passes
-    start: np.ndarray = None  # the return leg's first point: a start at full speed (task frame)
-    straights: tuple = ()  # (arc at start, length) of each pass and of the return leg
-    strip: _Strip = dc.field(default=None, repr=False, compare=False)
+    facets: tuple  # the region's facets, in order along the passes
+    start: np.ndarray  # the return leg's first point: a start at full speed (task frame)
+    straights: tuple  # (arc at start, length) of each pass and of the return leg
+    strip: _Strip = dc.field(repr=False, compare=False)  # the region unrolled
 
     def Interior(self, points: np.ndarray, facets=None) -> np.ndarray:
         """(P,) bool: the points (on the region's facets: `facets`, each point's, needed
@@ -280,9 +275,8 @@ def RasterCourse(
         count += 1
         spacing = width / (count - 1)
     if count < 4 or width <= 0:
-        where = f"facet {facets[0]}" if len(facets) == 1 else f"the region {strip.facets}"
         raise CourseError(
-            f"{where} is too small for a raster at spacing {spacing:.4g} m "
+            f"{strip.name} is too small for a raster at spacing {spacing:.4g} m "
             f"({width:.4g} m across inside the clearance)"
         )
     offsets = low + 0.5 * (width - (count - 1) * spacing) + spacing * np.arange(count)
@@ -298,9 +292,8 @@ def RasterCourse(
     for k in range(0, count - 1, 2):  # half circles on the far side: a common end per pair
         far[k] = far[k + 1] = min(far[k], far[k + 1])
     if np.any(far <= near):
-        where = f"facet {facets[0]}" if len(facets) == 1 else f"the region {strip.facets}"
-        raise CourseError(f"{where} is too short along the raster direction")
-    first, last = strip.facets[0], strip.facets[-1]
+        raise CourseError(f"{strip.name} is too short along the raster direction")
+    first = strip.facets[0]
 
     # (element, facet) in travel order; a pass over several facets is cut at the ridges.
     elements = []
@@ -317,10 +310,12 @@ def RasterCourse(
             arc += abs(element[4]) * element[2]
 
     def Straight(a0, a1, c):
-        start_arc = arc
+        """Adds the straight run from a0 to a1 at c; returns its first and last points."""
+        start_arc, count_before = arc, len(elements)
         for f, start, stop in strip.Split(a0, a1):
             Add(("line", strip.Point(start, c, f), strip.Point(stop, c, f)), f)
         straights.append((start_arc, arc - start_arc))
+        return elements[count_before][0][1], elements[-1][0][2]
 
     def Turn(a_center, c_center, turn_radius, start, sweep, what):
         f = strip.FacetAt(a_center - turn_radius, a_center + turn_radius, what)
@@ -329,11 +324,7 @@ def RasterCourse(
     for k in range(count):
         c = offsets[k]
         a0, a1 = (near, far[k]) if k % 2 == 0 else (far[k], near)
-        end_facet = last if k % 2 == 0 else first
-        Straight(a0, a1, c)
-        passes.append(
-            (strip.Point(a0, c, first if k % 2 == 0 else last), strip.Point(a1, c, end_facet))
-        )
+        passes.append(Straight(a0, a1, c))
         if k < count - 1:
             # Turning from +d to -d towards +n is counter-clockwise about the normal (n = a x d).
             sweep = math.pi if k % 2 == 0 else -math.pi
@@ -345,34 +336,21 @@ def RasterCourse(
     # left of -n).
     top, bottom = offsets[-1], offsets[0]
     leg = near - spacing
-    Turn(
-        near, top - spacing, spacing, strip.Point(near, top, first), math.pi / 2, "the return leg"
-    )
-    start_arc = arc
-    Add(
-        (
-            "line",
-            strip.Point(leg, top - spacing, first),
-            strip.Point(leg, bottom + spacing, first),
-        ),
-        first,
-    )
-    straights.append((start_arc, arc - start_arc))
+    Turn(near, top - spacing, spacing, passes[-1][1], math.pi / 2, "the return leg")
+    start_arc = arc  # the leg along -n, on the first facet
     corner = strip.Point(leg, bottom + spacing, first)
+    Add(("line", strip.Point(leg, top - spacing, first), corner), first)
+    straights.append((start_arc, arc - start_arc))
     Turn(near, bottom + spacing, spacing, corner, math.pi / 2, "the return leg")
-    if len(facets) == 1:
-        pieces = [CoursePiece(facets[0], [e for e, _, _ in elements], polytope.normals[facets[0]])]
-    else:
-        pieces = []
-        for f in strip.facets:
-            mine = [(e, a) for e, g, a in elements if g == f]
-            pieces.append(
-                CoursePiece(
-                    f, [e for e, _ in mine], polytope.normals[f], arcs=[a for _, a in mine]
-                )
-            )
+    # One piece per facet, holding every element of the course on it with its arc.
+    pieces = []
+    for f in strip.facets:
+        mine = [(e, a) for e, g, a in elements if g == f]
+        pieces.append(
+            CoursePiece(f, [e for e, _ in mine], polytope.normals[f], arcs=[a for _, a in mine])
+        )
     return Course(
-        path=_CoursePath(pieces, arc),
+        path=SurfacePath(pieces, length=arc),
         facet=int(strip.facets[0]),
         spacing=float(spacing),
         raster_length=float(raster_length),
@@ -384,14 +362,6 @@ def RasterCourse(
         straights=tuple(straights),
         strip=strip,
     )
-
-
-def _CoursePath(pieces, length: float) -> SurfacePath:
-    """The course's `SurfacePath`: one piece per facet (with several facets each holds all
-    the course's elements on it, visited many times), its length the whole course's."""
-    path = SurfacePath(pieces)
-    path.length = float(length) if len(pieces) > 1 else path.length
-    return path
 
 
 def _Extent(edges, c, margin):

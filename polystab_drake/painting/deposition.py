@@ -162,6 +162,7 @@ class Deposit:
     sprayed_volume: float  # m^3: the flow times the time the gun was open
     region: np.ndarray  # (C,) bool: the interior the statistics are over
     region_facets: np.ndarray  # the facets of the painted region (its border excluded)
+    course: object = None  # the `Course` a `!Coverage` run followed (its region unrolls)
 
     def _Region(self, region) -> np.ndarray:
         return self.region if region is None else np.asarray(region, dtype=bool)

@@ -116,18 +116,17 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
         course = MakeCoverageCourse(scenario, log.polytope)
         seconds = seconds * CourseGate(course, log.path_state)  # open on the raster only
     facets = np.asarray(log.facet, dtype=int)
-    seconds = seconds * TriggerGate(spray, part, log.end_effector, ToolAxes(log), facets)
+    axes = ToolAxes(log)
+    seconds = seconds * TriggerGate(spray, part, log.end_effector, axes, facets)
     thickness = ComputeThickness(
-        grid, part, model, log.end_effector, ToolAxes(log), facets, seconds,
+        grid, part, model, log.end_effector, axes, facets, seconds,
         model.reference_distance - Standoff(scenario),
     )  # fmt: skip
     if course is not None and region_facets is None:
         # The course's interior (one spacing inside its passes' rectangle) on the part's
         # facets of the region, less one spacing along the part's own border there.
         region_facets = np.array(course.facets)
-        on = np.isin(grid.facets, region_facets)
-        region = np.zeros(len(grid.facets), dtype=bool)
-        region[on] = course.Interior(grid.centers[on], grid.facets[on])
+        region = course.Interior(grid.centers, grid.facets)  # False off the region's facets
         region &= RegionCells(part, grid, region_facets, course.spacing)
     else:
         if region_facets is None:
@@ -141,6 +140,7 @@ def LogDeposit(log, region_facets=None, border: float | None = None) -> Deposit 
         sprayed_volume=float(model.flow * np.sum(seconds)),
         region=region,
         region_facets=region_facets,
+        course=course,
     )
 
 
@@ -188,8 +188,8 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
     facets = CoverageFacets(config, polytope)
     try:
         return RasterCourse(
-            polytope, facets if len(facets) > 1 else int(facets[0]), CoverageSpacing(scenario),
-            config.pattern.direction, config.clearance, Standoff(scenario),
+            polytope, facets, CoverageSpacing(scenario), config.pattern.direction,
+            config.clearance, Standoff(scenario),
         )  # fmt: skip
     except CourseError as error:
         raise ScenarioError(f"tangential: {error}") from error
