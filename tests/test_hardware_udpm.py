@@ -109,18 +109,27 @@ def test_two_processes_run_the_facets_of_the_simulated_run(tmp_path):
     assert sum(e.channel == "PANDA_COMMAND" for e in events) + missed == 121
 
 
+def _KillOneSideAfter(tmp_path, driver_scenario, controller_scenario, commands: int, kill: str):
+    """Starts `polystab sim-driver` and `polystab hardware` (its LCM log in tmp_path), waits
+    for `commands` commands in the log and kills the `kill` side ("driver" or "controller");
+    returns (the other side's process, the log's path)."""
+    driver = _Start("sim-driver", driver_scenario, "--duration", 60)
+    log = tmp_path / "run.lcmlog"
+    controller = _Start("hardware", controller_scenario, "--log", log, "--no-progress")
+    killed, other = (driver, controller) if kill == "driver" else (controller, driver)
+    try:
+        _WaitForCommands(log, commands, controller)
+    finally:
+        killed.kill()
+        killed.communicate()
+    return other, log
+
+
 def test_killing_the_sim_driver_stops_the_controller_with_one_line(tmp_path):
     # 20 periods, not the default 3: on a loaded machine a starved pair trips 3 before the
     # kill (the 3-period bound itself: test_hardware.py, on the driver's clock).
     scenario = _ScenarioFile(tmp_path, _Url(), 30.0, watchdog_periods=20.0)
-    driver = _Start("sim-driver", scenario, "--duration", 60)
-    log = tmp_path / "run.lcmlog"
-    controller = _Start("hardware", scenario, "--log", log, "--no-progress")
-    try:
-        _WaitForCommands(log, 20, controller)
-    finally:
-        driver.kill()
-        driver.communicate()
+    controller, log = _KillOneSideAfter(tmp_path, scenario, scenario, 20, kill="driver")
     status, out, err = _Finish(controller)
     assert status == 3
     assert len(err.strip().splitlines()) == 1
@@ -146,14 +155,7 @@ def test_killing_the_controller_leaves_the_arm_held(tmp_path):
     url = _Url()
     scenario = _ScenarioFile(tmp_path, url, 30.0, watchdog_periods=100.0)
     driver_scenario = _ScenarioFile(tmp_path / "driver", url, 30.0)
-    driver = _Start("sim-driver", driver_scenario, "--duration", 60)
-    log = tmp_path / "run.lcmlog"
-    controller = _Start("hardware", scenario, "--log", log, "--no-progress")
-    try:
-        _WaitForCommands(log, 150, controller)
-    finally:
-        controller.kill()
-        controller.communicate()
+    driver, _ = _KillOneSideAfter(tmp_path, driver_scenario, scenario, 150, kill="controller")
     # 1.5 s of the driver's time or more (it runs at most at real time; a loaded machine
     # slows it), then SIGTERM: it reports its holds.
     time.sleep(8.0)

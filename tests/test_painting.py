@@ -488,19 +488,22 @@ def test_the_trigger_closes_the_gun(three_sides):
     # Closed for the axis's turn after each switch (blend 0.5 s) and while aimed off the part.
     after = np.searchsorted(log.time, np.asarray(log.switch_times) + 0.1)
     assert np.all(gate[after] == 0)
-    # One sample by hand: the nozzle 5 cm off the +x side, 2 degrees off its normal.
+    # One sample by hand on the +x side's facet, closed by the shipped trigger and open
+    # under the relaxed one: the nozzle 5 cm off the side, 2 degrees off its normal (closed
+    # at 1 degree, open at 3); aimed 2 cm beyond the part's edge, at y = 0.22 on the side's
+    # plane (closed at 15 mm, open at 25 mm).
     tilt = math.radians(2.0)
-    axis = np.array([[-math.cos(tilt), math.sin(tilt), 0.0]])
-    point = np.array([[0.25, 0.15, 0.15]])
-    assert TriggerGate(spray, part, point, axis, np.array([1]))[0] == 0
-    assert TriggerGate(dc.replace(spray, close_beyond_degrees=3.0), part, point, axis,
-                       np.array([1]))[0] == 1  # fmt: skip
-    # Aimed 2 cm beyond the part's edge (y = 0.22 on the +x side's plane): closed at 15 mm.
-    point = np.array([[0.25, 0.22, 0.15]])
-    axis = np.array([[-1.0, 0.0, 0.0]])
-    assert TriggerGate(spray, part, point, axis, np.array([1]))[0] == 0
-    assert TriggerGate(dc.replace(spray, close_beyond_edge=0.025), part, point, axis,
-                       np.array([1]))[0] == 1  # fmt: skip
+    for point, axis, relaxed in [
+        (
+            [0.25, 0.15, 0.15],
+            [-math.cos(tilt), math.sin(tilt), 0.0],
+            {"close_beyond_degrees": 3.0},
+        ),
+        ([0.25, 0.22, 0.15], [-1.0, 0.0, 0.0], {"close_beyond_edge": 0.025}),
+    ]:
+        sample = (part, np.array([point]), np.array([axis]), np.array([1]))
+        assert TriggerGate(spray, *sample)[0] == 0
+        assert TriggerGate(dc.replace(spray, **relaxed), *sample)[0] == 1
 
 
 def test_trigger_errors_are_named(diagrams_dir):
