@@ -183,12 +183,14 @@ class SurfacePath:
     Build one with `CirclePath` or `PolylinePath`.
     """
 
-    def __init__(self, pieces, length: float | None = None):
+    def __init__(self, pieces, length: float | None = None, samples=None):
         self.pieces = list(pieces)
         # A coverage course's pieces hold many visits each, not one interval each: its
         # length is given (`painting.coverage`); otherwise the pieces' sum.
         self.length = float(sum(p.length for p in self.pieces) if length is None else length)
         self._piece_of_facet = {piece.facet: piece for piece in self.pieces}
+        # A course on a curved region: its points in travel order (its pieces overlap).
+        self._samples = None if samples is None else np.asarray(samples, dtype=float)
 
     @property
     def facets(self) -> list[int]:
@@ -206,6 +208,8 @@ class SurfacePath:
 
     def Sample(self) -> np.ndarray:
         """(K, 3) points along the path (task frame), for drawing and nearest-point queries."""
+        if self._samples is not None:
+            return self._samples
         return np.vstack([piece.Sample() for piece in self.pieces])
 
 

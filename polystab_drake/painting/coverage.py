@@ -20,11 +20,16 @@ import math
 import numpy as np
 
 from polystab_drake.geometry import Polytope
+from polystab_drake.painting.chart import ChartError, LeavesChartError, SurfaceChart
 from polystab_drake.paths import CoursePiece, SurfacePath
 
 
 class CourseError(ValueError):
     """A coverage course cannot be laid on the facet."""
+
+
+class _NotSideBySideError(CourseError):
+    """Several facets not all parallel to the slicing direction: a curved region, maybe."""
 
 
 class _Strip:
@@ -71,12 +76,11 @@ class _Strip:
             self.across = c
             tilted = np.abs(normals @ c)
             if tilted.max() > 1e-9:
-                raise CourseError(
+                raise _NotSideBySideError(
                     f"facet {facets[int(np.argmax(tilted))]} is not parallel to the slicing "
                     f"direction {np.round(c, 6).tolist()} (the region's mean normal x the "
                     "raster direction): a course over several facets needs facets side by "
-                    "side whose ridges all run across the passes (a curved region, a cap of "
-                    "a sphere, is not built yet)"
+                    "side whose ridges all run across the passes"
                 )
             self._Unroll(facets, normals, corners, ridges)
         self.slot = {f: k for k, f in enumerate(self.facets)}
@@ -199,14 +203,16 @@ class Course:
     facets: tuple  # the region's facets, in order along the passes
     start: np.ndarray  # the return leg's first point: a start at full speed (task frame)
     straights: tuple  # (arc at start, length) of each pass and of the return leg
-    strip: _Strip = dc.field(repr=False, compare=False)  # the region unrolled
+    strip: _Strip | SurfaceChart = dc.field(repr=False, compare=False)  # the region unrolled
 
     def Interior(self, points: np.ndarray, facets=None) -> np.ndarray:
         """(P,) bool: the points (on the region's facets: `facets`, each point's, needed
         with several) one spacing inside the passes' rectangle in course coordinates, the
         region the coat is judged on (outside it the passes' ends and the outer passes'
-        edges fall off)."""
+        edges fall off). On a curved region, whose passes run beyond it: the region."""
         points = np.atleast_2d(np.asarray(points, dtype=float))
+        if isinstance(self.strip, SurfaceChart):  # a curved region: all of it (its border
+            return np.isin(facets, self.facets)  # is left out by the deposit, `RegionCells`)
         if facets is None:
             if len(self.facets) > 1:
                 raise ValueError("a course over several facets needs each point's facet")
@@ -250,20 +256,26 @@ def RasterCourse(
     standoff: float = 0.0,
 ) -> Course:
     """The boustrophedon over `facet` (module docstring), or over several facets side by
-    side (a list: docs/painting.md, "Several facets"): passes along `direction` (task
-    frame, projected onto the facet or the region's mean plane), `spacing` apart (m,
-    shrunk to give an even count), every point at least `clearance` (m) inside the
-    region's border. `standoff` (m): the polytope is the part grown by it; the passes then
-    reach at most one spacing beyond the part's own border across them.
+    side (a list: docs/painting.md, "Several facets"), or over a curved region ("Curved
+    regions"): passes along `direction` (task frame, projected onto the facet or the
+    region's mean plane), `spacing` apart (m, shrunk to give an even count), every point
+    at least `clearance` (m) inside the region's border (on a curved region the course
+    runs beyond it, on the part around it). `standoff` (m): the polytope is the part grown
+    by it; the passes then reach at most one spacing beyond the part's own border across
+    them.
 
     Raises:
         CourseError: the region is too small for two passes and their turns, the direction
-            is normal to it, or its facets do not lie side by side across the passes.
+            is normal to it, its facets neither lie side by side across the passes nor form
+            a curved region that flattens into one chart.
     """
     if not spacing > 0:
         raise CourseError(f"the spacing must be > 0, got {spacing}")
     facets = [int(facet)] if np.ndim(facet) == 0 else [int(f) for f in facet]
-    strip = _Strip(polytope, facets, direction)
+    try:
+        strip = _Strip(polytope, facets, direction)
+    except _NotSideBySideError as error:
+        return _CurvedCourse(polytope, facets, spacing, direction, str(error))
     edges = strip.edges
     across_all = np.array([[e[1], e[3]] for e in edges]).ravel()
     # The passes' cross offsets: N even, spacing apart, within [low, high].
@@ -293,75 +305,211 @@ def RasterCourse(
         far[k] = far[k + 1] = min(far[k], far[k + 1])
     if np.any(far <= near):
         raise CourseError(f"{strip.name} is too short along the raster direction")
-    first = strip.facets[0]
-
-    # (element, facet) in travel order; a pass over several facets is cut at the ridges.
-    elements = []
-    passes = []
-    straights = []
-    arc = 0.0
-
-    def Add(element, facet):
-        nonlocal arc
-        elements.append((element, facet, arc))
-        if element[0] == "line":
-            arc += float(np.linalg.norm(element[2] - element[1]))
-        else:
-            arc += abs(element[4]) * element[2]
-
-    def Straight(a0, a1, c):
-        """Adds the straight run from a0 to a1 at c; returns its first and last points."""
-        start_arc, count_before = arc, len(elements)
-        for f, start, stop in strip.Split(a0, a1):
-            Add(("line", strip.Point(start, c, f), strip.Point(stop, c, f)), f)
-        straights.append((start_arc, arc - start_arc))
-        return elements[count_before][0][1], elements[-1][0][2]
-
-    def Turn(a_center, c_center, turn_radius, start, sweep, what):
-        f = strip.FacetAt(a_center - turn_radius, a_center + turn_radius, what)
-        Add(("arc", strip.Point(a_center, c_center, f), turn_radius, start, sweep), f)
-
-    for k in range(count):
-        c = offsets[k]
-        a0, a1 = (near, far[k]) if k % 2 == 0 else (far[k], near)
-        passes.append(Straight(a0, a1, c))
-        if k < count - 1:
-            # Turning from +d to -d towards +n is counter-clockwise about the normal (n = a x d).
-            sweep = math.pi if k % 2 == 0 else -math.pi
-            side = far[k] if k % 2 == 0 else near
-            Turn(side, c + radius, radius, passes[-1][1], sweep, "a turn between passes")
-    raster_length = arc
-    # The return: pass N ends at `near` heading -d; a quarter turn towards -n (counter-
-    # clockwise: -n is left of -d), the leg along -n, and a quarter turn into pass 1 (+d is
-    # left of -n).
-    top, bottom = offsets[-1], offsets[0]
-    leg = near - spacing
-    Turn(near, top - spacing, spacing, passes[-1][1], math.pi / 2, "the return leg")
-    start_arc = arc  # the leg along -n, on the first facet
-    corner = strip.Point(leg, bottom + spacing, first)
-    Add(("line", strip.Point(leg, top - spacing, first), corner), first)
-    straights.append((start_arc, arc - start_arc))
-    Turn(near, bottom + spacing, spacing, corner, math.pi / 2, "the return leg")
+    elements = _RasterElements(offsets, np.full(count, near), far, spacing)
+    laid, starts = _LayOnStrip(strip, elements)
+    passes = [(laid[a][0][1], laid[b - 1][0][2]) for a, b in _PassSlices(laid, starts, elements)]
     # One piece per facet, holding every element of the course on it with its arc.
     pieces = []
     for f in strip.facets:
-        mine = [(e, a) for e, g, a in elements if g == f]
+        mine = [(e, a) for e, g, a in laid if g == f]
         pieces.append(
             CoursePiece(f, [e for e, _ in mine], polytope.normals[f], arcs=[a for _, a in mine])
         )
+    arc = laid[-1][2] + _ElementLength(laid[-1][0])
     return Course(
         path=SurfacePath(pieces, length=arc),
         facet=int(strip.facets[0]),
         spacing=float(spacing),
-        raster_length=float(raster_length),
+        raster_length=float(starts[2 * count - 1][0]),
         passes=np.array(passes),
         frame=np.array([strip.origins[0], strip.direction, strip.across]),
-        extent=np.array([[near, float(far.min())], [bottom, top]]),
+        extent=np.array([[near, float(far.min())], [offsets[0], offsets[-1]]]),
         facets=tuple(int(f) for f in strip.facets),
-        start=elements[-3][0][3],
-        straights=tuple(straights),
+        start=laid[starts[2 * count - 1][1]][0][3],
+        straights=_Straights(starts, elements, arc),
         strip=strip,
     )
+
+
+def _RasterElements(offsets, near, far, spacing) -> list[tuple]:
+    """The boustrophedon in course coordinates, in travel order: ("pass", a0, a1, u) along
+    a, ("turn", a, u, radius, sweep, what) about (a, u) from the previous element's end, and
+    ("leg", a, u0, u1) along u. Pass k runs from near[k] to far[k] (k even) or back; pass N
+    ends at near[N - 1] = near[0], where the return leg starts."""
+    count = len(offsets)
+    radius = spacing / 2
+    elements = []
+    for k in range(count):
+        c = offsets[k]
+        a0, a1 = (near[k], far[k]) if k % 2 == 0 else (far[k], near[k])
+        elements.append(("pass", a0, a1, c))
+        if k < count - 1:
+            # Turning from +d to -d towards +n is counter-clockwise about the normal (n = a x d).
+            sweep = math.pi if k % 2 == 0 else -math.pi
+            side = far[k] if k % 2 == 0 else near[k]
+            elements.append(("turn", side, c + radius, radius, sweep, "a turn between passes"))
+    # The return: pass N ends at near heading -d; a quarter turn towards -n (counter-
+    # clockwise: -n is left of -d), the leg along -n, and a quarter turn into pass 1 (+d is
+    # left of -n).
+    top, bottom = offsets[-1], offsets[0]
+    end = near[count - 1]
+    leg = end - spacing
+    elements.append(("turn", end, top - spacing, spacing, math.pi / 2, "the return leg"))
+    elements.append(("leg", leg, top - spacing, bottom + spacing))
+    elements.append(("turn", end, bottom + spacing, spacing, math.pi / 2, "the return leg"))
+    return elements
+
+
+def _LayOnStrip(strip: _Strip, elements):
+    """([(element, facet, arc)], [(arc, index into the first list)] per course element):
+    the elements on the strip's facets, a pass or the leg cut at the ridges, a turn on
+    the facet that holds it."""
+    laid, starts = [], []
+    arc = 0.0
+    for element in elements:
+        starts.append((arc, len(laid)))
+        if element[0] == "pass":
+            _, a0, a1, u = element
+            pieces = [
+                (("line", strip.Point(start, u, f), strip.Point(stop, u, f)), f)
+                for f, start, stop in strip.Split(a0, a1)
+            ]
+        elif element[0] == "leg":
+            _, a, u0, u1 = element
+            first = strip.facets[0]
+            pieces = [(("line", strip.Point(a, u0, first), strip.Point(a, u1, first)), first)]
+        else:
+            _, a_center, u_center, radius, sweep, what = element
+            f = strip.FacetAt(a_center - radius, a_center + radius, what)
+            start = laid[-1][0][2]  # after a pass or the leg: that line's end
+            pieces = [(("arc", strip.Point(a_center, u_center, f), radius, start, sweep), f)]
+        for piece, f in pieces:
+            laid.append((piece, f, arc))
+            arc += _ElementLength(piece)
+    return laid, starts
+
+
+def _ElementLength(element) -> float:
+    if element[0] == "line":
+        return float(np.linalg.norm(element[2] - element[1]))
+    return abs(element[4]) * element[2]
+
+
+def _PassSlices(laid, starts, elements):
+    """(first, end) indices into `laid` of each pass."""
+    bounds = [index for _, index in starts] + [len(laid)]
+    return [(bounds[k], bounds[k + 1]) for k, e in enumerate(elements) if e[0] == "pass"]
+
+
+def _Straights(starts, elements, length) -> tuple:
+    """(arc at start, length) of each pass and of the return leg."""
+    arcs = [arc for arc, _ in starts] + [length]
+    return tuple(
+        (arcs[k], arcs[k + 1] - arcs[k]) for k, e in enumerate(elements) if e[0] in ("pass", "leg")
+    )
+
+
+def _CurvedCourse(polytope, facets, spacing, direction, why: str) -> Course:
+    """The raster over a curved region, laid out in its chart (docs/painting.md, "Curved
+    regions"): the chart over the region and a band of the part around it wide enough for
+    the course (from the turns' room and the margin, widened until the course fits)."""
+    margin = 1.5 * spacing
+    reach = 2 * spacing + margin
+    for _ in range(4):
+        try:
+            chart = SurfaceChart(polytope, facets, direction, reach=reach)
+        except ChartError as error:
+            raise CourseError(f"{why}; nor is it a curved region: {error}") from error
+        try:
+            return _CourseInChart(polytope, chart, spacing, margin)
+        except LeavesChartError as error:
+            if len(chart.support) == polytope.num_facets:
+                raise CourseError(str(error)) from error
+            reach *= 1.5
+            leaves = error
+    raise CourseError(str(leaves)) from leaves
+
+
+def _CourseInChart(polytope, chart: SurfaceChart, spacing: float, margin: float) -> Course:
+    """The raster in a curved region's chart: N even passes centred across the region,
+    the outer ones within a spacing of its border, each spanning the region's chord over
+    its band (pairs sharing the ends their turn joins), the outer two running on to the
+    return leg; on the part around the region where they leave it."""
+    edges = chart.edges
+    across = np.array([[e[1], e[3]] for e in edges]).ravel()
+    bottom, top = float(across.min()), float(across.max())
+    width = top - bottom
+    # N even, the outer passes within a spacing of the border (the fewest that do), centred.
+    count = max(4, int(math.ceil((width - 2 * spacing) / spacing - 1e-9)) + 1)
+    count += count % 2
+    offsets = bottom + 0.5 * (width - (count - 1) * spacing) + spacing * np.arange(count)
+    near, far = np.empty(count), np.empty(count)
+    for k, c in enumerate(offsets):
+        band = np.linspace(max(bottom, c - spacing / 2), min(top, c + spacing / 2), 9)
+        hits = [_Chord(edges, u) for u in band]
+        near[k] = min(h[0] for h in hits if h is not None)
+        far[k] = max(h[1] for h in hits if h is not None)
+    for k in range(0, count - 1, 2):  # the far turns join pairs (0, 1), (2, 3), ...
+        far[k] = far[k + 1] = max(far[k], far[k + 1])
+    for k in range(1, count - 2, 2):  # the near ones (1, 2), (3, 4), ...
+        near[k] = near[k + 1] = min(near[k], near[k + 1])
+    near[0] = near[-1] = near.min()  # the return leg runs straight
+    elements = _RasterElements(offsets, near, far, spacing)
+    flat = []
+    end = None
+    for element in elements:
+        if element[0] == "pass":
+            _, a0, a1, u = element
+            flat.append(("line", np.array([a0, u]), np.array([a1, u])))
+        elif element[0] == "leg":
+            _, a, u0, u1 = element
+            flat.append(("line", np.array([a, u0]), np.array([a, u1])))
+        else:
+            _, a_center, u_center, radius, sweep, _ = element
+            start = end - (a_center, u_center)
+            flat.append(("arc", np.array([a_center, u_center]), radius,
+                         math.atan2(start[1], start[0]), sweep))  # fmt: skip
+        end = _FlatEnd(flat[-1])
+    laid, starts, samples, length = chart.Lay(flat, margin)
+    on = {}
+    for f, element, arc in laid:
+        on.setdefault(f, ([], []))
+        on[f][0].append(element)
+        on[f][1].append(arc)
+    pieces = [CoursePiece(f, on[f][0], polytope.normals[f], arcs=on[f][1]) for f in sorted(on)]
+    ends = [starts[k][1] for k in range(len(elements))] + [samples[0]]
+    passes = [(ends[k], ends[k + 1]) for k, e in enumerate(elements) if e[0] == "pass"]
+    return Course(
+        path=SurfacePath(pieces, length=length, samples=samples[::10]),
+        facet=int(chart.facets[0]),
+        spacing=float(spacing),
+        raster_length=float(starts[2 * count - 1][0]),
+        passes=np.array(passes),
+        frame=np.array([chart.origins[0], chart.direction, chart.across]),
+        extent=np.array([[near.min(), far.max()], [offsets[0], offsets[-1]]]),
+        facets=tuple(chart.facets),
+        start=starts[2 * count - 1][1],
+        straights=_Straights([(a, None) for a, _ in starts], elements, length),
+        strip=chart,
+    )
+
+
+def _FlatEnd(element) -> np.ndarray:
+    """The last point of a chart element."""
+    if element[0] == "line":
+        return element[2]
+    _, centre, radius, angle, sweep = element
+    return centre + radius * np.array([math.cos(angle + sweep), math.sin(angle + sweep)])
+
+
+def _Chord(edges, u):
+    """(lowest, highest) a where the region's border crosses the level u; None if it does
+    not."""
+    hits = []
+    for a0, c0, a1, c1 in edges:
+        if (c0 - u) * (c1 - u) <= 0 and c0 != c1:
+            hits.append(a0 + (u - c0) / (c1 - c0) * (a1 - a0))
+    return (min(hits), max(hits)) if hits else None
 
 
 def _Extent(edges, c, margin):

@@ -4,6 +4,7 @@ pose read from the log (the tool point from `end_effector_state`; the axis from 
 
 from __future__ import annotations
 
+import collections
 import math
 
 import numpy as np
@@ -185,11 +186,22 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
             small for the course, or its facets do not lie side by side across the passes
             (docs/painting.md, "Several facets")."""
     config = scenario.tangential
+    spacing, standoff = CoverageSpacing(scenario), Standoff(scenario)
+    key = (id(polytope), repr(config), spacing, standoff)
+    if key in _COURSES:  # the build made it; the log's deposit asks again (a curved one: 1 s)
+        _COURSES.move_to_end(key)
+        return _COURSES[key][1]
     facets = CoverageFacets(config, polytope)
     try:
-        return RasterCourse(
-            polytope, facets, CoverageSpacing(scenario), config.pattern.direction,
-            config.clearance, Standoff(scenario),
-        )  # fmt: skip
+        course = RasterCourse(
+            polytope, facets, spacing, config.pattern.direction, config.clearance, standoff
+        )
     except CourseError as error:
         raise ScenarioError(f"tangential: {error}") from error
+    _COURSES[key] = (polytope, course)  # the polytope held: its id is not reused meanwhile
+    while len(_COURSES) > 8:
+        _COURSES.popitem(last=False)
+    return course
+
+
+_COURSES: collections.OrderedDict = collections.OrderedDict()  # the last 8 courses made
