@@ -1,11 +1,23 @@
 # Painting a cap of the 12000-facet sphere (docs/painting.md, "Curved regions"): the UR5
 # follows one coverage course over the facets within 25 degrees of the top, the nozzle held
 # normal to the surface (the facet normals smoothed over 0.5 mm, as in ur5_sphere_normal).
-# The cap (561 facets) is flattened into one chart (its largest stretch 2.5 %); the passes,
+# The cap (561 facets) is flattened into one chart (its largest stretch 2.7 %); the passes,
 # their turns and the return leg are laid out in it and laid on the part facet by facet,
 # straight on each facet and continuous across its ridges. 6 passes 7.3 mm apart (the
 # footprint's spacing: a parabola of radius 6 mm at 5 cm) at 3 cm/s; the turns and the
-# return leg run on the sphere around the cap.
+# return leg run on the sphere around the cap, where the run starts at rest.
+#
+# The facets are 2.3 mm across: at 3 cm/s the tool crosses one every 77 ms, so the selector
+# dwells 50 ms and its epsilon is 0.2 mm (the thesis's 0.15 s and 1 cm keep a facet 7 mm
+# behind the tool, 0.55 mm off the sphere). The transversal poles are at -20: following the
+# sphere at 3 cm/s needs v^2 / R = 18 mm/s^2 along the normal, which kp 9 leaves as a 2 mm
+# offset.
+#
+# Measured (10 ms; tests/test_painting_curved.py): 248 switches; coverage 100 % of the
+# interior at >= 90 % of the mean (45.5 um; flow / (v s) = 45.7 um); CV 2.5 %; while
+# painting, within 0.12 mm of the sphere and 0.20 mm of the course, the nozzle within 0.02
+# degrees of its true normal, the speed on the passes 1 cm from the turns within 0.52 %
+# (95th percentile).
 name: ur5_sphere_cap_paint
 description: UR5 paints a cap of the 12000-facet sphere, the nozzle normal to the surface.
 arm: !Urdf

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from polystab_drake.paths import CirclePiece, PolylinePiece, SurfacePath
+from polystab_drake.paths import CirclePiece, CoursePiece, PolylinePiece, SurfacePath
 
 
 def _SegmentDistances(points: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -21,10 +21,31 @@ def _SegmentDistances(points: np.ndarray, start: np.ndarray, end: np.ndarray) ->
     return np.linalg.norm(points - (start + along[:, None] * direction), axis=1)
 
 
+def _ArcDistances(points: np.ndarray, center, radius, start, sweep, normal) -> np.ndarray:
+    """Distance from points to a circular arc (`CoursePiece`'s, about `normal`)."""
+    offset = points - center
+    height = offset @ normal
+    flat = offset - height[:, None] * normal
+    u = (start - center) / np.linalg.norm(start - center)
+    v = np.cross(normal, u)
+    angle = np.arctan2(flat @ v, flat @ u) * np.sign(sweep)  # along the travel
+    angle = np.where(angle < abs(sweep) / 2 - np.pi, angle + 2 * np.pi, angle)
+    within = (angle >= 0) & (angle <= abs(sweep))
+    on = np.hypot(np.linalg.norm(flat, axis=1) - radius, height)
+    end = center + radius * (np.cos(sweep) * u + np.sin(sweep) * v)
+    ends = np.minimum(np.linalg.norm(points - start, axis=1), np.linalg.norm(points - end, axis=1))
+    return np.where(within, on, ends)
+
+
 def PathDistances(path: SurfacePath, points) -> np.ndarray:
     """(K,) Euclidean distance (m) from each point (K x 3, task frame) to the path."""
     points = np.atleast_2d(np.asarray(points, dtype=float))
     best = np.full(len(points), np.inf)
+    if path.samples is not None:  # a course on a curved region: its points on the part
+        loop = np.vstack([path.samples, path.samples[:1]])
+        for start, end in zip(loop[:-1], loop[1:], strict=True):
+            best = np.minimum(best, _SegmentDistances(points, start, end))
+        return best
     for piece in path.pieces:
         if isinstance(piece, PolylinePiece):
             for start, end in zip(piece.points[:-1], piece.points[1:], strict=True):
@@ -34,6 +55,14 @@ def PathDistances(path: SurfacePath, points) -> np.ndarray:
             normal = offset @ piece.normal
             radial = np.linalg.norm(offset - normal[:, None] * piece.normal, axis=1)
             best = np.minimum(best, np.hypot(radial - piece.radius, normal))
+        elif isinstance(piece, CoursePiece):
+            for element in piece.elements:
+                if element[0] == "line":
+                    best = np.minimum(best, _SegmentDistances(points, *element[1:3]))
+                else:
+                    _, center, radius, start, sweep, _ = element
+                    arc = _ArcDistances(points, center, radius, start, sweep, piece.normal)
+                    best = np.minimum(best, arc)
         else:
             raise TypeError(f"unknown path piece {type(piece).__name__}")
     return best

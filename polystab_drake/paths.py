@@ -189,8 +189,9 @@ class SurfacePath:
         # length is given (`painting.coverage`); otherwise the pieces' sum.
         self.length = float(sum(p.length for p in self.pieces) if length is None else length)
         self._piece_of_facet = {piece.facet: piece for piece in self.pieces}
-        # A course on a curved region: its points in travel order (its pieces overlap).
-        self._samples = None if samples is None else np.asarray(samples, dtype=float)
+        # A course on a curved region: its points on the part in travel order, 1 mm apart
+        # (its pieces overlap, each extended beyond its facet); None: the pieces' own.
+        self.samples = None if samples is None else np.asarray(samples, dtype=float)
 
     @property
     def facets(self) -> list[int]:
@@ -208,8 +209,8 @@ class SurfacePath:
 
     def Sample(self) -> np.ndarray:
         """(K, 3) points along the path (task frame), for drawing and nearest-point queries."""
-        if self._samples is not None:
-            return self._samples
+        if self.samples is not None:
+            return self.samples
         return np.vstack([piece.Sample() for piece in self.pieces])
 
 

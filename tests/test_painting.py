@@ -366,7 +366,7 @@ def test_coverage_errors_are_named(diagrams_dir):
         ({"speed": 0.0}, "tangential.speed"),
         ({"clearance": 0.005}, "tangential.clearance"),
         ({"facets": []}, "tangential.facets"),
-        ({"pattern": scenarios.Spiral()}, "tangential.pattern"),
+        ({"pattern": scenarios.Spiral(direction=[0.0, 0.0, 0.0])}, "tangential.pattern"),
     ]:
         with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
             scenarios.ValidateScenario(CoverageScenario(diagrams_dir, **changes))
@@ -383,6 +383,7 @@ def test_coverage_errors_are_named(diagrams_dir):
         # The cube's corner: no direction runs across all three ridges.
         ({"facets": [1, 3, 5]}, "is not parallel to the slicing direction"),
         ({"spacing": 0.2}, "too small"),
+        ({"pattern": scenarios.Spiral(), "spacing": 0.03}, "too small for a spiral"),
     ]:
         with pytest.raises(scenarios.ScenarioError, match=message):
             painting.MakeCoverageCourse(CoverageScenario(diagrams_dir, **changes), BOX)
@@ -531,6 +532,9 @@ def test_standoff_errors_are_named(diagrams_dir):
     sphere = ps.LoadScenario(filename=diagrams_dir / "sphere_damped_1200.yaml")
     with pytest.raises(scenarios.ScenarioError, match="standoff: is built for !Box"):
         scenarios.ValidateScenario(dc.replace(sphere, standoff=0.01))
+    spiral = dc.replace(scenario.tangential, pattern=scenarios.Spiral())
+    with pytest.raises(scenarios.ScenarioError, match="a spiral at a standoff"):
+        painting.MakeCoverageCourse(dc.replace(scenario, standoff=0.02, tangential=spiral), BOX)
 
 
 def test_a_standoff_holds_the_tool_off_the_part(diagrams_dir):

@@ -52,7 +52,8 @@ def test_the_course_on_a_cap_is_exact_on_each_facet(cap_course):
     assert steps.max() < 1.2e-3  # 1 mm in the chart (the band around the cap is stretched)
     # On each sample's facet the path's coordinates: on a pass, rho 0 to rounding and
     # varpi growing by the distance travelled (a line maps to a line on every facet);
-    # on a turn, rho within the chart's stretch of the turn's radius.
+    # on a turn, rho 2e-6 m at most (each facet's piece the osculating circle of the
+    # turn's image, exact at its anchor on the facet).
     facets = np.array([SPHERE.nearest_facet(p)[0] for p in samples])
     rho, varpi = [], []
     for point, facet in zip(samples, facets, strict=True):
@@ -64,7 +65,7 @@ def test_the_course_on_a_cap_is_exact_on_each_facet(cap_course):
     arcs = np.concatenate([[0.0], np.cumsum(steps)])
     on_pass = course.OnStraight(arcs, 1e-4)
     assert rho[on_pass].max() < 1e-12
-    assert rho[~on_pass].max() < course.strip.stretch * course.spacing / 2
+    assert rho[~on_pass].max() < 1e-5
     same = on_pass[1:] & on_pass[:-1] & (facets[1:] == facets[:-1])
     assert same.sum() > 50
     np.testing.assert_allclose(np.diff(varpi)[same], steps[same], atol=1e-12)
@@ -118,7 +119,107 @@ def test_ur5_sphere_cap_paint_meets_its_targets(cap_run):
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     cosine = np.clip(-np.einsum("ij,ij->i", log.tool_axis, outward), -1.0, 1.0)
     assert np.degrees(np.arccos(cosine))[gate].max() < 1.0
+    # The distance to the course (the metrics' PathDistances, through its points on the
+    # part) is the path-following law's own eps1 with the height over the part: to the sag
+    # of its 1 mm chords over the turns (3.65 mm: 34 um), but for 1 % of the samples, where
+    # the selector keeps a facet the tool has left and eps1 is that facet's (0.09 mm).
+    from polystab_drake.metrics import PathDistances
+
+    distance_to_path = PathDistances(log.path, log.end_effector)[gate]
+    height = log.polytope.distance_to_surface(log.end_effector[gate])
+    difference = np.abs(distance_to_path - np.hypot(log.path_state[gate, 0], height))
+    assert np.percentile(difference, 98) < 3.5e-5 and difference.max() < 1e-4
     straight = course.OnStraight(log.path_state[:, 2], 0.01) & gate
     speed = np.linalg.norm(log.end_effector_velocity[straight], axis=1)
     error = np.abs(speed / scenario.tangential.speed - 1)
     assert np.percentile(error, 95) < 0.02 and error.max() < 0.03
+
+
+# --- the spiral -----------------------------------------------------------------------------
+def _RingGaps(course, samples):
+    """From each point of the course's samples to the nearest sample of another ring
+    (samples more than 1.5 spacings of arc away along the course), on the part."""
+    arcs = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(samples, axis=0), axis=1))])
+    gaps = []
+    for k in range(0, len(samples), 7):
+        away = np.abs(arcs - arcs[k]) > 1.5 * course.spacing
+        away &= np.abs(arcs - arcs[k]) < course.path.length - 1.5 * course.spacing
+        gaps.append(np.linalg.norm(samples[away] - samples[k], axis=1).min())
+    return np.array(gaps)
+
+
+def test_a_spiral_on_a_facet_is_a_closed_smooth_double_spiral():
+    box = ps.Polytope.box([0.1, 0.1, 0.1], [0.2, 0.2, 0.2])
+    top = int(np.argmax(box.normals[:, 2]))
+    course = painting.coverage.SpiralCourse(box, top, 0.006, [1.0, 0.0, 0.0], 0.015)
+    # On a plane the chart is the facet: every half circle exact, rho 0 along the course.
+    samples = course.path.Sample()
+    Q = box.tangent_bases[top]
+    piece = course.path.PieceOnFacet(top)
+    rho = [piece.Evaluate(Q @ p, Q).transversal_error for p in samples]
+    assert np.abs(rho).max() < 1e-12
+    # Closed (the last sample 1 mm from the first), inside the facet less the clearance,
+    # and its rings one spacing apart (the gap to the nearest other ring, everywhere).
+    assert np.linalg.norm(samples[-1] - samples[0]) < 1.1e-3
+    assert np.all(np.abs(samples[:, :2] - 0.15).max(axis=1) <= 0.05 - 0.015 + 1e-12)
+    # (all but near the turn beyond the outermost ring, where the gap grows to 1.5 s).
+    gaps = _RingGaps(course, samples)
+    np.testing.assert_allclose(np.percentile(gaps, [5, 90]), 0.006, atol=2e-5)
+    assert gaps.max() < 1.5 * 0.006 + 1e-4
+    # The metrics' distance to a course: exact to its lines and arcs (a raster's pieces),
+    # to 1 mm chords through its points on the part when it has them (the spiral's: the sag
+    # of a chord over the innermost half circle, s / 2 = 3 mm: 42 um).
+    from polystab_drake.metrics import PathDistances
+
+    raster = painting.RasterCourse(box, top, 0.006, [1.0, 0.0, 0.0], 0.015)
+    assert PathDistances(raster.path, raster.path.Sample()).max() < 1e-12
+    assert PathDistances(course.path, piece.Sample()).max() < 1e-3**2 / (8 * 0.003)
+    # The whole loop painted, from two half circles before its end.
+    assert course.raster_length == course.path.length and course.straights == ()
+    with pytest.raises(painting.coverage.CourseError, match="too small for a spiral"):
+        painting.coverage.SpiralCourse(box, top, 0.02, [1.0, 0.0, 0.0], 0.015)
+
+
+def test_the_spiral_over_the_cap_leaves_the_coat_its_geometry_predicts():
+    # The cap of ur5_sphere_cap_paint, sprayed along its two courses by an ideal tool (on
+    # the course at the set speed, the nozzle along the sphere's normal): the raster's
+    # coat is even (CV 2.6 %), the spiral's is not (9.3 %, 90 % coverage): about each of
+    # its two centres a half circle of radius s / 2 is the only pass, and the point at its
+    # centre is within the footprint of all of it.
+    from polystab_drake.painting.run import CellSize
+
+    spray = ps.LoadScenario(filename="ur5_sphere_cap_paint").spray
+    model = painting.MakeSprayModel(spray)
+    grid = painting.MakePaintGrid(SPHERE, CellSize(spray))
+    coats = {}
+    for name, make in [
+        ("raster", painting.RasterCourse),
+        ("spiral", lambda *a: painting.coverage.SpiralCourse(*a[:4], 0.015)),
+    ]:
+        course = make(SPHERE, Cap(25.0), 0.0073, [1.0, 0.0, 0.0], 0.015)
+        coarse = course.path.Sample()
+        points = np.vstack(
+            [
+                np.linspace(a, b, 10, endpoint=False)
+                for a, b in zip(coarse[:-1], coarse[1:], strict=True)
+            ]
+        )
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        seconds = np.append(steps, steps[-1]) / 0.03
+        axes = CENTRE - points
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+        facets = np.array([SPHERE.nearest_facet(p)[0] for p in points])
+        thickness = painting.ComputeThickness(
+            grid, SPHERE, model, points, axes, facets, seconds, model.reference_distance
+        )
+        region = painting.RegionCells(SPHERE, grid, np.array(course.facets), course.spacing)
+        weights, coat = grid.areas[region], thickness[region]
+        mean = np.average(coat, weights=weights)
+        cv = math.sqrt(np.average((coat - mean) ** 2, weights=weights)) / mean
+        covered = weights[coat >= 0.9 * mean].sum() / weights.sum()
+        coats[name] = (mean, cv, covered)
+    expected = spray.flow / (0.03 * 0.0073)
+    assert coats["raster"][0] == pytest.approx(expected, rel=0.02)
+    assert coats["raster"][1] < 0.04 and coats["raster"][2] > 0.99
+    assert coats["spiral"][0] == pytest.approx(expected, rel=0.02)
+    assert 0.07 < coats["spiral"][1] < 0.12 and coats["spiral"][2] < 0.95

@@ -123,7 +123,45 @@ def _Painting(logs) -> list[Claim]:
                 _Verdict(coverage >= 0.99 and cv <= 0.10 and standoff < 5e-4),
             )
         )
+    cap = logs.get("ur5_sphere_cap_paint")
+    if cap is not None:
+        claims.append(_CapClaim(cap, logs.get("ur5_sphere_cap_spiral")))
     return claims
+
+
+def _CapClaim(cap, spiral) -> Claim:
+    """The cap of the sphere painted (docs/painting.md, "Curved regions"), beside the same
+    cap along the spiral when it ran."""
+    from polystab_drake.painting import CourseGate
+
+    sphere = (cap.resolved_scenario or cap.scenario).polytope
+    centre, radius = np.asarray(sphere.center, dtype=float), float(sphere.radius)
+    gate = CourseGate(cap.paint.course, cap.path_state) > 0
+    outward = cap.end_effector[gate] - centre
+    off = float(np.abs(np.linalg.norm(outward, axis=1) - radius).max())
+    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+    cosine = np.clip(-np.einsum("ij,ij->i", cap.tool_axis[gate], outward), -1.0, 1.0)
+    nozzle = float(np.degrees(np.arccos(cosine)).max())
+    coverage, cv = cap.coverage(0.9), cap.thickness_cv
+    measured = (
+        f"{coverage * 100:.1f} % at >= 90 % of {cap.paint.MeanThickness() * 1e6:.1f} um; CV "
+        f"{cv * 100:.1f} %; within {_Mm(off)} of the sphere and {nozzle:.3f} degrees of its "
+        "normal while painting"
+    )
+    if spiral is not None:
+        measured += (
+            f"; along the spiral: {spiral.coverage(0.9) * 100:.1f} %, CV "
+            f"{spiral.thickness_cv * 100:.1f} %"
+        )
+    return Claim(
+        "ur5_sphere_cap_paint",
+        "A course over a 25-degree cap of the 12000-facet sphere, the nozzle normal",
+        "(beyond the thesis: its first page's painting, on a curved part)",
+        ">= 99 % of the interior at >= 90 % of the mean; CV <= 10 %; on the surface within "
+        "0.5 mm and the nozzle within 1 degree of the normal while painting",
+        measured,
+        _Verdict(coverage >= 0.99 and cv <= 0.10 and off < 5e-4 and nozzle < 1.0),
+    )
 
 
 def _SteadyDistance(log) -> float:
@@ -179,7 +217,12 @@ def _Limits(logs) -> list[Claim]:
 TOOL_SCENARIOS = ("panda_cube_path_normal", "ur5_sphere_normal")
 PAYLOAD_SCENARIOS = ("panda_cube_top_payload", "panda_cube_top_payload_no_observer")
 LIMITS_SCENARIOS = ("panda_cube_damped_normal",)
-PAINTING_SCENARIOS = ("cube_top_paint", "panda_cube_sides_paint")
+PAINTING_SCENARIOS = (
+    "cube_top_paint",
+    "panda_cube_sides_paint",
+    "ur5_sphere_cap_paint",
+    "ur5_sphere_cap_spiral",
+)
 
 # Other arms (docs/arms.md): Panda and UR5 need the [arms] extra.
 ARM_SCENARIOS = (

@@ -286,6 +286,29 @@ class SurfaceChart:
             "pij,pj->pi", self.jacobians[slots], flat - self.points2[slots]
         )
 
+    def _Osculating(self, element, flat, at, slot, cumulative, indices):
+        """The arc's piece on a facet: the osculating circle, at the anchor `at` (the chart
+        point `flat`), of the arc's image under the facet's affine map (an ellipse), so
+        position, direction and curvature are exact there; it starts and ends where the
+        part's arc length from the anchor says."""
+        _, centre, radius, _, sweep = element
+        first, anchor, last = indices
+        turn = math.copysign(1.0, sweep)
+        offset = flat - np.asarray(centre)
+        tangent = turn * np.array([-offset[1], offset[0]]) / np.linalg.norm(offset)
+        J = self.jacobians[slot]
+        travel = J @ tangent
+        speed = float(np.linalg.norm(travel))
+        area = math.sqrt(max(float(np.linalg.det(J.T @ J)), 0.0))  # the facet's area scale
+        curvature_radius = radius * speed**3 / area
+        normal = self.polytope.normals[self.support[slot]]
+        left = np.cross(normal, travel / speed)  # the centre's side: left turning ccw
+        centre3 = at + turn * curvature_radius * left
+        back = float(cumulative[anchor] - cumulative[first]) / curvature_radius
+        start = centre3 + _Rotate(at - centre3, normal, -turn * back)
+        sweep3 = turn * float(cumulative[last] - cumulative[first]) / curvature_radius
+        return ("arc", centre3, curvature_radius, start, sweep3)
+
     def Lay(self, elements, margin: float):
         """Lays chart elements on the part: ("line", X0, X1) and ("arc", centre, radius,
         start angle, sweep) in (a, u), in travel order, one after another.
@@ -293,9 +316,9 @@ class SurfaceChart:
         Returns ([(facet, element, arc)], starts, samples, length):
         - on every support facet whose chart polygon grown by `margin` an element crosses,
           that part of it mapped by the facet's affine map (a line stays a line; an arc
-          becomes the arc about its mapped centre through the mapped point it has on the
-          facet itself), with the course's arc length on the part where it begins (exact
-          at that point on the facet);
+          becomes the osculating circle of its image, an ellipse, at a point it has on the
+          facet itself, the anchor), with the course's arc length on the part where it
+          begins (exact at the anchor);
         - each element's start: (arc length on the part (m), its first point, task frame);
         - the course's points on the part, every `SAMPLE_STEP`;
         - its length on the part (m).
@@ -341,24 +364,28 @@ class SurfaceChart:
                     mine = own[(own >= first) & (own <= last)]
                     # Exact at the anchor, a sample on the facet itself: beyond it, the
                     # facet's map extrapolated differs from its neighbours' by their stretch.
-                    anchor = int(mine[len(mine) // 2]) if len(mine) else (first + last) // 2
+                    if len(mine):
+                        anchor = int(mine[len(mine) // 2])
+                    else:  # passing beside the facet: anchored where it comes nearest
+                        gaps = np.linalg.norm(flat[first : last + 1] - self.points2[slot], axis=1)
+                        anchor = first + int(np.argmin(gaps))
                     start = self.Point(*flat[first], facet)
                     at = self.Point(*flat[anchor], facet)
                     if element[0] == "line":
                         piece = ("line", start, self.Point(*flat[last], facet))
                         along = float(np.linalg.norm(at - start))
                     else:
-                        _, centre, _, _, sweep = element
-                        centre3 = self.Point(*centre, facet)
-                        radius = float(np.linalg.norm(at - centre3))
-                        u, w = start - centre3, at - centre3
-                        turned = math.atan2(float(np.linalg.norm(np.cross(u, w))), float(u @ w))
-                        along = radius * turned
-                        fraction = (last - first) / (len(flat) - 1)
-                        piece = ("arc", centre3, radius, start, sweep * fraction)
+                        piece = self._Osculating(element, flat[anchor], at, slot, cumulative,
+                                                 (first, anchor, last))  # fmt: skip
+                        along = float(cumulative[anchor] - cumulative[first])
                     laid.append((facet, piece, float(cumulative[anchor]) - along))
             arc = float(cumulative[-1])
         return laid, starts, np.vstack(samples), arc
+
+
+def _Rotate(vector: np.ndarray, normal: np.ndarray, angle: float) -> np.ndarray:
+    """`vector` (normal to `normal`) turned by `angle` about `normal`."""
+    return math.cos(angle) * vector + math.sin(angle) * np.cross(normal, vector)
 
 
 def _Samples(element) -> tuple[np.ndarray, float]:

@@ -471,12 +471,7 @@ def _CourseInChart(polytope, chart: SurfaceChart, spacing: float, margin: float)
                          math.atan2(start[1], start[0]), sweep))  # fmt: skip
         end = _FlatEnd(flat[-1])
     laid, starts, samples, length = chart.Lay(flat, margin)
-    on = {}
-    for f, element, arc in laid:
-        on.setdefault(f, ([], []))
-        on[f][0].append(element)
-        on[f][1].append(arc)
-    pieces = [CoursePiece(f, on[f][0], polytope.normals[f], arcs=on[f][1]) for f in sorted(on)]
+    pieces = _Pieces(polytope, laid)
     ends = [starts[k][1] for k in range(len(elements))] + [samples[0]]
     passes = [(ends[k], ends[k + 1]) for k, e in enumerate(elements) if e[0] == "pass"]
     return Course(
@@ -492,6 +487,113 @@ def _CourseInChart(polytope, chart: SurfaceChart, spacing: float, margin: float)
         straights=_Straights([(a, None) for a, _ in starts], elements, length),
         strip=chart,
     )
+
+
+def SpiralCourse(polytope: Polytope, facet, spacing: float, direction, clearance: float) -> Course:
+    """A closed double spiral over `facet` or a region (docs/painting.md, "The spiral"):
+    half circles about two centres A and B one spacing apart along `direction` (either
+    side of the region's chart centroid), out counter-clockwise at radii s / 2, 3 s / 2,
+    ... (about A above the line, about B below it), a half circle of radius s / 2 beyond
+    the outermost, and back in clockwise between its own rings into its start: rings
+    `spacing` apart, the travel direction never jumping. On a curved region the outermost
+    ring comes within a spacing of the region's border (the course runs on the part around
+    it); on a region with no smooth neighbour, every point stays `clearance` inside its
+    border. The whole loop is painted (`raster_length` is its length); a run starts two
+    half circles before its end (`Course.start`), at rest, the gun opening as it begins.
+
+    Raises:
+        CourseError: the region is too small for the spiral, or it does not flatten into
+            one chart.
+    """
+    if not spacing > 0:
+        raise CourseError(f"the spacing must be > 0, got {spacing}")
+    facets = [int(facet)] if np.ndim(facet) == 0 else [int(f) for f in facet]
+    margin = 1.5 * spacing
+    reach = 2 * spacing + margin
+    s = float(spacing)
+    for _ in range(4):
+        try:
+            chart = SurfaceChart(polytope, facets, direction, reach=reach)
+        except ChartError as error:
+            raise CourseError(f"a spiral needs one chart of the region: {error}") from error
+        edges = np.array(chart.edges)
+        curved = len(chart.support) > len(chart.facets)
+        if curved:  # the outer ring on the far side of its centre within s of the border
+            outer = float(np.linalg.norm(edges[:, :2], axis=1).max())
+            count = max(1, int(math.ceil(outer / s - 1e-9)))
+        else:  # all of it, out to (count + 1) s from the centre, `clearance` inside
+            room = _DistanceToEdges(edges, np.zeros(2)) - clearance
+            count = int(math.floor(room / s - 1 + 1e-9))
+            if count < 1:
+                raise CourseError(
+                    f"{chart.name} is too small for a spiral at spacing {s:.4g} m (its "
+                    f"centre is {room + clearance:.4g} m from its border)"
+                )
+        try:
+            laid, starts, samples, length = chart.Lay(_SpiralElements(s, count), margin)
+        except LeavesChartError as error:
+            if not curved or len(chart.support) == polytope.num_facets:
+                raise CourseError(str(error)) from error
+            reach *= 1.5
+            leaves = error
+            continue
+        outer = (count + 1) * s
+        return Course(
+            path=SurfacePath(_Pieces(polytope, laid), length=length, samples=samples[::10]),
+            facet=int(chart.facets[0]),
+            spacing=s,
+            raster_length=float(length),
+            passes=np.zeros((0, 2, 3)),
+            frame=np.array([chart.origins[0], chart.direction, chart.across]),
+            extent=np.array([[-outer, outer], [-outer, outer]]),
+            facets=tuple(chart.facets),
+            start=starts[-2][1],
+            straights=(),
+            strip=chart,
+        )
+    raise CourseError(str(leaves)) from leaves
+
+
+def _SpiralElements(s: float, count: int) -> list[tuple]:
+    """The double spiral's half circles in the chart, ("arc", centre, radius, start angle,
+    sweep), about A = (-s / 2, 0) and B = (s / 2, 0): out counter-clockwise, about A above
+    the line and about B below it, at radii s / 2 + k s (k = 0 .. count - 1); a turn of
+    radius s / 2 beyond the last; back clockwise from its centre at one spacing more, about
+    the two centres in turn, s less each time, to s / 2 about B, into the first."""
+    A, B = np.array([-s / 2, 0.0]), np.array([s / 2, 0.0])
+    inner = s / 2
+    elements = []
+    for k in range(count):
+        up = k % 2 == 0
+        elements.append(("arc", A if up else B, inner + k * s, 0.0 if up else math.pi, math.pi))
+    last = inner + (count - 1) * s
+    if (count - 1) % 2 == 0:  # last about A, ending at A - (last, 0) heading -u
+        turn, start, first = A - (last + s / 2, 0.0), 0.0, A
+    else:  # last about B, ending at B + (last, 0) heading +u
+        turn, start, first = B + (last + s / 2, 0.0), math.pi, B
+    elements.append(("arc", turn, s / 2, start, -math.pi))
+    for k in range(count + 1):
+        centre = first if k % 2 == 0 else (B if first is A else A)
+        angle = math.pi if centre is A else 0.0  # above the line about A, below about B
+        elements.append(("arc", centre, last + s - k * s, angle, -math.pi))
+    return elements
+
+
+def _DistanceToEdges(edges: np.ndarray, point: np.ndarray) -> float:
+    """The distance (m) from a chart point to the nearest of the border's edges."""
+    p0, step = edges[:, :2], edges[:, 2:] - edges[:, :2]
+    t = np.clip(np.einsum("ij,ij->i", point - p0, step) / np.einsum("ij,ij->i", step, step), 0, 1)
+    return float(np.linalg.norm(p0 + t[:, None] * step - point, axis=1).min())
+
+
+def _Pieces(polytope, laid) -> list[CoursePiece]:
+    """One piece per facet, holding every element laid on it with its arc."""
+    on = {}
+    for f, element, arc in laid:
+        on.setdefault(f, ([], []))
+        on[f][0].append(element)
+        on[f][1].append(arc)
+    return [CoursePiece(f, on[f][0], polytope.normals[f], arcs=on[f][1]) for f in sorted(on)]
 
 
 def _FlatEnd(element) -> np.ndarray:

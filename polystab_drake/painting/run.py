@@ -10,7 +10,13 @@ import math
 import numpy as np
 
 from polystab_drake.painting import _kernels
-from polystab_drake.painting.coverage import Course, CourseError, CourseGate, RasterCourse
+from polystab_drake.painting.coverage import (
+    Course,
+    CourseError,
+    CourseGate,
+    RasterCourse,
+    SpiralCourse,
+)
 from polystab_drake.painting.deposition import (
     ComputeThickness,
     Deposit,
@@ -27,6 +33,7 @@ from polystab_drake.scenarios import (
     Gaussian,
     Scenario,
     ScenarioError,
+    Spiral,
     Spray,
 )
 
@@ -193,9 +200,16 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
         return _COURSES[key][1]
     facets = CoverageFacets(config, polytope)
     try:
-        course = RasterCourse(
-            polytope, facets, spacing, config.pattern.direction, config.clearance, standoff
-        )
+        if isinstance(config.pattern, Spiral):
+            if standoff > 0:
+                raise CourseError("a spiral at a standoff is not built yet (use !Raster)")
+            course = SpiralCourse(
+                polytope, facets, spacing, config.pattern.direction, config.clearance
+            )
+        else:
+            course = RasterCourse(
+                polytope, facets, spacing, config.pattern.direction, config.clearance, standoff
+            )
     except CourseError as error:
         raise ScenarioError(f"tangential: {error}") from error
     _COURSES[key] = (polytope, course)  # the polytope held: its id is not reused meanwhile

@@ -84,8 +84,13 @@ class Raster:
 
 @dc.dataclass
 class Spiral:
-    """A spiral from the region's border inwards (named in the schema; not built yet: a
-    scenario with it is a ScenarioError)."""
+    """A closed double spiral (docs/painting.md, "The spiral"): out from the region's centre
+    and back in between its own rings, `spacing` apart, half circles about two centres one
+    spacing apart along `direction`."""
+
+    direction: list[float] = dc.field(default_factory=lambda: [1.0, 0.0, 0.0])
+    """The line through the two centres (dimensionless, task frame; projected onto the
+    region, not along its normal)."""
 
 
 CoveragePattern = Union[Raster, Spiral]  # noqa: UP007 (yaml_load_typed reads typing.Union)
@@ -97,8 +102,9 @@ class Coverage:
     """Paint a region: a coverage course generated over it, followed by the nested
     path-following law at a constant speed (docs/painting.md, "The coverage course").
 
-    The region is one facet, or several side by side across the passes (docs/painting.md,
-    "Several facets"); the course keeps `clearance` from its border."""
+    The region is one facet, several side by side across the passes (docs/painting.md,
+    "Several facets"), or a curved region ("Curved regions"); on a flat region the course
+    keeps `clearance` from its border."""
 
     facets: FacetsConfig = dc.field(default_factory=lambda: [0])
     """The region: facet indices, or ``!AllFacetsFacing {direction, within_degrees}``."""
@@ -108,7 +114,7 @@ class Coverage:
     speed: float = 0.05
     """The speed along the course (m/s, > 0)."""
     pattern: CoveragePattern = dc.field(default_factory=Raster)
-    """The course's pattern: ``!Raster {direction}`` (``!Spiral {}`` is not built yet)."""
+    """The course's pattern: ``!Raster {direction}`` or ``!Spiral {direction}``."""
     clearance: float = 0.015
     """The course's distance from the facet's edges (m, > selection.epsilon: nearer, the
     selector may take a side facet)."""

@@ -54,12 +54,10 @@ def ValidateCoverage(check: Checker, config: Coverage) -> None:
     check.Positive("tangential.speed", config.speed)
     check.Gains("tangential", config, ("kp", "kd", "kd_speed"))
     check.Positive("tangential.clearance", config.clearance)
-    if isinstance(config.pattern, Raster):
+    if isinstance(config.pattern, Raster | Spiral):
         direction = check.Vector("tangential.pattern.direction", config.pattern.direction, 3)
         if not np.linalg.norm(direction) > 0:
             check.Fail("tangential.pattern.direction", "must be a non-zero direction")
-    elif isinstance(config.pattern, Spiral):
-        check.Fail("tangential.pattern", "!Spiral is not built yet: use !Raster")
     else:
         check.Fail("tangential.pattern", f"unknown pattern {type(config.pattern).__name__}")
 
