@@ -529,9 +529,6 @@ def test_standoff_errors_are_named(diagrams_dir):
     ]:
         with pytest.raises(scenarios.ScenarioError, match=key.replace(".", r"\.")):
             scenarios.ValidateScenario(dc.replace(scenario, **changes))
-    sphere = ps.LoadScenario(filename=diagrams_dir / "sphere_damped_1200.yaml")
-    with pytest.raises(scenarios.ScenarioError, match="standoff: is built for !Box"):
-        scenarios.ValidateScenario(dc.replace(sphere, standoff=0.01))
     spiral = dc.replace(scenario.tangential, pattern=scenarios.Spiral())
     with pytest.raises(scenarios.ScenarioError, match="a spiral at a standoff"):
         painting.MakeCoverageCourse(dc.replace(scenario, standoff=0.02, tangential=spiral), BOX)
@@ -558,3 +555,27 @@ def test_a_standoff_holds_the_tool_off_the_part(diagrams_dir):
     # 2 cm above the part's top, within 0.63 mm from 2 s on (the solved start itself is
     # 0.62 mm off: our arm near the top of its reach at z = 0.22).
     assert np.abs(distance - 0.02)[log.time > 2].max() < 1e-3
+
+
+def test_a_standoff_grows_any_part_facet_by_facet(diagrams_dir):
+    from polystab_drake.factory.parts import MakePolytope
+
+    # The 1200-facet sphere grown by 1 cm: the same facets in the same order, each b_i - d;
+    # each facet's centroid moved out by d is d from the part, to rounding (its closest
+    # point is the centroid: inside the facet's normal cone).
+    sphere = ps.LoadScenario(filename=diagrams_dir / "sphere_damped_1200.yaml")
+    grown_scenario = dc.replace(sphere, standoff=0.01)
+    scenarios.ValidateScenario(grown_scenario)
+    part, grown = MakePolytope(sphere), MakePolytope(grown_scenario)
+    assert grown.num_facets == part.num_facets == 1200
+    np.testing.assert_allclose(grown.normals, part.normals, atol=1e-12)
+    np.testing.assert_allclose(grown.offsets, part.offsets - 0.01, atol=1e-12)
+    moved = part.facet_centroids + 0.01 * part.normals
+    np.testing.assert_allclose(part.distance_to_surface(moved), 0.01, atol=1e-12)
+    np.testing.assert_allclose(grown.distance_to_surface(moved), 0.0, atol=1e-12)
+    # Damped motion on the grown sphere comes to rest on it (as on the part itself: 1e-8 m
+    # after 10 s), 1 cm off the part (to the grown part's ridges: d / sin(phi / 2) - d,
+    # phi ~ 175 degrees: 1e-5 m at most).
+    log = ps.simulate(grown_scenario)
+    assert abs(log.distance_to_surface()[-1]) < 1e-7
+    assert part.distance_to_surface(log.end_effector[-1]) == pytest.approx(0.01, abs=2e-5)

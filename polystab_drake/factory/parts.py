@@ -34,6 +34,25 @@ _POLYTOPE_CACHE: OrderedDict[bytes, Polytope] = OrderedDict()
 _POLYTOPE_CACHE_SIZE = 4
 
 
+def GrownPolytope(part: Polytope, distance: float) -> Polytope:
+    """`part` grown by `distance` (m): every facet's b_i - distance, the facets in the part's
+    order (docs/painting.md, "The standoff"). Every facet of a convex part stays one: the
+    grown part holds the facet moved out by `distance`, and no more along its normal.
+
+    Raises:
+        ScenarioError: a facet is lost all the same (numerically: a facet so small that its
+            grown vertices merge)."""
+    grown = Polytope.from_halfspaces(part.normals, part.offsets - distance)
+    if grown.num_facets == part.num_facets:
+        return grown  # from_halfspaces keeps the inequalities' order
+    kept = {tuple(np.round(n, 9)) for n in grown.normals}
+    lost = next(i for i, n in enumerate(part.normals) if tuple(np.round(n, 9)) not in kept)
+    raise ScenarioError(
+        f"standoff: facet {lost} of the part is lost when it is grown by {distance:g} m "
+        "(its vertices merge: a degenerate facet)"
+    )
+
+
 def MakePolytope(scenario: Scenario) -> Polytope:
     """The scenario's polytope (task-frame coordinates), cached per configuration: the part,
     grown by `standoff` when it is > 0 (the surface the tool point is held on).
@@ -73,6 +92,8 @@ def MakePolytope(scenario: Scenario) -> Polytope:
                 polytope = Polytope.from_vertices(polytope.vertices * config.scale)
         else:
             raise ScenarioError(f"polytope: unknown kind {type(config).__name__}")
+        if standoff > 0 and not isinstance(config, schema.Box):
+            polytope = GrownPolytope(polytope, standoff)
     except PolytopeError as error:
         raise ScenarioError(f"scenario {scenario.name!r}: polytope: {error}") from error
     _POLYTOPE_CACHE[key] = polytope

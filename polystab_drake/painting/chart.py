@@ -28,6 +28,8 @@ SMOOTH_DEGREES = 10.0  # a ridge turning by less is inside a curved sheet
 MAX_STRETCH = 0.05  # the chart's largest stretch over the region (5 %)
 SAMPLE_STEP = 1e-4  # m: the course sampled this finely in the chart to lay it
 BAND = 0.02  # the band's weight in the flattening, the region's 1: the region flattened best
+LOCATE_TOLERANCE = 1e-4  # m: nearer a facet's polygon a chart point is on it (polygons of more
+# than 3 vertices, fitted in the least squares, leave gaps of up to 2e-5 m between them)
 
 
 class ChartError(ValueError):
@@ -236,13 +238,21 @@ class SurfaceChart:
         self.edge_offsets = np.full((len(self.support), width), np.inf)
         self.radius2 = np.zeros(len(self.support))  # each chart polygon's reach from its centre
         for slots_, index, _, _ in self._groups:
-            corners = self.chart[index]  # (F, k, 2)
+            # The facet's own polygon through its own map (a triangle: its chart vertices;
+            # a polygon, whose vertices the flattening fits in the least squares: convex).
+            P = self.polytope.vertices[self.vertices[index]]
+            corners = self.points2[slots_][:, None] + np.einsum(
+                "fij,fkj->fki", self.inverses[slots_], P - self.points3[slots_][:, None]
+            )  # (F, k, 2)
             step = np.roll(corners, -1, axis=1) - corners
             outward = np.stack([step[..., 1], -step[..., 0]], axis=-1)
-            outward /= np.linalg.norm(outward, axis=-1, keepdims=True)
+            length = np.linalg.norm(outward, axis=-1, keepdims=True)
+            short = length[..., 0] < 1e-9  # an edge of a vertex split by growing: no edge
+            outward = np.where(short[..., None], 0.0, outward / np.maximum(length, 1e-300))
             k = index.shape[1]
             self.edge_normals[slots_, :k] = outward
-            self.edge_offsets[slots_, :k] = np.einsum("fki,fki->fk", outward, corners)
+            offsets = np.einsum("fki,fki->fk", outward, corners)
+            self.edge_offsets[slots_, :k] = np.where(short, np.inf, offsets)
             self.radius2[slots_] = np.linalg.norm(
                 corners - self.points2[slots_][:, None], axis=-1
             ).max(axis=1)
@@ -264,20 +274,17 @@ class SurfaceChart:
         """(P,) the support facet (its slot) whose chart polygon, grown by `grow`, holds
         each chart point; -1 where none does."""
         flat = np.atleast_2d(flat)
-        found = np.full(len(flat), -1)
         count = min(12, len(self.support))
         _, near = self._tree.query(flat, k=count)
         near = near.reshape(len(flat), count)
-        for column in range(count):
-            slot = near[:, column]
-            todo = found < 0
-            if not todo.any():
-                break
-            inside = (
-                np.einsum("pki,pi->pk", self.edge_normals[slot], flat)
-                <= self.edge_offsets[slot] + grow + 1e-12
-            ).all(axis=1)
-            found[todo & inside] = slot[todo & inside]
+        # The candidate the point is least outside of: a polygon's own map and its
+        # neighbours' agree on their edge to the flattening's fit (exactly for triangles).
+        outside = (
+            np.einsum("pcki,pi->pck", self.edge_normals[near], flat) - self.edge_offsets[near]
+        ).max(axis=2)  # (P, count)
+        best = np.argmin(outside, axis=1)
+        found = near[np.arange(len(flat)), best]
+        found[outside[np.arange(len(flat)), best] > grow + LOCATE_TOLERANCE] = -1
         return found
 
     def Map(self, flat: np.ndarray, slots: np.ndarray) -> np.ndarray:

@@ -65,13 +65,15 @@ def Standoff(scenario: Scenario) -> float:
 
 
 def Part(log) -> object:
-    """The painted part: the log's polytope, or with a standoff the box it was grown from
-    (the same facets in the same order: both `Polytope.box`)."""
+    """The painted part: the log's polytope, or with a standoff the part it was grown from
+    (the same facets in the same order: `factory.parts.GrownPolytope`)."""
     scenario = log.resolved_scenario or log.scenario
     if Standoff(scenario) > 0:
-        from polystab_drake.geometry import Polytope
+        import dataclasses as dc
 
-        return Polytope.box(scenario.polytope.lower, scenario.polytope.upper)
+        from polystab_drake.factory.parts import MakePolytope
+
+        return MakePolytope(dc.replace(scenario, standoff=0.0))
     return log.polytope
 
 

@@ -138,7 +138,7 @@ class Scenario:
     """Estimate the lumped disturbance of every linearized channel in joint space and
     subtract it from the torque (docs/observer.md); None: the laws as designed."""
     standoff: float = 0.0
-    """The tool point held this far off the part along its normal (m, >= 0; !Box parts today):
+    """The tool point held this far off the part along its normal (m, >= 0; any part):
     the controller stabilizes the part grown by it (every facet's b_i - standoff); 0: on the
     part, the thesis's (docs/painting.md)."""
     spray: Spray | None = None

@@ -28,9 +28,6 @@ from polystab_drake.scenarios.painting import (
     Spiral,
     Spray,
 )
-from polystab_drake.scenarios.parts import (
-    Box,
-)
 from polystab_drake.scenarios.scenario import Scenario
 
 
@@ -79,8 +76,6 @@ def ValidateCoverageNeeds(check: Checker, scenario: Scenario) -> None:
 
 def ValidateSpray(check: Checker, scenario: Scenario) -> None:
     standoff = check.Nonnegative("standoff", scenario.standoff)
-    if standoff > 0 and not isinstance(scenario.polytope, Box):
-        check.Fail("standoff", "is built for !Box parts today (the grown part is a box)")
     spray = scenario.spray
     if spray is None:
         return
