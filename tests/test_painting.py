@@ -427,6 +427,39 @@ def test_cube_top_paint_meets_its_targets(cube_top):
     assert np.abs(speed / scenario.tangential.speed - 1).max() < 0.02
 
 
+def test_the_hand_written_way_points_are_the_courses_and_miss_its_interior(cube_top):
+    """cube_top_paint_by_hand is the same scenario along a `!Polyline` of the course's pass
+    ends and return-leg corners, the gun open from the course run's raster start for as long
+    as it paints; the nested law's arg-min jumps between passes 6 mm apart at the hairpins, so
+    the paint misses the course's interior (docs/painting.md, "Measured: cube_top_paint")."""
+    import dataclasses as dc
+
+    by_hand = ps.LoadScenario(filename="cube_top_paint_by_hand")
+    scenario = cube_top.resolved_scenario
+    course = painting.MakeCoverageCourse(scenario, cube_top.polytope)
+    near, spacing = course.extent[0, 0], course.spacing
+    origin, d, n = course.frame
+    corners = [origin + (near - spacing) * d + course.extent[1, k] * n for k in (1, 0)]
+    expected = [point for straight in course.passes for point in straight] + corners
+    np.testing.assert_allclose(by_hand.tangential.path.way_points, expected, atol=1e-9)
+    gate = painting.CourseGate(course, cube_top.path_state) > 0
+    assert by_hand.spray.start_time == pytest.approx(cube_top.time[np.argmax(gate)], abs=1e-9)
+    assert by_hand.spray.end_time - by_hand.spray.start_time == pytest.approx(
+        course.raster_length / scenario.tangential.speed, rel=1e-12
+    )
+    given = ps.LoadScenario(filename="cube_top_paint")
+    same = dc.replace(by_hand, name=given.name, description=given.description)
+    assert dc.replace(same, tangential=given.tangential, spray=given.spray) == given
+    log = ps.simulate(by_hand)
+    hand = dc.replace(
+        painting.LogDeposit(log, region_facets=course.facets), region=cube_top.paint.region
+    )
+    assert hand.sprayed_volume == pytest.approx(cube_top.paint.sprayed_volume, rel=0.03)
+    assert hand.Coverage(0.9) < 0.05 < 0.99 <= cube_top.coverage(0.9)
+    # Cut across: 19 mm off the polyline (NaN while a side facet, off the path, is selected).
+    assert np.nanmax(np.abs(log.path_state[:, 0])) > 0.01
+
+
 def test_the_paint_is_drawn_on_the_part(cube_top):
     from pydrake.math import RigidTransform
 

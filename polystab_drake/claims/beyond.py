@@ -103,6 +103,9 @@ def _Painting(logs) -> list[Claim]:
             _Verdict(coverage >= 0.99 and cv <= 0.10),
         )
     ]
+    by_hand = logs.get("cube_top_paint_by_hand")
+    if by_hand is not None:
+        claims.append(_ByHandClaim(log, by_hand))
     sides = logs.get("panda_cube_sides_paint")
     if sides is not None:
         from polystab_drake.metrics import AwayFromSwitches
@@ -127,6 +130,37 @@ def _Painting(logs) -> list[Claim]:
     if cap is not None:
         claims.append(_CapClaim(cap, logs.get("ur5_sphere_cap_spiral")))
     return claims
+
+
+def _ByHandClaim(log, by_hand) -> Claim:
+    """The cube's top facet along the course beside the same region along hand-written
+    way-points (docs/painting.md, "Measured: cube_top_paint"), judged on the course's
+    interior."""
+    import dataclasses as dc
+
+    from polystab_drake.painting import CourseGate, LogDeposit
+
+    course = log.paint.course
+    gate = CourseGate(course, log.path_state) > 0
+    hand = dc.replace(LogDeposit(by_hand, region_facets=course.facets), region=log.paint.region)
+    flow = (by_hand.resolved_scenario or by_hand.scenario).spray.flow
+    coverage, hand_coverage = log.paint.Coverage(0.9), hand.Coverage(0.9)
+    hand_cv = hand.ThicknessCV()
+
+    def Cv(cv: float) -> str:
+        return f"{cv * 100:.1f} %" if np.isfinite(cv) else "- (no paint there)"
+
+    return Claim(
+        "cube_top_paint_by_hand",
+        "The same facet along hand-written way-points (the course's pass ends), side by side",
+        "(beyond the thesis: its conclusions' 'a considerable amount of data ... in the path "
+        "definition')",
+        "the course covers what the hand-written way-points do not",
+        f"course: {coverage * 100:.1f} %, CV {Cv(log.paint.ThicknessCV())}, "
+        f"{gate.sum() * float(np.median(np.diff(log.time))):.1f} s to paint; by hand: "
+        f"{hand_coverage * 100:.1f} %, CV {Cv(hand_cv)}, {hand.sprayed_volume / flow:.1f} s",
+        _Verdict(coverage >= 0.99 and hand_coverage < coverage),
+    )
 
 
 def _CapClaim(cap, spiral) -> Claim:
@@ -219,6 +253,7 @@ PAYLOAD_SCENARIOS = ("panda_cube_top_payload", "panda_cube_top_payload_no_observ
 LIMITS_SCENARIOS = ("panda_cube_damped_normal",)
 PAINTING_SCENARIOS = (
     "cube_top_paint",
+    "cube_top_paint_by_hand",
     "panda_cube_sides_paint",
     "ur5_sphere_cap_paint",
     "ur5_sphere_cap_spiral",

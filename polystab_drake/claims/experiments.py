@@ -160,9 +160,9 @@ EXPERIMENTS = (
         "painting", "Painting along a coverage course (ours)", "ch. 1",
         "(beyond the thesis)",
         "a boustrophedon at the spray footprint's spacing over the cube's top facet (our "
-        "arm), round three of its sides at a 5 cm standoff (a Panda) and over a cap of the "
-        "12000-facet sphere (a UR5; and a double spiral there), and the paint computed from "
-        "the log",
+        "arm; beside it the same facet along hand-written way-points), round three of its "
+        "sides at a 5 cm standoff (a Panda) and over a cap of the 12000-facet sphere (a UR5; "
+        "and a double spiral there), and the paint computed from the log",
         PAINTING_SCENARIOS, _Painting,
     ),
     Experiment(
