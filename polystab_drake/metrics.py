@@ -73,6 +73,15 @@ def SwitchIndices(log) -> np.ndarray:
     return np.flatnonzero(np.diff(log.facet) != 0) + 1
 
 
+def SwitchesPerRidge(log) -> dict[tuple[int, int], int]:
+    """{(i, j): the number of switches between facets i < j, either way}."""
+    pairs: dict[tuple[int, int], int] = {}
+    for _, a, b in log.switches:
+        key = (min(int(a), int(b)), max(int(a), int(b)))
+        pairs[key] = pairs.get(key, 0) + 1
+    return pairs
+
+
 def AwayFromSwitches(log, window: float = 0.5, start: float = 0.0) -> np.ndarray:
     """(K,) mask: t >= start and not within `window` seconds after a switch."""
     mask = log.time >= start

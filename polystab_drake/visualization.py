@@ -23,7 +23,7 @@ from pydrake.geometry import Cylinder, Meshcat, MeshcatParams, MeshcatVisualizer
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from polystab_drake.geometry import Polytope, PolytopeError
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, UnpackFacet
 from polystab_drake.systems.task_kinematics import TaskKinematicsCalculator
 
@@ -120,6 +120,43 @@ def _ToWorld(X_WT: RigidTransform, points_T: np.ndarray) -> np.ndarray:
     return (X_WT.multiply(np.asarray(points_T, dtype=float).T)).T
 
 
+def _MeshFacetTriangles(part: MeshPart, facet: int) -> np.ndarray:
+    """(t, 3, 3) the corners of a `MeshPart` facet's triangles (counter-clockwise from the
+    front)."""
+    return part.vertices[part.triangles[part.TrianglesOf(facet)]]
+
+
+def _DrawMeshPart(meshcat: Meshcat, part: MeshPart) -> None:
+    """A non-convex part: its triangles, and its ridges (the triangle edges between two
+    facets)."""
+    meshcat.SetTriangleMesh(
+        f"{TASK}/polytope/faces",
+        np.asfortranarray(part.vertices.T),
+        np.asfortranarray(part.triangles.T.astype(np.int32)),
+        POLYTOPE_RGBA,
+    )
+    triangles = part.triangles
+    edges = np.stack([triangles, np.roll(triangles, -1, axis=1)], axis=2).reshape(-1, 2)
+    facets = np.repeat(part.triangle_facet, 3)
+    key = np.sort(edges, axis=1)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    # An edge is on a ridge when the facets of its triangles differ (or it is a border).
+    low = np.full(len(first), np.iinfo(np.int64).max)
+    high = np.full(len(first), -1)
+    np.minimum.at(low, inverse, facets)
+    np.maximum.at(high, inverse, facets)
+    count = np.bincount(inverse, minlength=len(first))
+    ridge = key[first][(low != high) | (count == 1)]
+    meshcat.SetLineSegments(
+        f"{TASK}/polytope/ridges",
+        np.asfortranarray(part.vertices[ridge[:, 0]].T),
+        np.asfortranarray(part.vertices[ridge[:, 1]].T),
+        1.0,
+        EDGE_RGBA,
+    )
+
+
 def DisplayPatches(polytope: Polytope, work_T: np.ndarray | None = None) -> dict[int, np.ndarray]:
     """{facet: (k, 3) polygon (task frame, counter-clockwise from outside)} to draw.
 
@@ -128,6 +165,10 @@ def DisplayPatches(polytope: Polytope, work_T: np.ndarray | None = None) -> dict
     clipped to the work's bounding box grown by `WORK_MARGIN`, and facets outside it are
     left out, so a plane is a finite patch around the arm.
     """
+    if isinstance(polytope, MeshPart):  # a non-convex part, drawn whole: its triangles
+        return {
+            i: _MeshFacetTriangles(polytope, i).reshape(-1, 3) for i in range(polytope.num_facets)
+        }
     whole = {i: polytope.vertices[polytope.facet_vertices(i)] for i in range(polytope.num_facets)}
     if work_T is None or len(work_T) == 0:
         return whole
@@ -206,6 +247,10 @@ def DrawPolytope(
     """The polytope, translucent, with its edges, in the task frame; `patches` (from
     `DisplayPatches`, default every facet whole) are the polygons drawn. Returns them."""
     patches = DisplayPatches(polytope) if patches is None else patches
+    if isinstance(polytope, MeshPart):
+        meshcat.SetTransform(TASK, X_WT)
+        _DrawMeshPart(meshcat, polytope)
+        return patches
     clipped = len(patches) < polytope.num_facets or any(
         len(loop) != len(polytope.facet_vertices(i)) for i, loop in patches.items()
     )
@@ -287,7 +332,12 @@ class FacetHighlighter(LeafSystem):
         self._drawn = -1
         if self._per_facet:
             for i, loop in self._patches.items():
-                vertices, triangles, _, _ = _PolygonMesh([loop], lift=1e-4)
+                if isinstance(polytope, MeshPart):  # its triangles, lifted off the facet
+                    corners = _MeshFacetTriangles(polytope, i) + 1e-4 * polytope.normals[i]
+                    vertices = corners.reshape(-1, 3)
+                    triangles = np.arange(len(vertices), dtype=np.int32).reshape(-1, 3)
+                else:
+                    vertices, triangles, _, _ = _PolygonMesh([loop], lift=1e-4)
                 meshcat.SetTriangleMesh(
                     self._Path(i),
                     np.asfortranarray(vertices.T),

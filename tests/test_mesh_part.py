@@ -134,15 +134,29 @@ def test_polytope_from_mesh_never_takes_a_silent_hull(diagrams_dir):
 
 
 def test_scenario_mesh_file_takes_the_mesh_as_it_is(diagrams_dir):
+    from polystab_drake.factory.parts import MakePolytope
+
     base = "polytope: !MeshFile {filename: %s%s}\nselection: {fixed_facet: 0}"
     bracket = diagrams_dir / "meshes/l_bracket.obj"
-    with pytest.raises(ps.ScenarioError, match=r"polytope.filename: .*not convex"):
-        ps.LoadScenario(data=base % (bracket, ""))
+    part = MakePolytope(ps.LoadScenario(data=base % (bracket, "")))
+    assert isinstance(part, MeshPart) and part.num_facets == 8  # as it is, never its hull
     with pytest.raises(ps.ScenarioError, match="convex_hull"):
         ps.LoadScenario(data=base % (bracket, ", convex_hull: 3"))
     scenario = ps.LoadScenario(data=base % (bracket, ", convex_hull: true"))
     assert scenario.polytope.convex_hull is True
-    assert dc.fields(type(scenario.polytope))[-1].default is False
+    assert MakePolytope(scenario).num_facets == 7  # the hull, asked for
+    defaults = {field.name: field.default for field in dc.fields(type(scenario.polytope))}
+    assert defaults["convex_hull"] is False and defaults["solid"] is True
+    bowl = diagrams_dir / "meshes/bowl.obj"
+    with pytest.raises(ps.ScenarioError, match=r"polytope.filename: .*has holes.*solid: false"):
+        ps.LoadScenario(data=base % (bowl, ""))
+    assert not MakePolytope(ps.LoadScenario(data=base % (bowl, ", solid: false"))).is_solid
+    with pytest.raises(ps.ScenarioError, match="polytope.solid: an open surface has no convex"):
+        ps.LoadScenario(data=base % (bowl, ", solid: false, convex_hull: true"))
+    with pytest.raises(ps.ScenarioError, match="bool.*solid"):
+        ps.LoadScenario(data=base % (bowl, ", solid: 2"))
+    with pytest.raises(ps.ScenarioError, match="package 'no-such-package' is not installed"):
+        ps.LoadScenario(data=base % ("package://no-such-package/part.stl", ""))
 
 
 # ------------------------------------------------------------- queries against brute force

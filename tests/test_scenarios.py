@@ -274,7 +274,7 @@ SCENARIO_NAME_ERRORS = [
     (dict(filename="cube_path_lqr", scenario_name="cube_path"), "names the scenario"),
     (dict(filename="cube_path", scenario_name="cube_path_base"), "is a template"),
     (dict(filename="cube_path", scenario_name="cube_path_pid"), "no scenario 'cube_path_pid'"),
-    (dict(filename="cube_path_pid"), "nor is it a shipped scenario: circle_friction_integral"),
+    (dict(filename="cube_path_pid"), "nor is it a shipped scenario: bowl_damped, circle_fr"),
 ]
 
 

@@ -1,6 +1,7 @@
 """Write the simple non-convex parts of diagrams/meshes/ (OBJ, metres): an L-bracket, a
-U-channel and a stepped part (polygon profiles in the x-z plane extruded along y), and a bowl
-(an open faceted spherical cap whose front side, its triangle normals, faces its inside).
+U-channel and a stepped part (polygon profiles in the x-z plane extruded along y), a bowl
+(an open faceted spherical cap whose front side, its triangle normals, faces its inside) and
+a tray (a block with a square pocket).
 
     python tools/make_meshes.py            # rewrites diagrams/meshes/*.obj
 """
@@ -93,6 +94,25 @@ def bowl(radius: float = 0.15, rings: int = 4, sectors: int = 12) -> tuple[np.nd
     return np.array(vertices), faces
 
 
+def tray(size: float = 0.1, height: float = 0.04, wall: float = 0.02, depth: float = 0.03):
+    """A block ``size`` x ``size`` x ``height`` with a square pocket ``depth`` deep whose
+    walls are ``wall`` thick: the pocket's four inner corners are concave 90-degree ridges."""
+    outer = np.array([(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)])  # ccw from above
+    inner = wall + (size - 2 * wall) * outer / size
+    floor = height - depth
+    layers = [(outer, 0.0), (outer, height), (inner, height), (inner, floor)]
+    vertices = np.vstack([np.column_stack([xy, np.full(4, z)]) for xy, z in layers])
+    bottom, top, rim, pocket = 0, 4, 8, 12  # the first vertex of each layer
+    faces = [(bottom, bottom + 2, bottom + 1), (bottom, bottom + 3, bottom + 2)]
+    faces += [(pocket, pocket + 1, pocket + 2), (pocket, pocket + 2, pocket + 3)]
+    for k in range(4):
+        m = (k + 1) % 4
+        faces += [(bottom + k, bottom + m, top + m), (bottom + k, top + m, top + k)]  # sides
+        faces += [(top + k, top + m, rim + m), (top + k, rim + m, rim + k)]  # the rim
+        faces += [(pocket + k, rim + k, rim + m), (pocket + k, rim + m, pocket + m)]  # walls
+    return vertices, faces
+
+
 def write_obj(path: Path, vertices: np.ndarray, faces: list, comment: str) -> None:
     lines = [f"# {comment}", "# written by tools/make_meshes.py (metres)"]
     lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in vertices]
@@ -107,6 +127,8 @@ def main() -> None:
         write_obj(OUT / f"{name}.obj", vertices, faces, f"{name}: profile {profile} along y")
     vertices, faces = bowl()
     write_obj(OUT / "bowl.obj", vertices, faces, "bowl: open spherical cap, normals inward")
+    vertices, faces = tray()
+    write_obj(OUT / "tray.obj", vertices, faces, "tray: a block with a square pocket")
 
 
 if __name__ == "__main__":

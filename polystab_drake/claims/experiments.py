@@ -18,6 +18,7 @@ from .beyond import (
     _ToolNormal,
 )
 from .common import NOT_RUN, Claim, Experiment
+from .nonconvex import NONCONVEX_SCENARIOS, _Nonconvex
 from .thesis import (
     _CircleFriction,
     _CubeDamped,
@@ -164,6 +165,14 @@ EXPERIMENTS = (
         "sides at a 5 cm standoff (a Panda) and over a cap of the 12000-facet sphere (a UR5; "
         "and a double spiral there), and the paint computed from the log",
         PAINTING_SCENARIOS, _Painting,
+    ),
+    Experiment(
+        "nonconvex", "Non-convex parts (ours)", "ch. 6", "(beyond the thesis)",
+        "CAD meshes taken as they are: path following round a tray's pocket through four "
+        "concave corners (against the cube's convex ones), damped motion into an L-bracket's "
+        "inner corner (with the thesis's gains and poles at -10), a U-channel and a step "
+        "with pushes, the inside of a bowl (an open surface)",
+        NONCONVEX_SCENARIOS, _Nonconvex,
     ),
     Experiment(
         "payload", "An unknown tool and the disturbance observer (ours)", "ch. 6",

@@ -17,7 +17,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import SimulatorConfig
 
 from polystab_drake import scenarios as schema
-from polystab_drake.geometry import Polytope, PolytopeError
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
+from polystab_drake.geometry.mesh_io import read_mesh_vertices
 from polystab_drake.paths import CirclePath, PathError, PolylinePath, SurfacePath
 from polystab_drake.scenarios import Scenario, ScenarioError
 from polystab_drake.systems.friction import LuGreParameters
@@ -68,7 +69,10 @@ def MakePolytope(scenario: Scenario) -> Polytope:
     key = pickle.dumps((config, str(mesh_path)) + ((standoff,) if standoff > 0 else ()))
     if key in _POLYTOPE_CACHE:
         _POLYTOPE_CACHE.move_to_end(key)
-        return _POLYTOPE_CACHE[key]
+        polytope = _POLYTOPE_CACHE[key]
+        if isinstance(polytope, MeshPart):
+            _CheckNonconvexScenario(scenario)
+        return polytope
     try:
         if isinstance(config, schema.Box) and standoff > 0:
             # The part grown by the standoff: every facet's b_i - standoff (docs/painting.md).
@@ -87,11 +91,11 @@ def MakePolytope(scenario: Scenario) -> Polytope:
                 np.asarray(config.normals, dtype=float), np.asarray(config.offsets, dtype=float)
             )
         elif isinstance(config, schema.MeshFile):
-            polytope = Polytope.from_mesh(mesh_path, convex_hull=config.convex_hull)
-            if config.scale != 1.0:
-                polytope = Polytope.from_vertices(polytope.vertices * config.scale)
+            polytope = MeshFilePart(mesh_path, config)
         else:
             raise ScenarioError(f"polytope: unknown kind {type(config).__name__}")
+        if isinstance(polytope, MeshPart):
+            _CheckNonconvexScenario(scenario)
         if standoff > 0 and not isinstance(config, schema.Box):
             polytope = GrownPolytope(polytope, standoff)
     except PolytopeError as error:
@@ -99,6 +103,44 @@ def MakePolytope(scenario: Scenario) -> Polytope:
     _POLYTOPE_CACHE[key] = polytope
     while len(_POLYTOPE_CACHE) > _POLYTOPE_CACHE_SIZE:
         _POLYTOPE_CACHE.popitem(last=False)
+    return polytope
+
+
+def _CheckNonconvexScenario(scenario: Scenario) -> None:
+    """What is not built yet on a non-convex part (docs/nonconvex.md, "Not built yet").
+
+    Raises:
+        ScenarioError: a standoff, a coverage course or a spray on it."""
+    for key, used in (
+        ("standoff", scenario.standoff > 0),
+        ("tangential", isinstance(scenario.tangential, schema.Coverage)),
+        ("spray", scenario.spray is not None),
+    ):
+        if used:
+            what = {"standoff": "a standoff", "tangential": "a coverage course"}.get(key, "paint")
+            raise ScenarioError(
+                f"scenario {scenario.name!r}: {key}: {what} on a non-convex part is not built "
+                "yet (docs/nonconvex.md)"
+            )
+
+
+MESH_MERGE_TOLERANCE = 1e-6  # `Polytope.from_mesh`'s and `MeshPart.FromFile`'s default
+
+
+def MeshFilePart(path, config: schema.MeshFile) -> Polytope | MeshPart:
+    """The part of a `!MeshFile`: the `Polytope` of a convex mesh (the facets its hull has,
+    as before non-convex parts ran), the `MeshPart` of any other, its hull with
+    ``convex_hull: true`` (docs/nonconvex.md)."""
+    if config.convex_hull:
+        polytope = Polytope.from_mesh(path, convex_hull=True)
+    else:
+        part = MeshPart.FromFile(path, solid=config.solid, scale=config.scale)
+        if not part.is_convex:
+            return part
+        # The hull of the vertices, as `Polytope.from_mesh` takes it once the mesh is checked.
+        polytope = Polytope.from_vertices(read_mesh_vertices(path), MESH_MERGE_TOLERANCE)
+    if config.scale != 1.0:
+        polytope = Polytope.from_vertices(polytope.vertices * config.scale)
     return polytope
 
 

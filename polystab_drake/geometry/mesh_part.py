@@ -387,6 +387,13 @@ class MeshPart:
             self._ridge_convex[graph.ridge_index(self._ridge_facets, self.num_facets, i, j)]
         )
 
+    def ridge_midpoint(self, i: int, j: int) -> np.ndarray:
+        """The midpoint of the ridge between facets i and j (PolytopeError: not adjacent),
+        as `Polytope.ridge_midpoint`."""
+        return self._ridge_midpoints[
+            graph.ridge_index(self._ridge_facets, self.num_facets, int(i), int(j))
+        ].copy()
+
     def route(self, from_facet: int, to_facet: int) -> list[int]:
         """A shortest facet sequence (centroid -> ridge midpoint -> centroid lengths), as
         `Polytope.route`."""

@@ -52,9 +52,12 @@ class Halfspaces:
 
 @dc.dataclass
 class MeshFile:
-    """A CAD part from an OBJ or STL file, taken as it is: a closed, convex triangle mesh
-    (checked: manifold, consistently oriented, no holes or degenerate triangles). A
-    non-convex or open mesh is an error naming why, never silently its hull."""
+    """A CAD part from an OBJ or STL file, taken as it is (docs/nonconvex.md): a closed
+    triangle mesh is a solid, an open one (``solid: false``) a surface worked from its front
+    side (the side its triangles' normals face); checked: manifold, consistently oriented, no
+    degenerate triangles, no holes in a solid. A convex solid is the same polytope as its
+    hull; any other part is held as it is (concave ridges included), never silently as its
+    hull."""
 
     filename: str = ""
     """The mesh file: an absolute path, or relative to the scenario file's folder."""
@@ -63,6 +66,9 @@ class MeshFile:
     millimetres."""
     convex_hull: bool = False
     """Hold the convex hull of the file's vertices instead (faces ignored, unchecked)."""
+    solid: bool = True
+    """True: the mesh bounds a solid (closed); False: an open surface, its front side the
+    side its triangles' normals face (a panel, a bowl worked from inside)."""
 
 
 PolytopeConfig = Union[Box, Sphere, Vertices, Halfspaces, MeshFile]  # noqa: UP007 (yaml_load_typed reads typing.Union variants)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from polystab_drake.geometry import Polytope, PolytopeError
+from polystab_drake.geometry import MeshPart, Polytope, PolytopeError
 from polystab_drake.geometry.polytope import METHODS as DISTANCE_METHODS
 from polystab_drake.parameters import RIDGE_SCORES, LuGreParameters
 from polystab_drake.paths import LEVEL_SETS
@@ -168,15 +168,27 @@ def _ValidatePolytope(check: Checker, scenario: Scenario) -> None:
         _Constructible(check, "polytope", lambda: Polytope.from_halfspaces(normals, offsets))
     elif isinstance(config, MeshFile):
         check.Positive("polytope.scale", config.scale)
-        path = MeshPath(scenario)
+        try:
+            path = MeshPath(scenario)
+        except ScenarioError as error:
+            check.Fail("polytope.filename", str(error).removeprefix("polytope.filename: "))
         check.Bool("polytope.convex_hull", config.convex_hull)
+        check.Bool("polytope.solid", config.solid)
+        if config.convex_hull and not config.solid:
+            check.Fail("polytope.solid", "an open surface has no convex hull to hold")
         if not path.is_file():
             check.Fail("polytope.filename", f"mesh file {path} does not exist")
         elif isinstance(config.convex_hull, bool):
+            # Any valid mesh: a convex one is a `Polytope`, another a `MeshPart` (the mesh
+            # as it is, docs/nonconvex.md); the hull of its vertices on request.
             _Constructible(
                 check,
                 "polytope.filename",
-                lambda: Polytope.from_mesh(path, convex_hull=config.convex_hull),
+                lambda: (
+                    Polytope.from_mesh(path, convex_hull=True)
+                    if config.convex_hull
+                    else MeshPart.FromFile(path, solid=config.solid)
+                ),
             )
     else:
         check.Fail("polytope", f"unknown polytope kind {type(config).__name__}")
@@ -190,8 +202,27 @@ def _Constructible(check: Checker, key: str, build) -> None:
 
 
 def MeshPath(scenario: Scenario) -> Path:
-    """The `MeshFile` polytope's path: absolute, or relative to the scenario's folder."""
-    path = Path(scenario.polytope.filename)
+    """The `MeshFile` polytope's path: absolute, relative to the scenario's folder, or a
+    ``package://`` URI (``package://example-robot-data/...``, ``package://polystab_drake/``)
+    resolved as a model file's.
+
+    Raises:
+        ScenarioError: a package URI whose package is not installed or whose file does not
+            exist."""
+    filename = scenario.polytope.filename
+    if filename.startswith("package://"):
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import MultibodyPlant
+
+        from polystab_drake.arm_model import ArmModelError, ConfigurePackages, ResolveModelFile
+
+        parser = Parser(MultibodyPlant(0.0))
+        ConfigurePackages(parser)
+        try:
+            return ResolveModelFile(filename, scenario.source_directory, parser)
+        except ArmModelError as error:
+            raise ScenarioError(f"polytope.filename: {error}") from error
+    path = Path(filename)
     if not path.is_absolute():
         path = Path(scenario.source_directory or ".") / path
     return path

@@ -107,6 +107,34 @@ NEVER = -1e9
 SETTLE_TOLERANCE = 1e-5
 
 
+class _ConcaveSides:
+    """Which facets rise in front of which on a non-convex part (`MeshPart`): a neighbour
+    across a concave ridge does (`MeshPart.ridge_convex`), one across a convex ridge falls
+    away; a facet that shares no ridge with c rises when its centroid is in front of c's
+    plane. Looked up and memoized: the part is fixed."""
+
+    def __init__(self, part):
+        self._part = part
+        self._ridges = {
+            (int(i), int(j)): not bool(convex)
+            for (i, j), convex in zip(part.ridge_facets, part.ridge_convex, strict=True)
+        }
+        self._memo: dict[tuple[int, int], bool] = {}
+
+    def Rising(self, c: int, k: int) -> bool:
+        """Whether facet k rises in front of facet c."""
+        key = (int(c), int(k))
+        rising = self._memo.get(key)
+        if rising is None:
+            rising = self._ridges.get((min(key), max(key)))
+            if rising is None:
+                part = self._part
+                height = part.normals[c] @ part.facet_centroids[k] + part.offsets[c]
+                rising = bool(height > SETTLE_TOLERANCE)
+            self._memo[key] = rising
+        return rising
+
+
 class RidgeChoice(NamedTuple):
     """The outcome of Algorithm 3.2.3 on the facets J."""
 
@@ -230,16 +258,15 @@ class FacetSelector(LeafSystem):
         tables = (self._normals, self._offsets, self._tangent_bases)
         self._rule = (self.hysteresis, self.hysteresis_speed, printed, *tables)
         self._signals = PackPolytopeFacets(polytope)
-        # The facet index, built now (diagram construction), not in the simulator's
-        # initialization event, which the run's wall time includes; a first query and a first
-        # near choice load the compiled kernels (10-20 ms each, with the argument types of a
-        # run: numba specializes on layout and writability).
-        self._index = polytope.locator
-        self._index_data = self._index.compiled_data
-        centroid = np.array(polytope.facet_centroids[0])
-        self._NearChoice(centroid, np.zeros(3), 0)
-        self._RidgeChoice(centroid, np.zeros(3), np.zeros(1, dtype=np.int64), 0)
-        polytope.nearest_facet(centroid)
+        # A non-convex part (`MeshPart`) is answered by its triangle tree, with the concave
+        # ridges' rule (`_MeshSelectFacet`); a convex one by its facet index.
+        self._mesh = None if hasattr(polytope, "locator") else _ConcaveSides(polytope)
+        self._into_tolerance = self.hysteresis / 10  # into a rising facet (docs/nonconvex.md)
+        if self._mesh is None:
+            self._BuildIndex(polytope)
+        else:
+            self._index = None
+            self._MeshSelectFacet(np.array(polytope.facet_centroids[0]), np.zeros(3), 0)
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
         initial = np.array([0.0, NEVER, 0.0])
@@ -256,6 +283,18 @@ class FacetSelector(LeafSystem):
             lambda context, output: output.SetAtIndex(0, self.GetSwitchCount(context)),
             prerequisites_of_calc={self.xd_ticket()},
         )
+
+    def _BuildIndex(self, polytope) -> None:
+        """The facet index, built now (diagram construction), not in the simulator's
+        initialization event, which the run's wall time includes; a first query and a first
+        near choice load the compiled kernels (10-20 ms each, with the argument types of a
+        run: numba specializes on layout and writability)."""
+        self._index = polytope.locator
+        self._index_data = self._index.compiled_data
+        centroid = np.array(polytope.facet_centroids[0])
+        self._NearChoice(centroid, np.zeros(3), 0)
+        self._RidgeChoice(centroid, np.zeros(3), np.zeros(1, dtype=np.int64), 0)
+        polytope.nearest_facet(centroid)
 
     # -- events ------------------------------------------------------------------------------
     def _Initialize(self, context, state):
@@ -282,12 +321,41 @@ class FacetSelector(LeafSystem):
     def _SettleOnSurface(self, y, current: int) -> int:
         """The facet holding the closest point of P if y is off P and `current` does not
         hold it, else `current` (see "Settling on the surface" in the module docstring)."""
+        if self._mesh is not None:
+            return self._MeshSettle(y, current)
         nearest, signed, closest = self._polytope.nearest_facet(y, current)
         if nearest == current or signed <= SETTLE_TOLERANCE:
             return current
         if self._normals[current] @ closest + self._offsets[current] >= -SETTLE_TOLERANCE:
             return current
         return int(nearest)
+
+    def _MeshSettle(self, y, current: int) -> int:
+        """`_SettleOnSurface` on a non-convex part: into the material by more than
+        `SETTLE_TOLERANCE`, the facet rising in front of `current` that y is deepest
+        behind; off the part by more than that, the facet holding the closest point whose
+        plane y is farthest outside, when that is farther than the current facet's (a point
+        at rest just past a convex ridge, held on the extension of its facet's plane: the
+        other facet's plane brings it onto the ridge; with no tangential target beyond the
+        ridge nothing pulls it back, so it does not chatter), else `current`."""
+        _, signed, _ = self._polytope.nearest_facet(y)
+        if signed < -SETTLE_TOLERANCE:  # into the material: the rising facet passed into
+            near = self._polytope.facets_within(y, self.epsilon)
+            rising = [k for k in near if k != current and self._mesh.Rising(current, k)]
+            if rising:
+                heights = self._normals[rising] @ y + self._offsets[rising]
+                if heights.min() < -SETTLE_TOLERANCE:
+                    return int(rising[int(np.argmin(heights))])
+            return current
+        if signed <= SETTLE_TOLERANCE:
+            return current
+        holding = self._polytope.facets_within(y, signed + SETTLE_TOLERANCE)
+        heights = self._normals[holding] @ y + self._offsets[holding]
+        best = int(np.argmax(heights))
+        current_height = self._normals[current] @ y + self._offsets[current]
+        if heights[best] - current_height <= SETTLE_TOLERANCE:
+            return current
+        return int(holding[best])
 
     def _ReadEndEffector(self, context):
         x = self._end_effector_state_port.Eval(context)
@@ -303,6 +371,8 @@ class FacetSelector(LeafSystem):
         around `current` (None: no current facet, no hysteresis)."""
         y = np.ascontiguousarray(y, dtype=float)
         ydot = np.ascontiguousarray(ydot, dtype=float)
+        if self._mesh is not None:
+            return self._MeshSelectFacet(y, ydot, current)
         if current is not None:
             # The common case, near the surface around the current facet, compiled (the same
             # rule as below, which decides every other case).
@@ -328,6 +398,35 @@ class FacetSelector(LeafSystem):
         if len(near) == 0:
             # Near a facet's plane but not its polygon: use the closest point after all.
             return self._ClosestFacet(y, current)
+        return self._RidgeChoice(y, ydot, near, current)
+
+    def _MeshSelectFacet(self, y, ydot, current: int | None) -> int:
+        """`SelectFacet` on a non-convex part (docs/nonconvex.md, "Switching across a
+        concave ridge"): J from the part's triangle tree; far (J empty), or with no current
+        facet in J, the facet holding the closest point; near, first the facets of J that
+        rise in front of the current facet c (`_ConcaveSides`) and that y approaches
+        (a_k ydot < -v_h) or has passed into (a_k y + b_k < -h / 10: into the material,
+        which a tenth of the hysteresis excuses; at rest `_MeshSettle` allows only
+        `SETTLE_TOLERANCE`): the plane the motion
+        crosses first wins (one passed into, the deepest; else the least time to impact
+        (a_k y + b_k) / -(a_k ydot); ties to the lowest index); else Algorithm 3.2.3 with
+        hysteresis on J less the rising facets, as on a convex part."""
+        near = self._polytope.facets_within(y, self.epsilon)
+        if current is None or len(near) == 0 or current not in near:
+            return int(self._polytope.nearest_facet(y)[0])
+        rising = np.array([k != current and self._mesh.Rising(current, k) for k in near])
+        if rising.any():
+            candidates = near[rising]
+            height = self._normals[candidates] @ y + self._offsets[candidates]
+            approach = self._normals[candidates] @ ydot
+            entering = (approach < -self.hysteresis_speed) | (height < -self._into_tolerance)
+            if entering.any():
+                chosen, height, approach = (x[entering] for x in (candidates, height, approach))
+                # The plane the straight motion crosses first (passed into: already crossed).
+                impact = np.where(height < 0.0, -np.inf, height / np.maximum(-approach, 1e-300))
+                order = np.lexsort((chosen, height, impact))
+                return int(chosen[order[0]])
+            near = near[~rising]
         return self._RidgeChoice(y, ydot, near, current)
 
     def _NearChoice(self, y, ydot, current: int) -> int:
