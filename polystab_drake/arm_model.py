@@ -31,11 +31,8 @@ the PyPI package of that name (the ``[arms]`` extra), when installed.
 
 from __future__ import annotations
 
-import site
-import sys
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass, field
-from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -44,8 +41,13 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from polystab_drake.arm import ConfigureParser
+from polystab_drake.packages import (  # ExampleRobotDataRoot: re-exported for our callers
+    AddExampleRobotData,
+    ExampleRobotDataRoot,  # noqa: F401
+    PackageError,
+    ResolvePackageUri,
+)
 
-OUR_PACKAGE = "package://polystab_drake/"
 MESHCAT_MESH_SUFFIXES = (".obj", ".gltf", ".glb", ".dae")
 
 
@@ -65,23 +67,10 @@ class ArmModel:
     undrawable_visuals: list[str] = field(default_factory=list)  # links with .stl visuals
 
 
-def ExampleRobotDataRoot() -> Path | None:
-    """The ``example-robot-data`` package root (its package.xml's folder), or None."""
-    candidates = [*site.getsitepackages(), site.getusersitepackages(), *sys.path]
-    for folder in candidates:
-        root = Path(folder) / "cmeel.prefix" / "share" / "example-robot-data"
-        if (root / "package.xml").is_file():
-            return root
-    return None
-
-
 def ConfigurePackages(parser: Parser) -> None:
     """Registers our arm's package and, when installed, ``example-robot-data``."""
     ConfigureParser(parser)
-    package_map = parser.package_map()
-    root = ExampleRobotDataRoot()
-    if root is not None and not package_map.Contains("example-robot-data"):
-        package_map.Add("example-robot-data", str(root))
+    AddExampleRobotData(parser.package_map())
 
 
 def ResolveModelFile(filename: str, source_directory: str | Path, parser: Parser) -> Path:
@@ -92,26 +81,14 @@ def ResolveModelFile(filename: str, source_directory: str | Path, parser: Parser
     Raises:
         ArmModelError: the file does not exist or the package is unknown.
     """
-    if filename.startswith(OUR_PACKAGE):
-        relative = filename[len(OUR_PACKAGE) :]
-        folder, _, rest = relative.partition("/")
-        if folder not in ("models", "diagrams"):
-            raise ArmModelError(f"{filename}: our package holds models/ and diagrams/ only")
-        path = Path(str(files(f"polystab_drake.{folder}"))) / rest
-    elif filename.startswith("package://"):
-        package = filename[len("package://") :].split("/", 1)[0]
-        if not parser.package_map().Contains(package):
-            hint = (
-                " (pip install 'polystab_drake[arms]' installs it)"
-                if package == "example-robot-data"
-                else ""
-            )
-            raise ArmModelError(f"{filename}: package {package!r} is not installed{hint}")
-        path = Path(parser.package_map().ResolveUrl(filename))
-    else:
-        path = Path(filename)
-        if not path.is_absolute():
-            path = Path(source_directory or ".") / path
+    if filename.startswith("package://"):
+        try:
+            return ResolvePackageUri(filename, parser.package_map())
+        except PackageError as error:
+            raise ArmModelError(str(error)) from error
+    path = Path(filename)
+    if not path.is_absolute():
+        path = Path(source_directory or ".") / path
     if not path.is_file():
         raise ArmModelError(f"model file {filename} does not exist (looked for {path})")
     return path

@@ -211,16 +211,11 @@ def MeshPath(scenario: Scenario) -> Path:
             exist."""
     filename = scenario.polytope.filename
     if filename.startswith("package://"):
-        from pydrake.multibody.parsing import Parser
-        from pydrake.multibody.plant import MultibodyPlant
+        from polystab_drake.packages import PackageError, ResolvePackageUri
 
-        from polystab_drake.arm_model import ArmModelError, ConfigurePackages, ResolveModelFile
-
-        parser = Parser(MultibodyPlant(0.0))
-        ConfigurePackages(parser)
         try:
-            return ResolveModelFile(filename, scenario.source_directory, parser)
-        except ArmModelError as error:
+            return ResolvePackageUri(filename)
+        except PackageError as error:
             raise ScenarioError(f"polytope.filename: {error}") from error
     path = Path(filename)
     if not path.is_absolute():
