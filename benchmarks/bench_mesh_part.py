@@ -99,6 +99,25 @@ def main() -> None:
     a = per_point_us(convex.distance_to_surface, array, args.passes)
     b = per_point_us(lambda y: mesh.QueryMany(y), array, args.passes)
     print(f"| array of 20 000, per point | {a:.2f} | {b:.2f} | {b / a:.2f} |")
+    # The selector's decision (epsilon 1 cm, within 1 mm of the surface, sliding at 3 cm/s):
+    # J from the part's index, then its rule (the concave-ridge rule on the MeshPart).
+    from polystab_drake.systems.selector import FacetSelector
+
+    surface = points(args.queries, seed=3, band=0.001)
+    velocity = np.array([0.03, 0.01, 0.0])
+    times = []
+    for part in (convex, mesh):
+        selector = FacetSelector(part, period=0.01, epsilon=0.01)
+        current = {tuple(y): int(part.nearest_facet(y)[0]) for y in surface}
+        times.append(
+            median_us(
+                lambda y, s=selector, c=current: s.SelectFacet(y, velocity, c[tuple(y)]),
+                surface,
+                args.passes,
+            )
+        )
+    a, b = times
+    print(f"| the selector's decision (epsilon 1 cm) | {a:.1f} | {b:.1f} | {b / a:.2f} |")
 
 
 if __name__ == "__main__":

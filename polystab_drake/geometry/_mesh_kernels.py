@@ -108,37 +108,55 @@ def _ClosestOnTriangle(corners, t, p0, p1, p2):
 
 @njit(cache=True)
 def _Nearest(p, corners, order, boxes, children, ranges, facet_of, tie, closest):
-    """(facet, distance, triangle, kind, which) nearest p; writes the closest point."""
+    """(facet, distance, triangle, kind, which) nearest p; writes the closest point.
+
+    `corners` and `facet_of` are in the tree's order (a leaf's triangles contiguous);
+    `order` maps a position back to the triangle. A child's box distance is computed once,
+    when its parent is opened, and kept on the stack beside it."""
     stack = np.empty(_STACK, dtype=np.int64)
-    stack[0], top = 0, 1
-    best, best_facet, best_triangle, best_kind, best_which = np.inf, -1, -1, 0, 0
+    gaps = np.empty(_STACK, dtype=np.float64)  # squared box distance of each stacked node
+    p0, p1, p2 = p[0], p[1], p[2]
+    stack[0], gaps[0], top = 0, 0.0, 1
+    best, best_facet, best_position, best_kind, best_which = np.inf, -1, -1, 0, 0
     while top > 0:
         top -= 1
         node = stack[top]
         reach = best + tie
-        if _BoxDistanceSquared(boxes, node, p[0], p[1], p[2]) > reach * reach:
+        if gaps[top] > reach * reach:
             continue
         left, right = children[node, 0], children[node, 1]
         if left < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
-                t = order[position]
-                q0, q1, q2, kind, which = _ClosestOnTriangle(corners, t, p[0], p[1], p[2])
-                distance = math.sqrt((p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2)
-                facet = facet_of[t]
+                q0, q1, q2, kind, which = _ClosestOnTriangle(corners, position, p0, p1, p2)
+                squared = (p0 - q0) ** 2 + (p1 - q1) ** 2 + (p2 - q2) ** 2
+                if squared > reach * reach:  # farther than the best and its ties
+                    continue
+                distance = math.sqrt(squared)
+                facet = facet_of[position]
                 if distance < best - tie or (distance <= best + tie and facet < best_facet):
                     best_facet = facet
                 if distance < best:
-                    best, best_triangle, best_kind, best_which = distance, t, kind, which
+                    best, best_position, best_kind, best_which = distance, position, kind, which
                     closest[0], closest[1], closest[2] = q0, q1, q2
             continue
-        near_left = _BoxDistanceSquared(boxes, left, p[0], p[1], p[2])
-        near_right = _BoxDistanceSquared(boxes, right, p[0], p[1], p[2])
+        near_left = _BoxDistanceSquared(boxes, left, p0, p1, p2)
+        near_right = _BoxDistanceSquared(boxes, right, p0, p1, p2)
         if near_left <= near_right:  # the nearer child is popped first
-            stack[top], stack[top + 1] = right, left
+            stack[top], gaps[top], stack[top + 1], gaps[top + 1] = (
+                right,
+                near_right,
+                left,
+                near_left,
+            )
         else:
-            stack[top], stack[top + 1] = left, right
+            stack[top], gaps[top], stack[top + 1], gaps[top + 1] = (
+                left,
+                near_left,
+                right,
+                near_right,
+            )
         top += 2
-    return best_facet, best, best_triangle, best_kind, best_which
+    return best_facet, best, order[best_position], best_kind, best_which
 
 
 def Pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, vertex_normals):
@@ -146,11 +164,16 @@ def Pack(corners, tree, facet_of, triangles, triangle_normals, edge_normals, ver
     argument at a cost (about 0.3 us an array), so a query passes two, not thirteen."""
     order, boxes, children, ranges = tree
     sizes = np.array([len(corners), len(boxes), len(vertex_normals)], dtype=np.int64)
+    # The leaves' triangles contiguous (the tree's order): a query reads a leaf's corners
+    # and facets in one run of memory; normals stay by triangle (read once, for the sign).
     floats = np.concatenate(
-        [a.ravel() for a in (corners, boxes, triangle_normals, edge_normals, vertex_normals)]
+        [
+            a.ravel()
+            for a in (corners[order], boxes, triangle_normals, edge_normals, vertex_normals)
+        ]
     )
     ints = np.concatenate(
-        [sizes, order, children.ravel(), ranges.ravel(), facet_of, triangles.ravel()]
+        [sizes, order, children.ravel(), ranges.ravel(), facet_of[order], triangles.ravel()]
     )
     return np.ascontiguousarray(floats), np.ascontiguousarray(ints, dtype=np.int64)
 
@@ -229,11 +252,10 @@ def TrianglesWithin(p, radius, floats, ints, out):
             continue
         if children[node, 0] < 0:
             for position in range(ranges[node, 0], ranges[node, 1]):
-                t = order[position]
-                q0, q1, q2, _, _ = _ClosestOnTriangle(corners, t, p[0], p[1], p[2])
+                q0, q1, q2, _, _ = _ClosestOnTriangle(corners, position, p[0], p[1], p[2])
                 if (p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2 <= radius * radius:
                     if count < len(out):
-                        out[count] = t
+                        out[count] = order[position]
                     count += 1
             continue
         stack[top], stack[top + 1] = children[node, 1], children[node, 0]

@@ -272,6 +272,7 @@ class MeshPart:
             self._triangle_normals, self._edge_normals, self._vertex_normals,
         )  # fmt: skip
         self._convex = None
+        self._within_size = 64  # `facets_within`'s triangle buffer, grown as answers need
 
     def _CheckShellsApart(self) -> None:
         """A solid of several closed shells (a hollow part whose cavity shell faces inward,
@@ -469,11 +470,17 @@ class MeshPart:
         points, single = self._points(y)
         if not (np.isfinite(radius) and radius >= 0.0):
             raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
-        found, out = [], np.empty(64, dtype=np.int64)
+        # The buffer sized by the largest answer so far (a size, not a shared buffer: safe
+        # across threads), so a query runs the kernel once.
+        found, out = [], np.empty(self._within_size, dtype=np.int64)
         for point in points:
             count = kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
             if count > len(out):
-                out = np.empty(2 * count, dtype=np.int64)
+                self._within_size = max(self._within_size, 2 * count)
+                out = np.empty(self._within_size, dtype=np.int64)
                 kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
-            found.append(np.unique(self._triangle_facet[out[:count]]))
+            facets = np.sort(self._triangle_facet[out[:count]])
+            if len(facets) > 1:  # unique, as np.unique, without its overhead
+                facets = facets[np.concatenate(([True], facets[1:] != facets[:-1]))]
+            found.append(facets)
         return found[0] if single else found

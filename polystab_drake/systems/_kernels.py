@@ -463,3 +463,63 @@ def SoftMaxPlaneMoments(normals, offsets, y, y_dot, length, cutoff):
         T[2] += w * a2 * rate * rate
     S[1, 0], S[2, 0], S[2, 1] = S[0, 1], S[0, 2], S[1, 2]
     return g / total, S / total, T / total, kept
+
+
+@numba.njit(cache=True)
+def RisingChoice(
+    y,
+    ydot,
+    current,
+    near,
+    normals,
+    offsets,
+    centroids,
+    ridge_start,
+    ridge_facet,
+    ridge_concave,
+    approach_speed,
+    into_tolerance,
+    rise_tolerance,
+):
+    """The concave-ridge rule on a non-convex part (docs/nonconvex.md, `FacetSelector`) in
+    one call: of the facets `near` (J), those rising in front of `current` (a neighbour
+    across a concave ridge: facet c's neighbours are ``ridge_facet[ridge_start[c]:
+    ridge_start[c + 1]]`` with ``ridge_concave``; a facet sharing no ridge with c: its
+    centroid more than `rise_tolerance` in front of c's plane), and among them those y
+    enters (a_k ydot < -`approach_speed`, or a_k y + b_k < -`into_tolerance`). Returns (the
+    entered facet whose plane the straight motion crosses first, -1 if none; a mask of J,
+    1 where the facet does not rise). Ties as `np.lexsort((k, height, impact))`."""
+    keep = np.ones(len(near), dtype=np.uint8)
+    best, best_impact, best_height = -1, np.inf, np.inf
+    for s in range(len(near)):
+        k = near[s]
+        if k == current:
+            continue
+        rising, found = False, False
+        for r in range(ridge_start[current], ridge_start[current + 1]):
+            if ridge_facet[r] == k:
+                rising, found = ridge_concave[r], True
+                break
+        if not found:
+            lift = offsets[current]
+            for axis in range(3):
+                lift += normals[current, axis] * centroids[k, axis]
+            rising = lift > rise_tolerance
+        if not rising:
+            continue
+        keep[s] = 0
+        height, approach = offsets[k], 0.0
+        for axis in range(3):
+            height += normals[k, axis] * y[axis]
+            approach += normals[k, axis] * ydot[axis]
+        if not (approach < -approach_speed or height < -into_tolerance):
+            continue
+        impact = -np.inf if height < 0.0 else height / max(-approach, 1e-300)
+        if (
+            best < 0
+            or impact < best_impact
+            or (impact == best_impact and height < best_height)
+            or (impact == best_impact and height == best_height and k < best)
+        ):
+            best, best_impact, best_height = k, impact, height
+    return best, keep

@@ -85,7 +85,12 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from polystab_drake.geometry.locator import TIE_TOLERANCE
 from polystab_drake.geometry.polytope import METHODS as DISTANCE_METHODS
 from polystab_drake.parameters import RIDGE_SCORES
-from polystab_drake.systems._kernels import NearFacetChoice, NearFacetChoiceOnIndex, RidgeRule
+from polystab_drake.systems._kernels import (
+    NearFacetChoice,
+    NearFacetChoiceOnIndex,
+    RidgeRule,
+    RisingChoice,
+)
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE, PackPolytopeFacets
 
 # Discrete state layout.
@@ -107,32 +112,17 @@ NEVER = -1e9
 SETTLE_TOLERANCE = 1e-5
 
 
-class _ConcaveSides:
-    """Which facets rise in front of which on a non-convex part (`MeshPart`): a neighbour
-    across a concave ridge does (`MeshPart.ridge_convex`), one across a convex ridge falls
-    away; a facet that shares no ridge with c rises when its centroid is in front of c's
-    plane. Looked up and memoized: the part is fixed."""
-
-    def __init__(self, part):
-        self._part = part
-        self._ridges = {
-            (int(i), int(j)): not bool(convex)
-            for (i, j), convex in zip(part.ridge_facets, part.ridge_convex, strict=True)
-        }
-        self._memo: dict[tuple[int, int], bool] = {}
-
-    def Rising(self, c: int, k: int) -> bool:
-        """Whether facet k rises in front of facet c."""
-        key = (int(c), int(k))
-        rising = self._memo.get(key)
-        if rising is None:
-            rising = self._ridges.get((min(key), max(key)))
-            if rising is None:
-                part = self._part
-                height = part.normals[c] @ part.facet_centroids[k] + part.offsets[c]
-                rising = bool(height > SETTLE_TOLERANCE)
-            self._memo[key] = rising
-        return rising
+def RidgeNeighbours(part) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(start (M + 1,), facet, concave) of a `MeshPart`'s ridges by facet: facet c's
+    neighbours are facet[start[c]:start[c + 1]], concave where the ridge is (the tables of
+    `_kernels.RisingChoice`)."""
+    pairs = np.asarray(part.ridge_facets, dtype=np.int64).reshape(-1, 2)
+    concave = ~np.asarray(part.ridge_convex, dtype=bool)
+    both = np.concatenate([pairs, pairs[:, ::-1]])
+    flags = np.concatenate([concave, concave])
+    order = np.lexsort((both[:, 1], both[:, 0]))
+    start = np.searchsorted(both[order, 0], np.arange(part.num_facets + 1)).astype(np.int64)
+    return start, np.ascontiguousarray(both[order, 1]), np.ascontiguousarray(flags[order])
 
 
 class RidgeChoice(NamedTuple):
@@ -260,12 +250,14 @@ class FacetSelector(LeafSystem):
         self._signals = PackPolytopeFacets(polytope)
         # A non-convex part (`MeshPart`) is answered by its triangle tree, with the concave
         # ridges' rule (`_MeshSelectFacet`); a convex one by its facet index.
-        self._mesh = None if hasattr(polytope, "locator") else _ConcaveSides(polytope)
+        self._mesh = None
         self._into_tolerance = self.hysteresis / 10  # into a rising facet (docs/nonconvex.md)
-        if self._mesh is None:
+        if hasattr(polytope, "locator"):
             self._BuildIndex(polytope)
         else:
             self._index = None
+            centroids = np.ascontiguousarray(polytope.facet_centroids, dtype=float)
+            self._mesh = (self._normals, self._offsets, centroids, *RidgeNeighbours(polytope))
             self._MeshSelectFacet(np.array(polytope.facet_centroids[0]), np.zeros(3), 0)
 
         self._end_effector_state_port = self.DeclareVectorInputPort("end_effector_state", 6)
@@ -341,12 +333,8 @@ class FacetSelector(LeafSystem):
         _, signed, _ = self._polytope.nearest_facet(y)
         if signed < -SETTLE_TOLERANCE:  # into the material: the rising facet passed into
             near = self._polytope.facets_within(y, self.epsilon)
-            rising = [k for k in near if k != current and self._mesh.Rising(current, k)]
-            if rising:
-                heights = self._normals[rising] @ y + self._offsets[rising]
-                if heights.min() < -SETTLE_TOLERANCE:
-                    return int(rising[int(np.argmin(heights))])
-            return current
+            chosen, _ = self._Rising(y, np.zeros(3), current, near, np.inf, SETTLE_TOLERANCE)
+            return current if chosen < 0 else chosen
         if signed <= SETTLE_TOLERANCE:
             return current
         holding = self._polytope.facets_within(y, signed + SETTLE_TOLERANCE)
@@ -404,7 +392,7 @@ class FacetSelector(LeafSystem):
         """`SelectFacet` on a non-convex part (docs/nonconvex.md, "Switching across a
         concave ridge"): J from the part's triangle tree; far (J empty), or with no current
         facet in J, the facet holding the closest point; near, first the facets of J that
-        rise in front of the current facet c (`_ConcaveSides`) and that y approaches
+        rise in front of the current facet c (`_kernels.RisingChoice`) and that y approaches
         (a_k ydot < -v_h) or has passed into (a_k y + b_k < -h / 10: into the material,
         which a tenth of the hysteresis excuses; at rest `_MeshSettle` allows only
         `SETTLE_TOLERANCE`): the plane the motion
@@ -414,20 +402,20 @@ class FacetSelector(LeafSystem):
         near = self._polytope.facets_within(y, self.epsilon)
         if current is None or len(near) == 0 or current not in near:
             return int(self._polytope.nearest_facet(y)[0])
-        rising = np.array([k != current and self._mesh.Rising(current, k) for k in near])
-        if rising.any():
-            candidates = near[rising]
-            height = self._normals[candidates] @ y + self._offsets[candidates]
-            approach = self._normals[candidates] @ ydot
-            entering = (approach < -self.hysteresis_speed) | (height < -self._into_tolerance)
-            if entering.any():
-                chosen, height, approach = (x[entering] for x in (candidates, height, approach))
-                # The plane the straight motion crosses first (passed into: already crossed).
-                impact = np.where(height < 0.0, -np.inf, height / np.maximum(-approach, 1e-300))
-                order = np.lexsort((chosen, height, impact))
-                return int(chosen[order[0]])
-            near = near[~rising]
-        return self._RidgeChoice(y, ydot, near, current)
+        chosen, keep = self._Rising(y, ydot, current, near, self.hysteresis_speed)
+        if chosen >= 0:
+            return chosen
+        return self._RidgeChoice(y, ydot, near[keep.view(bool)], current)
+
+    def _Rising(self, y, ydot, current: int, near, approach_speed: float, into=None):
+        """`_kernels.RisingChoice` on J = `near` around `current` (into: the depth past a
+        rising facet's plane that counts as entered; default a tenth of the hysteresis)."""
+        into = self._into_tolerance if into is None else into
+        chosen, keep = RisingChoice(
+            y, ydot, int(current), np.ascontiguousarray(near, dtype=np.int64), *self._mesh,
+            float(approach_speed), float(into), SETTLE_TOLERANCE,
+        )  # fmt: skip
+        return int(chosen), keep
 
     def _NearChoice(self, y, ydot, current: int) -> int:
         """`SelectFacet`'s near case in one compiled call (`NearFacetChoiceOnIndex`: J from
