@@ -239,10 +239,13 @@ def QueryPoints(points, floats, ints, tie, facets, signed, closest):
 
 
 @njit(cache=True)
-def TrianglesWithin(p, radius, floats, ints, out):
-    """The triangles within ``radius`` of p (closed) into ``out``; returns how many (a
-    count above len(out) means out was too short: call again with a longer one)."""
-    corners, boxes, _, _, _, order, children, ranges, _, _ = _Unpack(floats, ints)
+def FacetsWithin(p, radius, floats, ints, out):
+    """The facets with a triangle within ``radius`` of p (closed), ascending and unique, into
+    ``out``; returns how many (above len(out): out was too short, call again with a longer
+    one; -1: p is not finite)."""
+    if not (np.isfinite(p[0]) and np.isfinite(p[1]) and np.isfinite(p[2])):
+        return -1
+    corners, boxes, _, _, _, _, children, ranges, facet_of, _ = _Unpack(floats, ints)
     stack = np.empty(_STACK, dtype=np.int64)
     stack[0], top, count = 0, 1, 0
     while top > 0:
@@ -255,9 +258,17 @@ def TrianglesWithin(p, radius, floats, ints, out):
                 q0, q1, q2, _, _ = _ClosestOnTriangle(corners, position, p[0], p[1], p[2])
                 if (p[0] - q0) ** 2 + (p[1] - q1) ** 2 + (p[2] - q2) ** 2 <= radius * radius:
                     if count < len(out):
-                        out[count] = order[position]
+                        out[count] = facet_of[position]
                     count += 1
             continue
         stack[top], stack[top + 1] = children[node, 1], children[node, 0]
         top += 2
-    return count
+    if count > len(out):
+        return count
+    out[:count].sort()
+    unique = 0
+    for n in range(count):
+        if unique == 0 or out[n] != out[unique - 1]:
+            out[unique] = out[n]
+            unique += 1
+    return unique

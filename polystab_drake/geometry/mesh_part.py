@@ -467,20 +467,24 @@ class MeshPart:
 
     def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
         """The facets with a triangle within ``radius`` of y (closed), ascending."""
-        points, single = self._points(y)
         if not (np.isfinite(radius) and radius >= 0.0):
             raise PolytopeError(f"radius must be finite and >= 0, got {radius}")
-        # The buffer sized by the largest answer so far (a size, not a shared buffer: safe
-        # across threads), so a query runs the kernel once.
-        found, out = [], np.empty(self._within_size, dtype=np.int64)
+        radius = float(radius)
+        if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
+            points, single = y[None], True  # the selector's case: no copy, no checks
+        else:
+            points, single = self._points(y)
+        found = []
         for point in points:
-            count = kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
+            # The buffer sized by the largest answer so far (a size, not a shared buffer:
+            # safe across threads), so a query runs the kernel once.
+            out = np.empty(self._within_size, dtype=np.int64)
+            count = kernels.FacetsWithin(point, radius, self._floats, self._ints, out)
             if count > len(out):
                 self._within_size = max(self._within_size, 2 * count)
                 out = np.empty(self._within_size, dtype=np.int64)
-                kernels.TrianglesWithin(point, float(radius), self._floats, self._ints, out)
-            facets = np.sort(self._triangle_facet[out[:count]])
-            if len(facets) > 1:  # unique, as np.unique, without its overhead
-                facets = facets[np.concatenate(([True], facets[1:] != facets[:-1]))]
-            found.append(facets)
+                count = kernels.FacetsWithin(point, radius, self._floats, self._ints, out)
+            if count < 0:
+                raise PolytopeError("y holds NaN or infinite values")
+            found.append(out[:count])  # a view of this call's own buffer
         return found[0] if single else found

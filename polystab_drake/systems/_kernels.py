@@ -488,12 +488,15 @@ def RisingChoice(
     centroid more than `rise_tolerance` in front of c's plane), and among them those y
     enters (a_k ydot < -`approach_speed`, or a_k y + b_k < -`into_tolerance`). Returns (the
     entered facet whose plane the straight motion crosses first, -1 if none; a mask of J,
-    1 where the facet does not rise). Ties as `np.lexsort((k, height, impact))`."""
+    1 where the facet does not rise; whether J holds `current`). Ties as
+    `np.lexsort((k, height, impact))`."""
     keep = np.ones(len(near), dtype=np.uint8)
     best, best_impact, best_height = -1, np.inf, np.inf
+    holds_current = False
     for s in range(len(near)):
         k = near[s]
         if k == current:
+            holds_current = True
             continue
         rising, found = False, False
         for r in range(ridge_start[current], ridge_start[current + 1]):
@@ -522,4 +525,4 @@ def RisingChoice(
             or (impact == best_impact and height == best_height and k < best)
         ):
             best, best_impact, best_height = k, impact, height
-    return best, keep
+    return best, keep, holds_current

@@ -333,7 +333,7 @@ class FacetSelector(LeafSystem):
         _, signed, _ = self._polytope.nearest_facet(y)
         if signed < -SETTLE_TOLERANCE:  # into the material: the rising facet passed into
             near = self._polytope.facets_within(y, self.epsilon)
-            chosen, _ = self._Rising(y, np.zeros(3), current, near, np.inf, SETTLE_TOLERANCE)
+            chosen, _, _ = self._Rising(y, np.zeros(3), current, near, np.inf, SETTLE_TOLERANCE)
             return current if chosen < 0 else chosen
         if signed <= SETTLE_TOLERANCE:
             return current
@@ -399,10 +399,12 @@ class FacetSelector(LeafSystem):
         crosses first wins (one passed into, the deepest; else the least time to impact
         (a_k y + b_k) / -(a_k ydot); ties to the lowest index); else Algorithm 3.2.3 with
         hysteresis on J less the rising facets, as on a convex part."""
-        near = self._polytope.facets_within(y, self.epsilon)
-        if current is None or len(near) == 0 or current not in near:
+        if current is None:
             return int(self._polytope.nearest_facet(y)[0])
-        chosen, keep = self._Rising(y, ydot, current, near, self.hysteresis_speed)
+        near = self._polytope.facets_within(y, self.epsilon)
+        chosen, keep, holds_current = self._Rising(y, ydot, current, near, self.hysteresis_speed)
+        if not holds_current:  # J empty or without the current facet: the closest point's
+            return int(self._polytope.nearest_facet(y)[0])
         if chosen >= 0:
             return chosen
         return self._RidgeChoice(y, ydot, near[keep.view(bool)], current)
@@ -411,11 +413,11 @@ class FacetSelector(LeafSystem):
         """`_kernels.RisingChoice` on J = `near` around `current` (into: the depth past a
         rising facet's plane that counts as entered; default a tenth of the hysteresis)."""
         into = self._into_tolerance if into is None else into
-        chosen, keep = RisingChoice(
-            y, ydot, int(current), np.ascontiguousarray(near, dtype=np.int64), *self._mesh,
-            float(approach_speed), float(into), SETTLE_TOLERANCE,
+        chosen, keep, holds_current = RisingChoice(
+            y, ydot, int(current), near, *self._mesh, float(approach_speed), float(into),
+            SETTLE_TOLERANCE,
         )  # fmt: skip
-        return int(chosen), keep
+        return int(chosen), keep, holds_current
 
     def _NearChoice(self, y, ydot, current: int) -> int:
         """`SelectFacet`'s near case in one compiled call (`NearFacetChoiceOnIndex`: J from
