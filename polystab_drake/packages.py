@@ -59,7 +59,15 @@ def ResolvePackageUri(uri: str, package_map=None) -> Path:
                 else ""
             )
             raise PackageError(f"{uri}: package {package!r} is not installed{hint}")
-        path = Path(package_map.ResolveUrl(uri))
+        try:
+            path = Path(package_map.ResolveUrl(uri))
+        except RuntimeError as error:  # Drake's: no such file, or a package it cannot fetch
+            try:
+                root = Path(package_map.GetPath(package))
+            except RuntimeError:
+                reason = str(error).strip().splitlines()[0]
+                raise PackageError(f"{uri}: {reason}") from None
+            path = root / uri[len("package://") :].split("/", 1)[-1]
     if not path.is_file():
         raise PackageError(f"model file {uri} does not exist (looked for {path})")
     return path

@@ -157,6 +157,10 @@ def test_scenario_mesh_file_takes_the_mesh_as_it_is(diagrams_dir):
         ps.LoadScenario(data=base % (bowl, ", solid: 2"))
     with pytest.raises(ps.ScenarioError, match="package 'no-such-package' is not installed"):
         ps.LoadScenario(data=base % ("package://no-such-package/part.stl", ""))
+    with pytest.raises(ps.ScenarioError, match=r"polytope.filename: model file .* not exist"):
+        ps.LoadScenario(data=base % ("package://polystab_drake/diagrams/meshes/none.obj", ""))
+    with pytest.raises(ps.ScenarioError, match=r"polytope.filename: model file .* not exist"):
+        ps.LoadScenario(data=base % ("package://drake/no_such_part.obj", ""))
 
 
 # ------------------------------------------------------------- queries against brute force
