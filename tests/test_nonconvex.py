@@ -192,6 +192,24 @@ def test_the_tray_path_turns_its_concave_corners_as_the_cube_its_convex_ones():
     assert part.SignedDistance(stiff.end_effector[stiff.time >= 2.0]).min() > 0.0
 
 
+def test_tracking_crosses_concave_ridges_once_each():
+    from polystab_drake.plotting import CalcTrackingError
+
+    log = ps.simulate(ps.LoadScenario(filename="tray_tracking"))
+    part = log.polytope
+    wall_y, wall_x = Facet(part, [0, 1, 0], -0.02), Facet(part, [-1, 0, 0], 0.08)
+    floor = Facet(part, [0, 0, 1], -0.01)
+    assert [(a, b) for _, a, b in log.switches] == [(wall_y, wall_x), (wall_x, floor)]
+    assert CalcTrackingError(log).max() < 5e-5  # 35 um
+    assert part.SignedDistance(log.end_effector).min() > -5e-6  # 1.4 um into the part
+    # With cube_tracking's hysteresis speed 0 the parked end-effector switches at every
+    # dwell at each corner (5 switches a ridge): why the scenario keeps 5 mm/s.
+    scenario = ps.LoadScenario(filename="tray_tracking")
+    selection = dc.replace(scenario.selection, hysteresis_speed=0.0)
+    chattering = ps.simulate(dc.replace(scenario, selection=selection))
+    assert max(metrics.SwitchesPerRidge(chattering).values()) >= 4
+
+
 def test_a_real_cad_link_is_worked_as_it_is():
     from polystab_drake.arm_model import ExampleRobotDataRoot
 

@@ -13,6 +13,7 @@ from .common import Claim, _Mm, _Verdict
 NONCONVEX_SCENARIOS = (
     "tray_path",
     "tray_path_stiff",
+    "tray_tracking",
     "l_bracket_damped",
     "l_bracket_damped_thesis_gains",
     "u_channel_push",
@@ -93,6 +94,23 @@ def _Nonconvex(logs) -> list[Claim]:
                     and into["bracket (poles -10)"] <= 1e-5
                     and into["bracket (poles -3)"] > 1e-3
                 ),
+            )
+        )
+    tracking = logs.get("tray_tracking")
+    if tracking is not None:
+        from polystab_drake.plotting import CalcTrackingError
+
+        error = float(CalcTrackingError(tracking).max())
+        per_ridge = max(metrics.SwitchesPerRidge(tracking).values(), default=0)
+        claims.append(
+            Claim(
+                "tray_tracking",
+                "Exosystem tracking across concave ridges, one switch each",
+                "(beyond the thesis: non-convex parts)",
+                "tracking error <= 0.1 mm; at most one switch a ridge; <= 10 um into the part",
+                f"error {_Mm(error)}; {len(tracking.switches)} switches, at most {per_ridge} "
+                f"a ridge; into the part {_Mm(_Into(tracking))}",
+                _Verdict(error <= 1e-4 and per_ridge <= 1 and _Into(tracking) <= 1e-5),
             )
         )
     resting = [name for name in RESTING if name in logs]
