@@ -35,6 +35,30 @@ def parts(facets: int) -> tuple[Polytope, MeshPart]:
     return convex, MeshPart(CENTRE + radius[:, None] * direction, triangles)
 
 
+def CoalMeshQuery(mesh: MeshPart):
+    """coal's distance from a point (a sphere of radius 0) to the mesh's triangles (its
+    OBBRSS tree; unsigned, no facet, no sign), or None without coal (the [bench] extra)."""
+    try:
+        import coal
+    except ImportError:
+        return None
+    model = coal.BVHModelOBBRSS()
+    model.beginModel(len(mesh.triangles), len(mesh.vertices))
+    model.addVertices(np.asarray(mesh.vertices, dtype=np.float64))
+    model.addTriangles(np.asarray(mesh.triangles, dtype=np.int64))
+    model.endModel()
+    sphere, identity = coal.Sphere(0.0), coal.Transform3s()
+    request, result = coal.DistanceRequest(), coal.DistanceResult()
+
+    def query(y):
+        result.clear()
+        return coal.distance(
+            model, identity, sphere, coal.Transform3s(np.eye(3), y), request, result
+        )
+
+    return query
+
+
 def points(count: int, seed: int = 0, band: float = 0.05) -> np.ndarray:
     """Random points within ``band`` of the unperturbed sphere, half inside."""
     rng = np.random.default_rng(seed)
@@ -96,6 +120,13 @@ def main() -> None:
     a = median_us(convex.nearest_facet, near, args.passes)
     b = median_us(mesh.Query, near, args.passes)
     print(f"| nearest facet, points within 5 mm | {a:.1f} | {b:.1f} | {b / a:.2f} |")
+    coal_query = CoalMeshQuery(mesh)
+    if coal_query is not None:  # coal's BVH distance (unsigned) on the same triangles
+        for label, sample in (("5 cm band", queries), ("within 5 mm", near)):
+            c = median_us(coal_query, sample, args.passes)
+            m = median_us(mesh.Query, sample, args.passes)
+            row = f"coal's distance (column 1) and MeshPart.Query (2), {label}"
+            print(f"| {row} | {c:.1f} | {m:.1f} | {m / c:.2f} |")
     a = per_point_us(convex.distance_to_surface, array, args.passes)
     b = per_point_us(lambda y: mesh.QueryMany(y), array, args.passes)
     print(f"| array of 20 000, per point | {a:.2f} | {b:.2f} | {b / a:.2f} |")
