@@ -355,7 +355,11 @@ def PlotThickness(log, path: str | Path | None = None, deposit=None):
         interior_flat = np.column_stack([interior @ u, interior @ v])
         labels = ("along the part [mm]", "across the part [mm]")
     values = deposit.thickness[shown] * 1e6  # um
-    fig, ax = plt.subplots(figsize=(7, 6))
+    # A wide region (three sides unrolled) gets a wide figure, not a squashed square one.
+    span = np.ptp(flat.reshape(-1, 2), axis=0) if len(flat) else np.ones(2)
+    aspect = float(span[0] / span[1]) if span[1] > 0 else 1.0
+    wide = aspect > 1.5
+    fig, ax = plt.subplots(figsize=(12, max(4.5, 9 / aspect + 3)) if wide else (7, 6))
     cells = PolyCollection(flat, array=values, cmap="viridis", edgecolors="face", linewidths=0.1)
     ax.add_collection(cells)
     ax.autoscale_view()
@@ -368,7 +372,10 @@ def PlotThickness(log, path: str | Path | None = None, deposit=None):
             color="w", ls="--", lw=1.0, label="judged interior",
         )  # fmt: skip
         _Legend(ax)
-    fig.colorbar(cells, ax=ax, label="thickness [um]", shrink=0.8)
+    if wide:  # the colour bar below, the legend's side kept free
+        fig.colorbar(cells, ax=ax, label="thickness [um]", orientation="horizontal", pad=0.2)
+    else:
+        fig.colorbar(cells, ax=ax, label="thickness [um]", shrink=0.8)
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     mean = deposit.MeanThickness() if deposit.region.any() else float("nan")
