@@ -612,3 +612,26 @@ def test_a_standoff_grows_any_part_facet_by_facet(diagrams_dir):
     log = ps.simulate(grown_scenario)
     assert abs(log.distance_to_surface()[-1]) < 1e-7
     assert part.distance_to_surface(log.end_effector[-1]) == pytest.approx(0.01, abs=2e-5)
+
+
+def test_the_thickness_map_is_shaped_like_its_region(cube_top, three_sides, tmp_path):
+    """One facet: a square figure; three sides unrolled (3 x 1 and the gaps of the grown
+    corners): a wide one with the colour bar below. Every cell of the region is drawn, its
+    colour the cell's thickness."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.collections import PolyCollection
+
+    from polystab_drake.plotting import PlotThickness
+
+    for log, wide in ((cube_top, False), (three_sides, True)):
+        figure = PlotThickness(log, path=tmp_path / f"{log.scenario.name}.png")
+        width, height = figure.get_size_inches()
+        assert (width / height > 2.0) == wide
+        cells = next(c for c in figure.axes[0].collections if isinstance(c, PolyCollection))
+        shown = np.isin(log.paint.grid.facets, log.paint.region_facets)
+        np.testing.assert_allclose(cells.get_array(), log.paint.thickness[shown] * 1e6)
+        colour_bar = figure.axes[1]
+        assert (colour_bar.get_position().width > colour_bar.get_position().height) == wide
+        assert (tmp_path / f"{log.scenario.name}.png").stat().st_size > 10_000
