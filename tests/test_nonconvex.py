@@ -192,6 +192,24 @@ def test_the_tray_path_turns_its_concave_corners_as_the_cube_its_convex_ones():
     assert part.SignedDistance(stiff.end_effector[stiff.time >= 2.0]).min() > 0.0
 
 
+def test_routing_from_a_facet_off_the_path_on_a_non_convex_part():
+    """Started 1 cm above the pocket's floor (no piece of the path on it), the nested law
+    routes through the ridge midpoint of the facet graph to the nearest wall and joins the
+    loop there; the floor rises in front of no wall, the wall in front of the floor."""
+    scenario = ps.LoadScenario(filename="tray_path")
+    start = dc.replace(scenario, initial_end_effector_position=[0.05, 0.05, 0.02], duration=8.0)
+    log = ps.simulate(start)
+    part = log.polytope
+    floor = Facet(part, [0, 0, 1], -0.01)
+    assert int(log.facet[0]) == floor and floor not in log.path.facets
+    first = log.switches[0]
+    assert first[1] == floor and first[2] in log.path.facets
+    assert part.route(floor, first[2]) == [floor, first[2]]  # one ridge away
+    distance = metrics.PathDistances(log.path, log.end_effector)
+    assert distance[log.time >= 5.0].max() < 4e-3  # on the loop, its corners included
+    assert part.SignedDistance(log.end_effector).min() > -1e-3
+
+
 def test_tracking_crosses_concave_ridges_once_each():
     from polystab_drake.plotting import CalcTrackingError
 
