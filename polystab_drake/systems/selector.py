@@ -73,6 +73,13 @@ found a plane but no polygon within epsilon), the index's nearest facets decide
 (`NearFacetChoice`; `ChooseOnRidge` is that rule without hysteresis, for tests and plots).
 With the thesis's distance methods ("projection", "qp") the O(M) coarse test of Algorithm
 3.2.1 screens first, as printed.
+
+Non-convex parts. On a `MeshPart` (a CAD mesh with concave ridges, or an open surface) J
+comes from the part's triangle tree and the rule first looks at the facets of J that rise in
+front of the current one (across a concave ridge): one that y approaches or has passed into
+is taken before the ridge, the plane the straight motion crosses first; the rest of J goes
+to the rule above (`_MeshSelectFacet`, `_kernels.RisingChoice`; derived and measured in
+docs/nonconvex.md). Convex parts never take this path.
 """
 
 from __future__ import annotations
