@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from polystab_drake.geometry.locator import TIE_TOLERANCE
+from polystab_drake.geometry.mesh_part import MeshPart
 
 LEVEL_SETS = ("distance", "squared")
 """A circle's level set rho (`CirclePiece`): |eta1 - c| - r, or the thesis's |eta1 - c|^2 - r^2."""
@@ -223,10 +224,18 @@ def _FacetsHolding(polytope, point, tolerance) -> list[int]:
     return [int(i) for i in polytope.facets_within(point, tolerance)]
 
 
+def _FirstOffFacet(part, points: np.ndarray, facet: int, tolerance: float):
+    """The first of `points` (K x 3) farther than `tolerance` from `facet` of `part` (its
+    outline may be non-convex: `part.facets_within`), or None."""
+    for point, held in zip(points, part.facets_within(points, tolerance), strict=True):
+        if facet not in held:
+            return point
+    return None
+
+
 def _CheckSegmentsOnFacets(part, points, segment_facets, tolerance, spacing=1e-3) -> None:
-    """Each segment of a closed polyline stays on its facet (`part.facets_within` at points
-    `spacing` apart): on a non-convex facet (an L-shaped face) two ends on it do not make a
-    chord on it.
+    """Each segment of a closed polyline stays on its facet (checked at points `spacing`
+    apart): on a non-convex facet (an L-shaped face) two ends on it do not make a chord on it.
 
     Raises:
         PathOffSurfaceError: a segment leaves its facet."""
@@ -236,13 +245,13 @@ def _CheckSegmentsOnFacets(part, points, segment_facets, tolerance, spacing=1e-3
         start, end = points[k], points[following]
         steps = max(2, int(np.ceil(np.linalg.norm(end - start) / spacing)))
         samples = start + np.linspace(0.0, 1.0, steps + 1)[1:-1, None] * (end - start)
-        for sample, facets in zip(samples, part.facets_within(samples, tolerance), strict=True):
-            if facet not in facets:
-                raise PathOffSurfaceError(
-                    f"the segment from way-point {k} {start.tolist()} to {following} "
-                    f"{end.tolist()} leaves facet {facet} at {np.round(sample, 6).tolist()} "
-                    "(its outline is not convex: put a way-point where the path turns on it)"
-                )
+        off = _FirstOffFacet(part, samples, facet, tolerance)
+        if off is not None:
+            raise PathOffSurfaceError(
+                f"the segment from way-point {k} {start.tolist()} to {following} "
+                f"{end.tolist()} leaves facet {facet} at {np.round(off, 6).tolist()} "
+                "(its outline is not convex: put a way-point where the path turns on it)"
+            )
 
 
 def CirclePath(
@@ -269,16 +278,16 @@ def CirclePath(
         )
     (facet,) = facets
     normal = polytope.normals[facet]
-    if not hasattr(polytope, "locator"):  # a `MeshPart`: a facet's outline may be non-convex
+    if isinstance(polytope, MeshPart):  # a facet's outline may be non-convex: its ring, 1 mm
         Q = polytope.tangent_bases[facet]
         angles = np.linspace(0.0, 2 * np.pi, max(16, int(np.ceil(2 * np.pi * radius / 1e-3))))
         ring = center + radius * (np.cos(angles)[:, None] * Q[0] + np.sin(angles)[:, None] * Q[1])
-        for point, held in zip(ring, polytope.facets_within(ring, tolerance), strict=True):
-            if facet not in held:
-                raise PathOffSurfaceError(
-                    f"the circle of radius {radius} about {center.tolist()} leaves facet "
-                    f"{facet} at {np.round(point, 6).tolist()}"
-                )
+        off = _FirstOffFacet(polytope, ring, facet, tolerance)
+        if off is not None:
+            raise PathOffSurfaceError(
+                f"the circle of radius {radius} about {center.tolist()} leaves facet "
+                f"{facet} at {np.round(off, 6).tolist()}"
+            )
         return SurfacePath([CirclePiece(facet, center, radius, normal, level_set)])
     # The circle stays on the facet iff its centre is at least r from every edge's line.
     corners = polytope.vertices[polytope.facet_vertices(facet)]
@@ -340,7 +349,7 @@ def PolylinePath(polytope, way_points, *, tolerance: float = SURFACE_TOLERANCE) 
                 f"facets {sorted(common)} (Assumption 3)"
             )
         segment_facets.append(common.pop())
-    if not hasattr(polytope, "locator"):  # a `MeshPart`: a facet's outline may be non-convex
+    if isinstance(polytope, MeshPart):  # a facet's outline may be non-convex
         _CheckSegmentsOnFacets(polytope, points, segment_facets, tolerance)
     # Start at a facet change so that no piece wraps around the first way-point.
     changes = [k for k in range(count) if segment_facets[k] != segment_facets[k - 1]]

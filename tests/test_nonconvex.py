@@ -167,15 +167,11 @@ def test_the_tray_path_turns_its_concave_corners_as_the_cube_its_convex_ones():
         for name in ("cube_path", "tray_path", "tray_path_stiff")
     }
 
-    def Corners(log):
-        distance = metrics.PathDistances(log.path, log.end_effector)
-        away = metrics.AwayFromSwitches(log, 0.5, start=log.switch_times[1])
-        near = (log.time >= log.switch_times[1]) & ~away
-        return distance[near].max(), log.distance_to_surface()[away].max()
+    from polystab_drake.claims.nonconvex import CornerExcursion
 
-    cube_corner, _ = Corners(runs["cube_path"])
+    cube_corner, _ = CornerExcursion(runs["cube_path"])
     tray = runs["tray_path"]
-    corner, surface = Corners(tray)
+    corner, surface = CornerExcursion(tray)
     assert corner <= cube_corner  # 3.50 mm against 3.51 mm
     assert surface < 1e-3
     walls = tray.path.facets

@@ -102,6 +102,7 @@ def _Nonconvex(logs) -> list[Claim]:
 
         error = float(CalcTrackingError(tracking).max())
         per_ridge = max(metrics.SwitchesPerRidge(tracking).values(), default=0)
+        into = _Into(tracking)
         claims.append(
             Claim(
                 "tray_tracking",
@@ -109,8 +110,8 @@ def _Nonconvex(logs) -> list[Claim]:
                 "(beyond the thesis: non-convex parts)",
                 "tracking error <= 0.1 mm; at most one switch a ridge; <= 10 um into the part",
                 f"error {_Mm(error)}; {len(tracking.switches)} switches, at most {per_ridge} "
-                f"a ridge; into the part {_Mm(_Into(tracking))}",
-                _Verdict(error <= 1e-4 and per_ridge <= 1 and _Into(tracking) <= 1e-5),
+                f"a ridge; into the part {_Mm(into)}",
+                _Verdict(error <= 1e-4 and per_ridge <= 1 and into <= 1e-5),
             )
         )
     resting = [name for name in RESTING if name in logs]

@@ -54,12 +54,14 @@ def GrownPolytope(part: Polytope, distance: float) -> Polytope:
     )
 
 
-def MakePolytope(scenario: Scenario) -> Polytope:
+def MakePolytope(scenario: Scenario) -> Polytope | MeshPart:
     """The scenario's polytope (task-frame coordinates), cached per configuration: the part,
-    grown by `standoff` when it is > 0 (the surface the tool point is held on).
+    grown by `standoff` when it is > 0 (the surface the tool point is held on); a non-convex
+    mesh's `MeshPart`.
 
     Raises:
-        ScenarioError: the polytope cannot be built (the message names ``polytope``).
+        ScenarioError: the polytope cannot be built (the message names ``polytope``), or the
+            scenario asks a non-convex part for what is not built yet.
     """
     config = scenario.polytope
     mesh_path = None
@@ -70,9 +72,23 @@ def MakePolytope(scenario: Scenario) -> Polytope:
     if key in _POLYTOPE_CACHE:
         _POLYTOPE_CACHE.move_to_end(key)
         polytope = _POLYTOPE_CACHE[key]
-        if isinstance(polytope, MeshPart):
-            _CheckNonconvexScenario(scenario)
-        return polytope
+    else:
+        polytope = _BuildPolytope(scenario, mesh_path, standoff)
+        _POLYTOPE_CACHE[key] = polytope
+        while len(_POLYTOPE_CACHE) > _POLYTOPE_CACHE_SIZE:
+            _POLYTOPE_CACHE.popitem(last=False)
+    if isinstance(polytope, MeshPart):  # what the scenario asks of it, cached or not
+        _CheckNonconvexScenario(scenario)
+    return polytope
+
+
+def _BuildPolytope(scenario: Scenario, mesh_path, standoff: float) -> Polytope | MeshPart:
+    """`MakePolytope`'s part, built (a `MeshPart` is never grown: a standoff from it is
+    `_CheckNonconvexScenario`'s error).
+
+    Raises:
+        ScenarioError: the polytope cannot be built (the message names ``polytope``)."""
+    config = scenario.polytope
     try:
         if isinstance(config, schema.Box) and standoff > 0:
             # The part grown by the standoff: every facet's b_i - standoff (docs/painting.md).
@@ -94,15 +110,10 @@ def MakePolytope(scenario: Scenario) -> Polytope:
             polytope = MeshFilePart(mesh_path, config)
         else:
             raise ScenarioError(f"polytope: unknown kind {type(config).__name__}")
-        if isinstance(polytope, MeshPart):
-            _CheckNonconvexScenario(scenario)
-        if standoff > 0 and not isinstance(config, schema.Box):
+        if standoff > 0 and isinstance(polytope, Polytope) and not isinstance(config, schema.Box):
             polytope = GrownPolytope(polytope, standoff)
     except PolytopeError as error:
         raise ScenarioError(f"scenario {scenario.name!r}: polytope: {error}") from error
-    _POLYTOPE_CACHE[key] = polytope
-    while len(_POLYTOPE_CACHE) > _POLYTOPE_CACHE_SIZE:
-        _POLYTOPE_CACHE.popitem(last=False)
     return polytope
 
 
@@ -111,13 +122,12 @@ def _CheckNonconvexScenario(scenario: Scenario) -> None:
 
     Raises:
         ScenarioError: a standoff, a coverage course or a spray on it."""
-    for key, used in (
-        ("standoff", scenario.standoff > 0),
-        ("tangential", isinstance(scenario.tangential, schema.Coverage)),
-        ("spray", scenario.spray is not None),
+    for key, what, used in (
+        ("standoff", "a standoff", scenario.standoff > 0),
+        ("tangential", "a coverage course", isinstance(scenario.tangential, schema.Coverage)),
+        ("spray", "paint", scenario.spray is not None),
     ):
         if used:
-            what = {"standoff": "a standoff", "tangential": "a coverage course"}.get(key, "paint")
             raise ScenarioError(
                 f"scenario {scenario.name!r}: {key}: {what} on a non-convex part is not built "
                 "yet (docs/nonconvex.md)"

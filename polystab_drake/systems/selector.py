@@ -90,6 +90,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from polystab_drake.geometry.locator import TIE_TOLERANCE
+from polystab_drake.geometry.mesh_part import MeshPart
 from polystab_drake.geometry.polytope import METHODS as DISTANCE_METHODS
 from polystab_drake.parameters import RIDGE_SCORES
 from polystab_drake.systems._kernels import (
@@ -259,7 +260,7 @@ class FacetSelector(LeafSystem):
         # ridges' rule (`_MeshSelectFacet`); a convex one by its facet index.
         self._mesh = None
         self._into_tolerance = self.hysteresis / 10  # into a rising facet (docs/nonconvex.md)
-        if hasattr(polytope, "locator"):
+        if not isinstance(polytope, MeshPart):
             self._BuildIndex(polytope)
         else:
             self._index = None
@@ -402,10 +403,10 @@ class FacetSelector(LeafSystem):
         rise in front of the current facet c (`_kernels.RisingChoice`) and that y approaches
         (a_k ydot < -v_h) or has passed into (a_k y + b_k < -h / 10: into the material,
         which a tenth of the hysteresis excuses; at rest `_MeshSettle` allows only
-        `SETTLE_TOLERANCE`): the plane the motion
-        crosses first wins (one passed into, the deepest; else the least time to impact
-        (a_k y + b_k) / -(a_k ydot); ties to the lowest index); else Algorithm 3.2.3 with
-        hysteresis on J less the rising facets, as on a convex part."""
+        `SETTLE_TOLERANCE`): the plane the motion crosses first wins (one passed into, the
+        deepest; else the least time to impact (a_k y + b_k) / -(a_k ydot); ties to the
+        lowest index); else Algorithm 3.2.3 with hysteresis on J less the rising facets, as
+        on a convex part."""
         if current is None:
             return int(self._polytope.nearest_facet(y)[0])
         near = self._polytope.facets_within(y, self.epsilon)
