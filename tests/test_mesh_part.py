@@ -217,6 +217,106 @@ def test_queries_agree_with_brute_force(parts, name, where, seed, offset, far):
         assert (signed < 0) == (round(winding) == 1)
 
 
+def BumpySphere(count):
+    """The benchmark's part, smaller: a sphere of ``count`` triangles pushed radially by
+    r = 5 cm (1 + 0.2 sin 5 theta sin 5 phi), closed and non-convex."""
+    centre = np.array([0.45, 0.0, 0.25])
+    sphere = Polytope.sphere(centre, 0.05, count)
+    triangles = np.array([sphere.facet_vertices(i) for i in range(sphere.num_facets)])
+    direction = sphere.vertices - centre
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    theta, phi = np.arccos(direction[:, 2]), np.arctan2(direction[:, 1], direction[:, 0])
+    radius = 0.05 * (1.0 + 0.2 * np.sin(5 * theta) * np.sin(5 * phi))
+    return MeshPart(centre + radius[:, None] * direction, triangles), centre
+
+
+def test_the_oriented_boxes_and_the_start_grid_keep_the_answer_exact():
+    # The search prunes by oriented boxes and starts from the start grid's triangle: on a
+    # curved non-convex part, points deep inside, near, far outside and beyond the grid get
+    # the brute force's distance, and the facet the tie rule names, whatever the start.
+    from polystab_drake.geometry import _mesh_kernels
+    from polystab_drake.geometry._locator_kernels import TIE_TOLERANCE
+
+    part, centre = BumpySphere(4000)
+    rng = np.random.default_rng(11)
+    direction = rng.normal(size=(240, 3))
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    radius = np.concatenate([rng.uniform(0.0, 0.1, 200), rng.uniform(0.15, 0.4, 40)])
+    points = centre + radius[:, None] * direction  # the last 40 beyond the start grid
+    answer = part.QueryMany(points)
+    (corners, boxes, frames, _, _, _, order, children, ranges, facet_of, _) = (
+        _mesh_kernels._Unpack(part._data)
+    )
+    stack, gaps, closest = np.empty(128, dtype=np.int64), np.empty(128), np.empty(3)
+    for n, point in enumerate(points):
+        distances = brute(part, point)
+        assert abs(abs(answer.signed[n]) - distances.min()) <= 1e-12
+        facet_distance = np.full(part.num_facets, np.inf)
+        np.minimum.at(facet_distance, part.triangle_facet, distances)
+        assert facet_distance[answer.facets[n]] <= distances.min() + 1e-12
+        for start in (-1, *rng.integers(len(part.triangles), size=3)):
+            facet, distance, _, _, _ = _mesh_kernels._Nearest(
+                point, corners, order, boxes, frames, children, ranges, facet_of,
+                TIE_TOLERANCE, closest, stack, gaps, start,
+            )  # fmt: skip
+            assert (facet, distance) == (answer.facets[n], abs(answer.signed[n]))
+            np.testing.assert_array_equal(closest, answer.closest[n])
+    # Over 512 points `QueryMany` sorts them by cell first: the same answers, in order.
+    many = part.QueryMany(np.vstack([points, points[::-1], points]))
+    for got, want in zip(many, answer, strict=True):
+        np.testing.assert_array_equal(got, np.concatenate([want, want[::-1], want]))
+    assert part.contains(centre) and not part.contains(centre + [0.1, 0, 0])
+
+
+def test_containment_by_a_ray_agrees_with_the_sign_of_the_distance(parts, tmp_path):
+    # `contains` answers a solid by the winding number along a ray, the query by the
+    # pseudo-normal sign: they must agree everywhere, on the surface too (vertices, edges,
+    # faces: the ray is too close to call there and the query answers), and on the
+    # axis-aligned lines through a CAD part's vertices (rays along faces, through edges).
+    from polystab_drake.geometry import _mesh_kernels
+
+    outer = CUBE_CORNERS * 3.0 - 0.3
+    inner_faces = [tuple(f + 8 for f in face[::-1]) for face in CUBE_FACES]
+    path = WriteObj(
+        tmp_path / "hollow.obj", np.vstack([outer, CUBE_CORNERS]), CUBE_FACES + inner_faces
+    )
+    solids = [parts[name] for name in ("l_bracket", "u_channel", "stepped")]
+    solids.append(MeshPart.FromFile(path))
+    rng = np.random.default_rng(7)
+    for part in solids:
+        corners = part.vertices[part.triangles]
+        on = np.vstack([part.vertices, corners.mean(axis=1), corners[:, :2].mean(axis=1)])
+        lower, upper = part.vertices.min(axis=0), part.vertices.max(axis=0)
+        points = [on, rng.uniform(lower - 0.05, upper + 0.05, (300, 3))]
+        for scale in (1e-13, 1e-9, 1e-6):
+            step = rng.normal(size=on.shape)
+            step *= scale / np.linalg.norm(step, axis=1)[:, None]
+            points += [on + step, on - step]
+        levels = [np.unique(part.vertices[:, k]) for k in range(3)]
+        for free in range(3):  # two coordinates on the part's grid, the third anywhere
+            line = np.empty((100, 3))
+            for k in range(3):
+                line[:, k] = (
+                    rng.uniform(lower[k] - 0.02, upper[k] + 0.02, 100)
+                    if k == free
+                    else rng.choice(levels[k], 100)
+                )
+            points.append(line)
+        points = np.vstack(points)
+        for point in points:
+            assert part.contains(point) == (part.SignedDistance(point) <= 0.0), point
+        # Off the surface the ray decides by itself, and counts the winding number.
+        clear = points[np.abs(part.QueryMany(points).signed) > 1e-6]
+        stack = np.empty(128, dtype=np.int64)
+        counted = [_mesh_kernels._Crossings(point, part._data, stack) for point in clear]
+        assert sum(unsure for _, unsure in counted) <= 0.01 * len(clear)
+        reference = mesh_reference.WindingNumbers(part.vertices, part.triangles, clear)
+        np.testing.assert_array_equal(
+            [winding for winding, unsure in counted if not unsure],
+            np.round(reference)[[not unsure for _, unsure in counted]],
+        )
+
+
 def test_the_bowl_is_worked_from_inside(parts):
     bowl = parts["bowl"]
     above = bowl.SignedDistance([0.0, 0.0, 0.05])  # in front (inside), over the bottom fan

@@ -17,18 +17,21 @@ its triangle normals face. Either way:
   angle-weighted pseudo-normal of the feature holding q (a triangle's normal, the sum of an
   edge's two triangle normals, the angle-weighted sum of a vertex's; Baerentzen and Aanaes,
   IEEE TVCG 11(3), 2005), which is exact for a closed manifold mesh. ``contains`` is
-  signed distance <= tolerance.
+  signed distance <= tolerance (for a solid at tolerance 0, the same answer from the
+  winding number along a ray).
 
 Named errors (`PolytopeError`): degenerate triangles, non-manifold edges (three or more
 triangles on one edge), inconsistently oriented neighbours, holes (boundary edges) in a mesh
 used as a solid, a solid whose triangles face inward, and a solid of several shells that
 overlap.
 
-Queries go through a compiled bounding-box tree of the triangles (`_mesh_kernels`: exact
-branch and bound, Ericson's point-triangle closest point); `mesh_reference`'s
+Queries go through a compiled tree of the triangles (`_mesh_kernels`: exact branch and
+bound on axis-aligned and oriented boxes from a start grid, Ericson's point-triangle closest
+point; containment of a solid by the winding number along a ray); `mesh_reference`'s
 `BruteForceDistance` and `WindingNumbers` are the independent checks over every triangle.
 """
 
+import itertools
 from pathlib import Path
 from typing import NamedTuple
 
@@ -46,6 +49,8 @@ from polystab_drake.geometry.mesh_reference import WindingNumbers
 
 _FLOAT64 = np.dtype(np.float64)
 
+_SORT_ABOVE = 512  # `QueryMany` sorts more points than this by cell first
+
 DEGENERATE_TOLERANCE = 1e-12
 """A triangle whose area is below this times the square of the part's size is degenerate."""
 
@@ -56,6 +61,12 @@ class NearestAnswer(NamedTuple):
     facets: np.ndarray
     signed: np.ndarray
     closest: np.ndarray
+
+
+def _FreshPoints():
+    """An endless supply of new (3,) float64 arrays, rows of (256, 3) blocks: next() on it
+    is C code only, cheaper than np.empty(3) (as `locator._fresh_points`)."""
+    return itertools.chain.from_iterable(map(np.empty, itertools.repeat((256, 3))))
 
 
 def _FailMesh(name: str, message: str) -> None:
@@ -266,13 +277,30 @@ class MeshPart:
             np.add.at(vertex_normal, triangles[:, k], angle[:, None] * n)
         self._vertex_normals = vertex_normal
         self._corners = np.ascontiguousarray(np.stack(corners, axis=1))  # (T, 3 corners, 3)
-        self._tree = kernels.BuildTree(self._corners)
-        self._floats, self._ints = kernels.Pack(
-            self._corners, self._tree, self._triangle_facet, self._triangles,
-            self._triangle_normals, self._edge_normals, self._vertex_normals,
+        tree = kernels.BuildTree(self._corners)
+        parts = (
+            self._corners, tree, kernels.NodeFrames(self._corners[tree[0]], tree[4]),
+            self._triangle_facet, self._triangles, self._triangle_normals,
+            self._edge_normals, self._vertex_normals, size,
         )  # fmt: skip
+        grid = kernels.StartCells(
+            kernels.Pack(*parts), tree[0], vertices.min(axis=0), vertices.max(axis=0),
+            TIE_TOLERANCE,
+        )  # fmt: skip
+        self._data = kernels.Pack(*parts, grid)
+        self._grid = grid
+        self._fresh_points = _FreshPoints()
         self._convex = None
         self._within_size = 64  # `facets_within`'s triangle buffer, grown as answers need
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_fresh_points"]  # an iterator: made anew on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._fresh_points = _FreshPoints()
 
     def _CheckShellsApart(self) -> None:
         """A solid of several closed shells (a hollow part whose cavity shell faces inward,
@@ -418,17 +446,34 @@ class MeshPart:
         points, _ = self._points(points)
         facets = np.empty(len(points), dtype=np.int64)
         signed, closest = np.empty(len(points)), np.empty((len(points), 3))
+        if len(points) < _SORT_ABOVE:
+            kernels.QueryPoints(points, self._data, TIE_TOLERANCE, facets, signed, closest)
+            return NearestAnswer(facets, signed, closest)
+        # Many points go in the order of the start grid's cells: neighbours read the same
+        # nodes and triangles from the cache (20-30 % faster on scattered points). Each
+        # point's answer is its own, so the order changes no answer.
+        shape = np.array(self._grid.cells.shape)
+        cell = np.floor((points - self._grid.origin) / self._grid.cell)
+        cell = np.clip(np.nan_to_num(cell), 0, np.maximum(shape - 1, 0)).astype(np.int64)
+        order = np.argsort((cell[:, 0] * shape[1] + cell[:, 1]) * shape[2] + cell[:, 2])
         kernels.QueryPoints(
-            points, self._floats, self._ints, TIE_TOLERANCE, facets, signed, closest
+            np.ascontiguousarray(points[order]), self._data, TIE_TOLERANCE, facets, signed,
+            closest,
+        )  # fmt: skip
+        answer = NearestAnswer(
+            np.empty_like(facets), np.empty_like(signed), np.empty_like(closest)
         )
-        return NearestAnswer(facets, signed, closest)
+        answer.facets[order], answer.signed[order], answer.closest[order] = (
+            facets, signed, closest
+        )  # fmt: skip
+        return answer
 
     def Query(self, y: np.ndarray) -> tuple[int, float, np.ndarray]:
         """(nearest facet, signed distance, closest point) for one point (3,)."""
         if not (type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,)):
             y = self._points(y)[0][0]
-        closest = np.empty(3)
-        facet, signed = kernels.QueryPoint(y, self._floats, self._ints, TIE_TOLERANCE, closest)
+        closest = next(self._fresh_points)
+        facet, signed = kernels.QueryPoint(y, self._data, TIE_TOLERANCE, closest)
         if facet < 0:
             raise PolytopeError("y holds NaN or infinite values")
         return facet, signed, closest
@@ -457,13 +502,26 @@ class MeshPart:
         return self.Query(y)
 
     def contains(self, y: np.ndarray, tolerance: float = 0.0) -> bool | np.ndarray:
-        """Whether the signed distance is <= tolerance (inside a solid, behind a surface)."""
+        """Whether the signed distance is <= tolerance (inside a solid, behind a surface).
+
+        With the default tolerance 0 a solid is answered by the winding number along a ray
+        (`_mesh_kernels.ContainsPoint`: a few microseconds, the query's sign where the ray
+        is too close to call); any other tolerance, or an open surface, by the query."""
         if type(y) is np.ndarray and y.dtype is _FLOAT64 and y.shape == (3,):
-            return bool(self.Query(y)[1] <= tolerance)
-        points, single = self._points(y)
-        if single:
-            return bool(self.Query(points[0])[1] <= tolerance)
-        return self.QueryMany(points).signed <= tolerance
+            point, single = y, True
+        else:
+            points, single = self._points(y)
+            point = points[0]
+        if tolerance != 0.0 or not single:
+            if not -np.inf < tolerance < np.inf:
+                raise PolytopeError(f"tolerance must be a finite number, got {tolerance}")
+            if single:
+                return bool(self.Query(point)[1] <= tolerance)
+            return self.QueryMany(points).signed <= tolerance
+        answer = kernels.ContainsPoint(point, self._data, TIE_TOLERANCE, self._is_solid)
+        if answer < 0:
+            raise PolytopeError("y holds NaN or infinite values")
+        return answer == 1
 
     def facets_within(self, y: np.ndarray, radius: float) -> np.ndarray | list[np.ndarray]:
         """The facets with a triangle within ``radius`` of y (closed), ascending."""
@@ -479,11 +537,11 @@ class MeshPart:
             # The buffer sized by the largest answer so far (a size, not a shared buffer:
             # safe across threads), so a query runs the kernel once.
             out = np.empty(self._within_size, dtype=np.int64)
-            count = kernels.FacetsWithin(point, radius, self._floats, self._ints, out)
+            count = kernels.FacetsWithin(point, radius, self._data, out)
             if count > len(out):
                 self._within_size = max(self._within_size, 2 * count)
                 out = np.empty(self._within_size, dtype=np.int64)
-                count = kernels.FacetsWithin(point, radius, self._floats, self._ints, out)
+                count = kernels.FacetsWithin(point, radius, self._data, out)
             if count < 0:
                 raise PolytopeError("y holds NaN or infinite values")
             found.append(out[:count])  # a view of this call's own buffer
