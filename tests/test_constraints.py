@@ -8,6 +8,7 @@ import pytest
 from test_arms import needs_arms
 
 import polystab_drake as ps
+from polystab_drake.factory import BuildPolytopeStabilization
 from polystab_drake.systems.constrained_torque import ConstrainedAccelerations, JointLimits
 
 NULL_SPACE = "redundant: !NullSpace {kp: 16.0, kd: 8.0}\n"
@@ -102,6 +103,44 @@ def test_with_no_limit_near_the_constrained_run_is_the_unconstrained_one():
     assert np.all(kept.signals["active_constraints"] == 0)
     assert np.max(np.abs(kept.torque - free.torque)) <= 1e-9
     assert np.max(np.abs(kept.q - free.q)) <= 1e-9
+
+
+OBSERVER = "disturbance_observer: {bandwidth: 20.0}\n"
+
+
+def test_with_the_observer_and_no_limit_near_the_constrained_run_is_the_observer_law():
+    """plane_point with the disturbance observer and every link 2 % heavier than the model:
+    the solve subtracts the estimate itself (as the observer would, after it), nothing is
+    active, the same torques and states to 1e-9."""
+    tool = "uncertainty: {mass: [0.02]}\n"
+    free = ps.simulate(ps.LoadScenario(filename="plane_point", data=NULL_SPACE + OBSERVER + tool))
+    start = free.resolved_scenario.initial_positions
+    posture = f"redundant: !NullSpace {{kp: 16.0, kd: 8.0, posture: {list(start)}}}\n"
+    kept = ps.simulate(
+        ps.LoadScenario(
+            filename="plane_point", data=posture + OBSERVER + tool + "constraints: {}\n"
+        )
+    )
+    assert np.all(kept.signals["active_constraints"] == 0)
+    assert np.max(np.abs(free.signals["disturbance_estimate"])) > 0.05  # the error is felt
+    assert np.max(np.abs(kept.torque - free.torque)) <= 1e-9
+    assert np.max(np.abs(kept.q - free.q)) <= 1e-9
+
+
+@needs_arms
+def test_with_the_observer_the_solve_keeps_the_limits_for_the_corrected_torque():
+    """panda_cube_damped_normal with the observer and a 1 kg tool the controller does not
+    know: the torque bounds hold for the torque the observer's correction makes (joint 1 at
+    its 87 N m, not beyond: subtracted after the solve, the correction went 4.8 mN m past it)."""
+    data = OBSERVER + "uncertainty: {payload_mass: 1.0, payload_center_of_mass: [0, 0, 0.05]}\n"
+    scenario = ps.LoadScenario(filename="panda_cube_damped_normal", data=data)
+    built = BuildPolytopeStabilization(scenario)
+    effort = built.plant.GetEffortUpperLimits()
+    log = ps.simulate(scenario, duration=3.0)
+    commanded = np.abs(log.signals["commanded_torque"])  # before the actuators' own limits
+    assert np.all(commanded <= effort + 1e-9)
+    assert np.max(commanded[:, 0]) >= effort[0] - 1e-9  # the bound binds
+    assert log.saturated_time == 0.0
 
 
 @pytest.mark.parametrize(

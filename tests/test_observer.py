@@ -47,7 +47,7 @@ def test_observer_ports_and_state(plane_point):
     inputs = [observer.get_input_port(i).get_name() for i in range(observer.num_input_ports())]
     outputs = [observer.get_output_port(i).get_name() for i in range(observer.num_output_ports())]
     assert inputs == ["arm_state", "commanded_torque", "applied_torque"]
-    assert outputs == ["torque", "disturbance_estimate"]
+    assert outputs == ["torque", "disturbance_estimate", "sample_estimate"]
     context = observer.CreateDefaultContext()
     # sampled: [previous arm state (8), estimate (4), started]
     assert context.get_discrete_state_vector().size() == 13

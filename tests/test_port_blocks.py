@@ -86,6 +86,14 @@ def _Variants():
         dc.replace(plane, disturbance_observer=schema.DisturbanceObserver()),
     )
     yield "panda_cube_damped_normal (constraints)", "panda_cube_damped_normal"
+    yield (
+        "plane_point (constraints, disturbance observer)",
+        ps.LoadScenario(
+            filename="plane_point",
+            data="redundant: !NullSpace {kp: 16.0, kd: 8.0}\nconstraints: {}\n"
+            "disturbance_observer: {bandwidth: 20.0}\n",
+        ),
+    )
     # The simulated arm behind an LCM driver (polystab sim-driver), on memq.
     yield "plane_point (simulated driver)", dc.replace(plane, driver=schema.PandaLcm())
 

@@ -324,7 +324,11 @@ def _AddActuation(
         builder, scenario, arm_plant.model, measured_state, law_torque
     )
     if observer is not None:
-        law_torque = observer.get_torque_output_port()
+        feedforward = linearization.get_disturbance_estimate_input_port()
+        if feedforward is None:
+            law_torque = observer.get_torque_output_port()
+        else:  # constraints: the solve subtracts the estimate itself, within the limits
+            builder.Connect(observer.get_sample_estimate_output_port(), feedforward)
     torque = AddControlHold(builder, scenario, plant, law_torque, held_torque)
     if scenario.torque_limits:
         signals["commanded_torque"] = torque

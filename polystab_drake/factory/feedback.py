@@ -62,6 +62,10 @@ def AddFeedbackLinearization(
             **ToolAxisArguments(scenario.tool_orientation, polytope),
             **tool_time,
             constraints=MakeConstrainedSolve(scenario, arm_plant.model),
+            # the observer's correction inside the constrained solve (docs/observer.md)
+            disturbance_input=(
+                scenario.constraints is not None and scenario.disturbance_observer is not None
+            ),
         ),
     )
 

@@ -56,10 +56,14 @@ class JointDisturbanceObserver(LeafSystem):
         output_ports:
         - torque
         - disturbance_estimate
+        - sample_estimate
 
     ``arm_state`` is the controller's measured (q, v) (not a prediction); ``applied_torque``
     the actuators' torque (after the holds and the limits); ``commanded_torque`` the law's.
-    ``torque`` = ``commanded_torque`` - ``disturbance_estimate``. Sampled, the discrete state
+    ``torque`` = ``commanded_torque`` - ``disturbance_estimate``; ``sample_estimate`` is the
+    estimate that torque subtracts at this sample (for a constrained solve that keeps the
+    limits for the corrected torque: `TransverseFeedbackLinearization`'s
+    ``disturbance_input``). Sampled, the discrete state
     is ``[previous arm state (2N), estimate (N), started]``, updated every period (the first
     sample only stores the state); continuous, the state is (z, estimate), continuous.
 
@@ -125,6 +129,12 @@ class JointDisturbanceObserver(LeafSystem):
         )
         self._estimate_port = self.DeclareVectorOutputPort(
             "disturbance_estimate", num_v, self._CalcEstimateOutput, estimate_prerequisites
+        )
+        self._sample_estimate_port = self.DeclareVectorOutputPort(
+            "sample_estimate",
+            num_v,
+            lambda context, output: output.SetFromVector(self._Estimate(context)),
+            torque_prerequisites - {self._commanded_torque_port.ticket()},
         )
 
     # -- model terms -------------------------------------------------------------------------
@@ -216,6 +226,9 @@ class JointDisturbanceObserver(LeafSystem):
 
     def get_disturbance_estimate_output_port(self):
         return self._estimate_port
+
+    def get_sample_estimate_output_port(self):
+        return self._sample_estimate_port
 
     @property
     def bandwidth(self) -> float:

@@ -65,6 +65,7 @@ class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
         - transversal_command
         - tangential_command
         - redundant_command
+        - disturbance_estimate (with constraints and disturbance_input)
         - orientation_command (with tool_axis)
         - tool_target_signal (with tool_axis and a target of its own signal, a blend)
         output_ports:
@@ -111,6 +112,11 @@ class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
             joint, velocity and torque limits kept by one QP per step whose tasks are the
             channels in priority order (needs `null_space`); adds the
             ``active_constraints`` output (active rows of each kind). None: today's law.
+        disturbance_input: with `constraints`, a ``disturbance_estimate`` input (N,
+            generalized forces, a disturbance observer's estimate at the sample): the solve
+            keeps the limits for the torque M qdd + h - estimate that the observer's
+            correction makes of its command, and the torque output is that corrected torque
+            (docs/observer.md, "With constraints").
     """
 
     def __init__(
@@ -127,6 +133,7 @@ class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
         tool_target=None,
         tool_time_offset: float = 0.0,
         constraints=None,
+        disturbance_input: bool = False,
     ):
         super().__init__()
         num_q, num_v = plant.num_positions(), plant.num_velocities()
@@ -228,6 +235,13 @@ class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
         self._constraints = constraints
         if constraints is not None and not null_space:
             raise ValueError("the constrained torque solve needs the null-space redundancy")
+        if disturbance_input and constraints is None:
+            raise ValueError("the disturbance input is the constrained solve's (constraints)")
+        self._disturbance_port = (
+            self.DeclareVectorInputPort("disturbance_estimate", num_v)
+            if disturbance_input
+            else None
+        )
         if constraints is None:
             self._torque_port = self.DeclareVectorOutputPort(
                 "torque",
@@ -462,6 +476,11 @@ class TransverseFeedbackLinearization(NullSpaceTorqueLaw, LeafSystem):
 
     def get_torque_output_port(self):
         return self._torque_port
+
+    def get_disturbance_estimate_input_port(self):
+        """The observer's estimate the constrained solve keeps the limits with, or None
+        (without ``disturbance_input``)."""
+        return self._disturbance_port
 
     def get_active_constraints_output_port(self):
         """The active limit rows of each kind (`CONSTRAINT_KINDS`), or None without

@@ -49,6 +49,12 @@ class NullSpaceTorqueLaw:
         )
         return solution.accelerations, solution.active
 
+    def _Disturbance(self, context):
+        """The observer's estimate at this sample (with ``disturbance_input``), else None."""
+        if self._disturbance_port is None:
+            return None
+        return self._disturbance_port.Eval(context)
+
     def _CalcNullSpaceTorque(self, context, output):
         output.SetFromVector(self._NullSpaceTorque(context)[0])
 
@@ -72,12 +78,18 @@ class NullSpaceTorqueLaw:
         self._CheckRank(task, context, kin)
         accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
         active = np.zeros(3)
+        # With the observer's estimate d (``disturbance_input``) the torque is M qdd + h - d:
+        # the solve keeps the limits for it, as the observer corrects the command.
+        disturbance = self._Disturbance(context) if constrained else None
         if self._sampling_period == 0:
             if constrained:
+                bias = kin.bias - kin.gravity
+                if disturbance is not None:
+                    bias = bias - disturbance
                 accelerations, active = self._Constrained(
                     context,
                     kin.mass_matrix,
-                    kin.bias - kin.gravity,
+                    bias,
                     kin.jacobian,
                     kin.jacobian_dot_times_v,
                     rotation,
@@ -85,6 +97,8 @@ class NullSpaceTorqueLaw:
                     orientation,
                     accelerations,
                 )
+                if disturbance is not None:
+                    return kin.mass_matrix @ accelerations + bias, active
             return kin.mass_matrix @ accelerations + kin.bias - kin.gravity, active
         # Sampled data: the same law at the state predicted for mid-period under the
         # accelerations commanded at the sample (docs/sampled_data.md).
@@ -102,10 +116,13 @@ class NullSpaceTorqueLaw:
         task, target = self._Task(jacobian, jdv, task_acceleration, orientation)
         accelerations = NullSpaceAccelerations(task, mass, target, posture)
         if constrained:
+            model_bias = bias - gravity
+            if disturbance is not None:
+                model_bias = model_bias - disturbance
             accelerations, active = self._Constrained(
                 context,
                 mass,
-                bias - gravity,
+                model_bias,
                 jacobian,
                 jdv,
                 rotation,
@@ -113,4 +130,6 @@ class NullSpaceTorqueLaw:
                 orientation,
                 accelerations,
             )
+            if disturbance is not None:
+                return mass @ accelerations + model_bias, active
         return mass @ accelerations + bias - gravity, active
