@@ -90,7 +90,24 @@ def _fresh_points():
     return itertools.chain.from_iterable(map(np.empty, itertools.repeat((256, 3))))
 
 
-class FacetLocator:
+class FreshPointSupply:
+    """A mixin for the indexes whose queries return a new closest point on every call: sets
+    ``self._fresh_points`` (`_fresh_points`), and pickles without it (an iterator)."""
+
+    def _StartFreshPoints(self) -> None:
+        self._fresh_points = _fresh_points()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_fresh_points"]  # an iterator: made anew on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._StartFreshPoints()
+
+
+class FacetLocator(FreshPointSupply):
     """Exact nearest facet, signed distance and closest surface point of a convex polytope.
 
     Args:
@@ -170,7 +187,7 @@ class FacetLocator:
             vertices, normals, offsets, degrees, corners, float(normal_error.max()), leaf_size,
             map_density,
         )  # fmt: skip
-        self._fresh_points = _fresh_points()
+        self._StartFreshPoints()
         # query_many seeds a row with the previous answer when the rows are this close.
         self._seed_step = 4.0 * diameter / math.sqrt(facet_count)
 
@@ -184,15 +201,6 @@ class FacetLocator:
     def facet_count(self) -> int:
         """Number of facets M."""
         return len(self.normals)
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["_fresh_points"]  # an iterator: made anew on unpickling
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._fresh_points = _fresh_points()
 
     def _check(self, code: int, y: np.ndarray, hint: int) -> None:
         """Raise the PolytopeError of a kernel's failure code (see `kernels._point_error`)."""

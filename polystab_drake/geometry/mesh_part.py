@@ -31,7 +31,6 @@ point; containment of a solid by the winding number along a ray); `mesh_referenc
 `BruteForceDistance` and `WindingNumbers` are the independent checks over every triangle.
 """
 
-import itertools
 from pathlib import Path
 from typing import NamedTuple
 
@@ -44,6 +43,7 @@ from polystab_drake.geometry import _mesh_kernels as kernels
 from polystab_drake.geometry import graph, hull
 from polystab_drake.geometry._locator_kernels import TIE_TOLERANCE
 from polystab_drake.geometry.errors import PolytopeError, as_finite_array
+from polystab_drake.geometry.locator import FreshPointSupply
 from polystab_drake.geometry.mesh_io import read_mesh
 from polystab_drake.geometry.mesh_reference import WindingNumbers
 
@@ -63,12 +63,6 @@ class NearestAnswer(NamedTuple):
     closest: np.ndarray
 
 
-def _FreshPoints():
-    """An endless supply of new (3,) float64 arrays, rows of (256, 3) blocks: next() on it
-    is C code only, cheaper than np.empty(3) (as `locator._fresh_points`)."""
-    return itertools.chain.from_iterable(map(np.empty, itertools.repeat((256, 3))))
-
-
 def _FailMesh(name: str, message: str) -> None:
     raise PolytopeError(f"mesh {name}: {message}")
 
@@ -85,7 +79,7 @@ def Weld(vertices: np.ndarray, triangles: np.ndarray, tolerance: float):
     return vertices[first], new[triangles].astype(np.int64)
 
 
-class MeshPart:
+class MeshPart(FreshPointSupply):
     """A triangle-mesh part with planar facets, convex and concave ridges, and exact queries.
 
     Build one with `MeshPart.FromFile` or `MeshPart(vertices, triangles)`.
@@ -289,18 +283,9 @@ class MeshPart:
         )  # fmt: skip
         self._data = kernels.Pack(*parts, grid)
         self._grid = grid
-        self._fresh_points = _FreshPoints()
+        self._StartFreshPoints()
         self._convex = None
         self._within_size = 64  # `facets_within`'s triangle buffer, grown as answers need
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["_fresh_points"]  # an iterator: made anew on unpickling
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._fresh_points = _FreshPoints()
 
     def _CheckShellsApart(self) -> None:
         """A solid of several closed shells (a hollow part whose cavity shell faces inward,
