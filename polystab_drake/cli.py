@@ -1,6 +1,7 @@
 """Command line: polystab run SCENARIO [--duration T] [--html FILE] [--plot FILE];
 polystab resolve SCENARIO (the scenario that runs, as YAML: placement, start, redundancy);
-polystab sweep FILE [--workers N] [--scheduler ADDRESS] [--out TABLE.parquet] [--plot FILE];
+polystab sweep FILE [--workers N] [--scheduler ADDRESS] [--out TABLE.parquet] [--plot FILE]
+    [--run N [--html FILE]] (one run of it again, its row and its recording);
 polystab report [--quick] [--out DIR] [--only NAMES] (every shipped scenario, one page);
 polystab hardware SCENARIO [--lcm URL] (the controller against an arm's LCM driver);
 polystab sim-driver SCENARIO [--lcm URL] (the simulated arm behind its driver);
@@ -271,7 +272,12 @@ def _Run(args) -> int:
         log = simulate(
             scenario, duration=args.duration, html_path=html, progress=not args.no_progress
         )
-    except (UsageError, ScenarioError, SimulationError, PolytopeError) as error:
+    except SimulationError as error:
+        status = Fail(error)
+        if html is not None and error.log is not None and Path(html).exists():
+            print(f"recording       {html} (up to the failure)")
+        return status
+    except (UsageError, ScenarioError, PolytopeError) as error:
         return Fail(error)
     except KeyboardInterrupt:  # before the simulation started: nothing to write
         return Interrupted()
@@ -325,6 +331,18 @@ def _AddSweepCommand(commands) -> None:
     sweep.add_argument("--out", help="the results table (parquet), streamed as runs finish")
     sweep.add_argument("--plot", help="write the sweep's figure here (PNG, PDF, SVG, ...)")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.add_argument(
+        "--run",
+        type=_Workers,
+        metavar="N",
+        help="only run N (the table's `run` column), in this process, as the sweep ran it; "
+        "prints its row",
+    )
+    sweep.add_argument(
+        "--html",
+        help="with --run: a recording of that run (up to its failure, if it stopped), "
+        "replayed from its log",
+    )
 
 
 def _Sweep(args) -> int:
@@ -342,7 +360,11 @@ def _Sweep(args) -> int:
             CheckPlotFormat(plot)
         if args.scheduler is not None and args.workers is not None:
             raise UsageError("--workers applies to the local cluster, not to --scheduler")
+        if args.html is not None and args.run is None:
+            raise UsageError("--html needs --run N (the recording of one run)")
         sweep = LoadSweep(filename=args.sweep)
+        if args.run is not None:
+            return _SweepRun(sweep, args.run, args.html)
         table = RunSweep(
             sweep,
             workers=args.workers,
@@ -363,6 +385,32 @@ def _Sweep(args) -> int:
             print(f"plot            {plot}")
     except OSError as error:
         return Fail(error)
+    return 0
+
+
+def _SweepRun(sweep, index: int, html) -> int:
+    """`polystab sweep FILE --run N [--html F]`: run N of the sweep as `RunSweep` runs it
+    (its own duration and draw: the same row), its row printed, and its recording replayed
+    from its log (the simulation itself draws nothing, so the numbers are the table's)."""
+    from polystab_drake.sweeps import SweepRuns
+    from polystab_drake.sweeps.running import RunSweepRow
+
+    runs = SweepRuns(sweep)
+    if not 0 <= index < len(runs):
+        raise UsageError(f"--run {index}: the sweep has runs 0 to {len(runs) - 1}")
+    html = CheckWritable(html, "--html") if html else None
+    run = runs[index]
+    logs = []
+    row = RunSweepRow(run, logs)
+    width = max(len(str(key)) for key in row)
+    for key, value in row.items():
+        print(f"{key:{width}s}  {value}")
+    if html is not None and logs:
+        from polystab_drake.visualization import RecordPositions
+
+        log = logs[0]
+        RecordPositions(log.resolved_scenario or log.scenario, log.time, log.q, html, log)
+        print(f"recording{'':{max(width - 7, 1)}s}{html}")
     return 0
 
 

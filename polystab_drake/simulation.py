@@ -21,8 +21,12 @@ class SimulationError(ValueError):
     """A simulation diverged or left the model's valid region; the message says when and why.
 
     A `ValueError`, as `ScenarioError` and `PolytopeError` are: every error a user's input
-    can cause is one of the three.
+    can cause is one of the three. ``log`` is what `simulate` ran up to the failure (a
+    `SimulationLog`; None when the error was raised elsewhere), and with ``html_path`` the
+    recording up to the failure is written.
     """
+
+    log = None
 
 
 @dc.dataclass
@@ -352,18 +356,29 @@ def simulate(
     except KeyboardInterrupt:
         interrupted = True
     except RuntimeError as error:
-        raise SimulationError(
+        failure = SimulationError(
             f"scenario {scenario.name!r} stopped at t = {context.get_time():.4f} s: {error}"
-        ) from error
+        )
+        # What ran up to the failure: the log, and the recording if one was asked for.
+        failure.log = _MakeLog(built, context, scenario, wall_clock.perf_counter() - start)
+        if len(failure.log.time):
+            _Draw(meshcat, failure.log, built, html_path)
+        raise failure from error
     finally:
         if bar is not None:
             bar.close()
-    wall_time = wall_clock.perf_counter() - start
+    log = _MakeLog(built, context, scenario, wall_clock.perf_counter() - start, interrupted)
+    _Draw(meshcat, log, built, html_path)
+    return log
+
+
+def _MakeLog(built, context, scenario, wall_time: float, interrupted: bool = False):
+    """The `SimulationLog` of a run in `context` (whole, interrupted, or up to a failure)."""
     selector = built.subsystem("facet_selector")
     switch_count = None
     if selector.HasOutputPort("switch_count"):
         switch_count = selector.GetSwitchCount(selector.GetMyContextFromRoot(context))
-    log = SimulationLog(
+    return SimulationLog(
         **_ReadLogs(built, context),
         polytope=built.polytope,
         scenario=scenario,
@@ -375,12 +390,16 @@ def simulate(
         resolved_scenario=built.resolved_scenario,
         placement_margin=built.placement_margin,
     )
-    if meshcat is not None:
-        from polystab_drake.painting.drawing import DrawThickness
-        from polystab_drake.visualization import DrawTrail, SaveRecording
 
-        DrawTrail(meshcat, log, built.X_WT, recording=html_path is not None)
-        DrawThickness(meshcat, log, built.X_WT)  # the paint, with a spray
-        if html_path is not None:
-            SaveRecording(meshcat, html_path)
-    return log
+
+def _Draw(meshcat, log, built, html_path) -> None:
+    """The run's trail and paint in `meshcat` (if any), and its recording to `html_path`."""
+    if meshcat is None:
+        return
+    from polystab_drake.painting.drawing import DrawThickness
+    from polystab_drake.visualization import DrawTrail, SaveRecording
+
+    DrawTrail(meshcat, log, built.X_WT, recording=html_path is not None)
+    DrawThickness(meshcat, log, built.X_WT)  # the paint, with a spray
+    if html_path is not None:
+        SaveRecording(meshcat, html_path)

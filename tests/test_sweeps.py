@@ -215,6 +215,45 @@ def test_cli_sweep_runs(tmp_path, capsys):
     assert len(pd.read_parquet(out)) == 2 and plot.stat().st_size > 0
 
 
+def test_one_run_again_with_its_recording(tmp_path, capsys):
+    """`polystab sweep FILE --run N [--html F]`: run N as the sweep ran it (the table's row,
+    bit for bit), its recording replayed from its log; for a run that stopped, the log and
+    the recording go up to the failure (also from `simulate` itself)."""
+    from polystab_drake.simulation import SimulationError, simulate
+    from polystab_drake.sweeps.running import RunSweepRow
+
+    sweep = LoadSweep(data=DIVERGING)
+    table = RunSweep(sweep, workers=0, progress=False)
+    path = tmp_path / "diverging.yaml"
+    path.write_text(DIVERGING)
+    for n in (0, 1):
+        html = tmp_path / f"run{n}.html"
+        assert cli.main(["sweep", str(path), "--run", str(n), "--html", str(html)]) == 0
+        printed = dict(
+            (line.split(None, 1) + [""])[:2] for line in capsys.readouterr().out.splitlines()
+        )
+        row = table.iloc[n]
+        for column in ("final_distance", "steady_distance", "switches", "peak_torque"):
+            assert float(printed[column]) == row[column] or (
+                np.isnan(row[column]) and printed[column] == "nan"
+            )
+        assert printed["error"] == row["error"]
+        assert printed["recording"] == str(html) and html.stat().st_size > 100_000
+    assert table.iloc[0]["error"].startswith("SimulationError")  # the soft PD's run stops
+    logs = []
+    RunSweepRow(SweepRuns(sweep)[0], logs)
+    stopped = float(table.iloc[0]["error"].split("stopped at t = ")[1].split(" s")[0])
+    assert abs(logs[0].time[-1] - stopped) <= 0.011  # the log up to the failure
+    with pytest.raises(SimulationError) as raised:
+        simulate(SweepRuns(sweep)[0].scenario, duration=2.0, html_path=tmp_path / "live.html")
+    assert raised.value.log is not None and len(raised.value.log.time) > 100
+    assert (tmp_path / "live.html").stat().st_size > 100_000
+    assert cli.main(["sweep", str(path), "--run", "2"]) == cli.EXIT_USAGE
+    assert "--run 2: the sweep has runs 0 to 1" in capsys.readouterr().err
+    assert cli.main(["sweep", str(path), "--html", str(tmp_path / "x.html")]) == cli.EXIT_USAGE
+    assert "--html needs --run N" in capsys.readouterr().err
+
+
 def test_sweep_runs_repeat():
     sweep = LoadSweep(data=SMALL)
     assert [run.key for run in SweepRuns(sweep)] == [run.key for run in sweep.runs]

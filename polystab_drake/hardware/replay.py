@@ -5,7 +5,6 @@ recording."""
 
 from __future__ import annotations
 
-import dataclasses as dc
 from pathlib import Path
 
 from polystab_drake.hardware.controller import SCENARIO_CHANNEL
@@ -20,9 +19,8 @@ def ReplayLcmLog(log_path: str | Path, html_path: str | Path) -> int:
         ValueError: not an LCM log of polystab hardware (no scenario first), or no status.
     """
     from polystab_drake import scenarios as schema
-    from polystab_drake.factory import BuildPolytopeStabilization
     from polystab_drake.factory.drivers import DriverMessages
-    from polystab_drake.visualization import SaveRecording, StartLocalMeshcat
+    from polystab_drake.visualization import RecordPositions
 
     events = ReadLcmLog(log_path)
     if not events or events[0].channel != SCENARIO_CHANNEL:
@@ -37,22 +35,13 @@ def ReplayLcmLog(log_path: str | Path, html_path: str | Path) -> int:
     ]
     if not statuses:
         raise ValueError(f"{log_path}: no status on {driver.status_channel}")
-    meshcat = StartLocalMeshcat()
-    # The simulated diagram draws the arm and the part; its plant is set to each status.
-    built = BuildPolytopeStabilization(dc.replace(scenario, driver=schema.Simulated()), meshcat)
-    context = built.diagram.CreateDefaultContext()
-    plant_context = built.plant.GetMyMutableContextFromRoot(context)
-    meshcat.StartRecording(set_visualizations_while_recording=True)
     t0, period, last = statuses[0].utime, scenario.control_period, -float("inf")
-    drawn = 0
+    times, positions = [], []
     for status in statuses:
         t = (status.utime - t0) * 1e-6
         if t < last + period - 1e-9:
             continue
         last = t
-        context.SetTime(t)
-        built.plant.SetPositions(plant_context, status.positions)
-        built.diagram.ForcedPublish(context)
-        drawn += 1
-    SaveRecording(meshcat, html_path)
-    return drawn
+        times.append(t)
+        positions.append(status.positions)
+    return RecordPositions(scenario, times, positions, html_path)

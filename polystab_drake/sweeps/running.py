@@ -24,13 +24,15 @@ UNGUARDED_SCRIPT = (
 _MARKER_VARIABLE = "POLYSTAB_SWEEP_UNGUARDED_MARKER"
 
 
-def RunSweepRow(run: SweepRun) -> dict:
+def RunSweepRow(run: SweepRun, logs: list | None = None) -> dict:
     """Simulates one run and returns its row; an error becomes the row's `error` (its type
     and first line) with NaN metrics. Runs in a Dask worker (or anywhere). The distances are
     the true end-effector's (`metrics.TrueDistances`: with measurement noise or delay the
     log's end-effector is what the controller saw). Runs that differ only in fields the
     resolution never reads (gains, model errors, friction) share one resolution in a
-    worker (`factory.ResolveShared`): an ``!Auto`` arm is placed once per worker.
+    worker (`factory.ResolveShared`): an ``!Auto`` arm is placed once per worker. With
+    `logs` (a list), the run's `SimulationLog` is appended to it (up to the failure, for a
+    run that stopped with a `SimulationError`): `polystab sweep --run`.
 
     Raises:
         KeyboardInterrupt: the run was interrupted (Ctrl-C): a partial run is no row.
@@ -44,9 +46,13 @@ def RunSweepRow(run: SweepRun) -> dict:
         log = simulate(run.scenario, duration=run.duration, share_resolution=True)
         if log.interrupted:
             raise KeyboardInterrupt
+        if logs is not None:
+            logs.append(log)
         row.update(RunMetrics(log, epsilon=run.scenario.selection.epsilon))
         row["error"] = ""
     except Exception as error:  # every failure is a row: the sweep goes on
+        if logs is not None and getattr(error, "log", None) is not None:
+            logs.append(error.log)
         text = str(error).strip()
         row["error"] = f"{type(error).__name__}: {text.splitlines()[0] if text else ''}"
     row["wall_time"] = wall_clock.perf_counter() - start
