@@ -406,7 +406,7 @@ def _SweepRun(sweep, index: int, html) -> int:
     for key, value in row.items():
         print(f"{key:{width}s}  {value}")
     if html is not None and logs:
-        from polystab_drake.visualization import RecordPositions
+        from polystab_drake.replay import RecordPositions
 
         log = logs[0]
         RecordPositions(log.resolved_scenario or log.scenario, log.time, log.q, html, log)

@@ -20,7 +20,7 @@ def ReplayLcmLog(log_path: str | Path, html_path: str | Path) -> int:
     """
     from polystab_drake import scenarios as schema
     from polystab_drake.factory.drivers import DriverMessages
-    from polystab_drake.visualization import RecordPositions
+    from polystab_drake.replay import RecordPositions
 
     events = ReadLcmLog(log_path)
     if not events or events[0].channel != SCENARIO_CHANNEL:
