@@ -31,10 +31,13 @@ class NullSpaceTorqueLaw:
     def _CalcConstrainedCache(self, context, abstract_value):
         abstract_value.set_value(self._NullSpaceTorque(context, None, constrained=True))
 
-    def _Constrained(
-        self, context, mass, bias, jacobian, jdv, rotation, commands, orientation, accelerations
-    ):
-        """(qdd, active) of the constrained solve, from the law's `accelerations`."""
+    def _ConstrainedTorque(
+        self, context, mass, bias, gravity, jacobian, jdv, rotation, commands, orientation,
+        accelerations,
+    ):  # fmt: skip
+        """(torque, active) of the constrained solve, from the law's `accelerations`. With
+        the observer's estimate d (``disturbance_input``) the torque is M qdd + h - d, and
+        the solve keeps the limits for it, as the observer corrects the command."""
         state = self._arm_state_port.Eval(context)
         transversal, tangential = commands
         channels = [
@@ -44,16 +47,18 @@ class NullSpaceTorqueLaw:
         if orientation is not None:
             terms, command = orientation
             channels.append((terms.rows, command - terms.bias))
+        model_bias = bias - gravity
+        disturbance = None
+        if self._disturbance_port is not None:
+            disturbance = self._disturbance_port.Eval(context)
+            model_bias = model_bias - disturbance
         solution = self._constraints.Solve(
-            state[: self._num_q], state[self._num_q :], mass, bias, channels, accelerations
-        )
-        return solution.accelerations, solution.active
-
-    def _Disturbance(self, context):
-        """The observer's estimate at this sample (with ``disturbance_input``), else None."""
-        if self._disturbance_port is None:
-            return None
-        return self._disturbance_port.Eval(context)
+            state[: self._num_q], state[self._num_q :], mass, model_bias, channels,
+            accelerations,
+        )  # fmt: skip
+        if disturbance is None:
+            return mass @ solution.accelerations + bias - gravity, solution.active
+        return mass @ solution.accelerations + model_bias, solution.active
 
     def _CalcNullSpaceTorque(self, context, output):
         output.SetFromVector(self._NullSpaceTorque(context)[0])
@@ -77,29 +82,14 @@ class NullSpaceTorqueLaw:
         )
         self._CheckRank(task, context, kin)
         accelerations = NullSpaceAccelerations(task, kin.mass_matrix, target, posture)
-        active = np.zeros(3)
-        # With the observer's estimate d (``disturbance_input``) the torque is M qdd + h - d:
-        # the solve keeps the limits for it, as the observer corrects the command.
-        disturbance = self._Disturbance(context) if constrained else None
         if self._sampling_period == 0:
             if constrained:
-                bias = kin.bias - kin.gravity
-                if disturbance is not None:
-                    bias = bias - disturbance
-                accelerations, active = self._Constrained(
-                    context,
-                    kin.mass_matrix,
-                    bias,
-                    kin.jacobian,
-                    kin.jacobian_dot_times_v,
-                    rotation,
-                    (transversal, tangential),
-                    orientation,
+                return self._ConstrainedTorque(
+                    context, kin.mass_matrix, kin.bias, kin.gravity, kin.jacobian,
+                    kin.jacobian_dot_times_v, rotation, (transversal, tangential), orientation,
                     accelerations,
-                )
-                if disturbance is not None:
-                    return kin.mass_matrix @ accelerations + bias, active
-            return kin.mass_matrix @ accelerations + kin.bias - kin.gravity, active
+                )  # fmt: skip
+            return kin.mass_matrix @ accelerations + kin.bias - kin.gravity, np.zeros(3)
         # Sampled data: the same law at the state predicted for mid-period under the
         # accelerations commanded at the sample (docs/sampled_data.md).
         holder = self._kinematics_cache.Eval(context)
@@ -116,20 +106,8 @@ class NullSpaceTorqueLaw:
         task, target = self._Task(jacobian, jdv, task_acceleration, orientation)
         accelerations = NullSpaceAccelerations(task, mass, target, posture)
         if constrained:
-            model_bias = bias - gravity
-            if disturbance is not None:
-                model_bias = model_bias - disturbance
-            accelerations, active = self._Constrained(
-                context,
-                mass,
-                model_bias,
-                jacobian,
-                jdv,
-                rotation,
-                (transversal, tangential),
-                orientation,
-                accelerations,
-            )
-            if disturbance is not None:
-                return mass @ accelerations + model_bias, active
-        return mass @ accelerations + bias - gravity, active
+            return self._ConstrainedTorque(
+                context, mass, bias, gravity, jacobian, jdv, rotation, (transversal, tangential),
+                orientation, accelerations,
+            )  # fmt: skip
+        return mass @ accelerations + bias - gravity, np.zeros(3)
