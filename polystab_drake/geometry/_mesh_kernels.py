@@ -139,8 +139,8 @@ def _LowerBoundSquared(boxes, frames, node, y0, y1, y2):
 def _ClosestOnTriangle(corners, t, p0, p1, p2):
     """(q0, q1, q2, kind, which) of triangle t; scalars only (no allocation per triangle)."""
     a0, a1, a2 = corners[9 * t], corners[9 * t + 1], corners[9 * t + 2]
-    b0, b1, b2 = corners[9 * t + 3], corners[9 * t + 3 + 1], corners[9 * t + 3 + 2]
-    c0, c1, c2 = corners[9 * t + 6], corners[9 * t + 6 + 1], corners[9 * t + 6 + 2]
+    b0, b1, b2 = corners[9 * t + 3], corners[9 * t + 4], corners[9 * t + 5]
+    c0, c1, c2 = corners[9 * t + 6], corners[9 * t + 7], corners[9 * t + 8]
     ab0, ab1, ab2 = b0 - a0, b1 - a1, b2 - a2
     ac0, ac1, ac2 = c0 - a0, c1 - a1, c2 - a2
     ap0, ap1, ap2 = p0 - a0, p1 - a1, p2 - a2
@@ -313,7 +313,7 @@ def _Split(data):
 
 # Floats: where the ints start, the part's size, the ray directions (6, 3), the start grid's
 # origin (3) and 1 / its cell's size. Ints: triangles, nodes, vertices, the grid's shape (3).
-_F_HEADER = 2 + 18 + 4
+_F_SIZE, _F_RAYS, _F_GRID_ORIGIN, _F_GRID_SCALE, _F_HEADER = 1, 2, 20, 23, 24
 _I_HEADER = 6
 
 
@@ -367,15 +367,23 @@ def _StartPosition(p, data):
     shape0, shape1, shape2 = ints[3], ints[4], ints[5]
     if shape0 == 0:
         return -1
-    scale = floats[23]
-    i = math.floor((p[0] - floats[20]) * scale)
-    j = math.floor((p[1] - floats[21]) * scale)
-    k = math.floor((p[2] - floats[22]) * scale)
+    scale, o = floats[_F_GRID_SCALE], _F_GRID_ORIGIN
+    i = math.floor((p[0] - floats[o]) * scale)
+    j = math.floor((p[1] - floats[o + 1]) * scale)
+    k = math.floor((p[2] - floats[o + 2]) * scale)
     if not (0 <= i < shape0 and 0 <= j < shape1 and 0 <= k < shape2):
         return -1
     t, n = ints[0], ints[1]
     at = _I_HEADER + 5 * t + 4 * n  # after order, children, ranges, facet_of, triangles
     return ints[at + (int(i) * shape1 + int(j)) * shape2 + int(k)]
+
+
+@njit(cache=True)
+def StartPositions(points, data, out):
+    """The start grid's triangle (a tree position, -1 outside the grid) of each point into
+    `out`: an order for many points in which neighbours read the same nodes (`QueryMany`)."""
+    for n in range(points.shape[0]):
+        out[n] = _StartPosition(points[n], data)
 
 
 @njit(cache=True, parallel=True)
@@ -481,20 +489,20 @@ def _Crossings(p, data, stack):
     meets the fewest nodes. Returns (winding, False), or (0, True) when a crossing is too
     close to call (`RAY_MARGIN`)."""
     floats, _ = _Split(data)
-    corners, boxes, _, triangle_normals, _, _, order, children, ranges, _, _ = _Unpack(data)
+    corners, boxes, _, _, _, _, _, children, ranges, _, _ = _Unpack(data)
     p0, p1, p2 = p[0], p[1], p[2]
-    exits = (boxes[3] - p0, p0 - boxes[0], boxes[3 + 1] - p1,
-             p1 - boxes[1], boxes[3 + 2] - p2, p2 - boxes[2])  # fmt: skip
+    exits = (boxes[3] - p0, p0 - boxes[0], boxes[4] - p1,
+             p1 - boxes[1], boxes[5] - p2, p2 - boxes[2])  # fmt: skip
     which, shortest = 0, exits[0]
     for k in range(1, 6):
         if exits[k] < shortest:
             which, shortest = k, exits[k]
     if shortest < 0.0:
         return 0, False  # outside the part's box
-    at = 2 + 3 * which
+    at = _F_RAYS + 3 * which
     d0, d1, d2 = floats[at], floats[at + 1], floats[at + 2]
     i0, i1, i2 = 1.0 / d0, 1.0 / d1, 1.0 / d2
-    near = RAY_MARGIN * floats[1]
+    near = RAY_MARGIN * floats[_F_SIZE]
     winding = 0
     stack[0], top = 0, 1
     while top > 0:
@@ -503,9 +511,9 @@ def _Crossings(p, data, stack):
         # The ray's parameter interval inside the node's box (slab tests; 1/d is never 0 or inf).
         a, b = (boxes[6 * node] - p0) * i0, (boxes[6 * node + 3] - p0) * i0
         enter, leave = min(a, b), max(a, b)
-        a, b = (boxes[6 * node + 1] - p1) * i1, (boxes[6 * node + 3 + 1] - p1) * i1
+        a, b = (boxes[6 * node + 1] - p1) * i1, (boxes[6 * node + 4] - p1) * i1
         enter, leave = max(enter, min(a, b)), min(leave, max(a, b))
-        a, b = (boxes[6 * node + 2] - p2) * i2, (boxes[6 * node + 3 + 2] - p2) * i2
+        a, b = (boxes[6 * node + 2] - p2) * i2, (boxes[6 * node + 5] - p2) * i2
         enter, leave = max(enter, min(a, b)), min(leave, max(a, b))
         if leave < max(enter, 0.0) - near:
             continue
@@ -520,11 +528,11 @@ def _Crossings(p, data, stack):
                 corners[9 * position + 2],
             )
             e0 = corners[9 * position + 3] - a0
-            e1 = corners[9 * position + 3 + 1] - a1
-            e2 = corners[9 * position + 3 + 2] - a2
+            e1 = corners[9 * position + 4] - a1
+            e2 = corners[9 * position + 5] - a2
             f0 = corners[9 * position + 6] - a0
-            f1 = corners[9 * position + 6 + 1] - a1
-            f2 = corners[9 * position + 6 + 2] - a2
+            f1 = corners[9 * position + 7] - a1
+            f2 = corners[9 * position + 8] - a2
             h0, h1, h2 = d1 * f2 - d2 * f1, d2 * f0 - d0 * f2, d0 * f1 - d1 * f0
             det = e0 * h0 + e1 * h1 + e2 * h2  # = -d . (e x f): the ray against the normal
             s0, s1, s2 = p0 - a0, p1 - a1, p2 - a2

@@ -282,7 +282,6 @@ class MeshPart(FreshPointSupply):
             TIE_TOLERANCE,
         )  # fmt: skip
         self._data = kernels.Pack(*parts, grid)
-        self._grid = grid
         self._StartFreshPoints()
         self._convex = None
         self._within_size = 64  # `facets_within`'s triangle buffer, grown as answers need
@@ -434,13 +433,12 @@ class MeshPart(FreshPointSupply):
         if len(points) < _SORT_ABOVE:
             kernels.QueryPoints(points, self._data, TIE_TOLERANCE, facets, signed, closest)
             return NearestAnswer(facets, signed, closest)
-        # Many points go in the order of the start grid's cells: neighbours read the same
-        # nodes and triangles from the cache (20-30 % faster on scattered points). Each
+        # Many points go in the tree order of their start triangles: neighbours read the
+        # same nodes and triangles from the cache (20-30 % faster on scattered points). Each
         # point's answer is its own, so the order changes no answer.
-        shape = np.array(self._grid.cells.shape)
-        cell = np.floor((points - self._grid.origin) / self._grid.cell)
-        cell = np.clip(np.nan_to_num(cell), 0, np.maximum(shape - 1, 0)).astype(np.int64)
-        order = np.argsort((cell[:, 0] * shape[1] + cell[:, 1]) * shape[2] + cell[:, 2])
+        start = np.empty(len(points), dtype=np.int64)
+        kernels.StartPositions(points, self._data, start)
+        order = np.argsort(start, kind="stable")
         kernels.QueryPoints(
             np.ascontiguousarray(points[order]), self._data, TIE_TOLERANCE, facets, signed,
             closest,
