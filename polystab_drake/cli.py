@@ -301,7 +301,8 @@ def _Run(args) -> int:
 
 
 # --- polystab sweep -------------------------------------------------------------------------
-def _Workers(text: str) -> int:
+def _WholeNumber(text: str) -> int:
+    """A whole number >= 0 (--workers, --run), or argparse's one-line error."""
     try:
         value = int(text)
     except ValueError:
@@ -322,7 +323,7 @@ def _AddSweepCommand(commands) -> None:
     sweep.add_argument("sweep", help="a sweep file (diagrams/sweeps/cube_path_tuning.yaml)")
     sweep.add_argument(
         "--workers",
-        type=_Workers,
+        type=_WholeNumber,
         help="local worker processes (default: one per core; 0: in this process, no Dask)",
     )
     sweep.add_argument(
@@ -333,7 +334,7 @@ def _AddSweepCommand(commands) -> None:
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.add_argument(
         "--run",
-        type=_Workers,
+        type=_WholeNumber,
         metavar="N",
         help="only run N (the table's `run` column), in this process, as the sweep ran it; "
         "prints its row",
@@ -410,7 +411,7 @@ def _SweepRun(sweep, index: int, html) -> int:
 
         log = logs[0]
         RecordPositions(log.resolved_scenario or log.scenario, log.time, log.q, html, log)
-        print(f"recording{'':{max(width - 7, 1)}s}{html}")
+        print(f"{'recording':{width}s}  {html}")
     return 0
 
 
