@@ -261,7 +261,7 @@ def test_the_oriented_boxes_and_the_start_grid_keep_the_answer_exact():
             )  # fmt: skip
             assert (facet, distance) == (answer.facets[n], abs(answer.signed[n]))
             np.testing.assert_array_equal(closest, answer.closest[n])
-    # Over 512 points `QueryMany` sorts them by cell first: the same answers, in order.
+    # Over 512 points `QueryMany` orders them by start triangle: the same answers, in order.
     many = part.QueryMany(np.vstack([points, points[::-1], points]))
     for got, want in zip(many, answer, strict=True):
         np.testing.assert_array_equal(got, np.concatenate([want, want[::-1], want]))

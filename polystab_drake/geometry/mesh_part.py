@@ -49,7 +49,7 @@ from polystab_drake.geometry.mesh_reference import WindingNumbers
 
 _FLOAT64 = np.dtype(np.float64)
 
-_SORT_ABOVE = 512  # `QueryMany` sorts more points than this by cell first
+_SORT_ABOVE = 512  # `QueryMany` orders more points than this by their start triangles
 
 DEGENERATE_TOLERANCE = 1e-12
 """A triangle whose area is below this times the square of the part's size is degenerate."""
