@@ -406,6 +406,7 @@ def test_cube_top_paint_meets_its_targets(cube_top):
     log = cube_top
     scenario = log.resolved_scenario
     course = painting.MakeCoverageCourse(scenario, log.polytope)
+    assert course.path is log.path  # asked for again, the course the run followed
     assert set(np.unique(log.facet)) == {BOX_TOP} and log.switches == []
     # The coat: flow / (v s) on the interior, >= 99 % of it at >= 90 % of the mean, CV 4 %.
     expected = scenario.spray.flow / (scenario.tangential.speed * course.spacing)

@@ -5,6 +5,7 @@ pose read from the log (the tool point from `end_effector_state`; the axis from 
 from __future__ import annotations
 
 import collections
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -215,6 +216,10 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
     except CourseError as error:
         raise ScenarioError(f"tangential: {error}") from error
     _COURSES[key] = (polytope, course)  # the polytope held: its id is not reused meanwhile
+    # The resolved scenario (its spacing the course's, shrunk to an even count) names the
+    # same course: the log's deposit reuses the course the run followed.
+    resolved = repr(dc.replace(config, spacing=course.spacing))
+    _COURSES[(id(polytope), resolved, float(course.spacing), standoff)] = (polytope, course)
     while len(_COURSES) > 8:
         _COURSES.popitem(last=False)
     return course
