@@ -21,6 +21,8 @@ LINEAR_WITHIN_MM = 1e-2
 EXACT_SIGN_FACETS = 2000
 # Up to this many switches the new facet is written above each switch line.
 MAX_LABELLED_SWITCHES = 16
+# The figures' resolution (dots per inch), on screen and written.
+FIGURE_DPI = 110
 
 
 def _Legend(ax, **kwargs) -> None:
@@ -28,21 +30,28 @@ def _Legend(ax, **kwargs) -> None:
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, **kwargs)
 
 
+def _PlainNumber(value, _position=None) -> str:
+    """A tick label as plain text ("0.01", "-10", "1e-06"), not mathtext: drawn without the
+    math parser, whose cache is smaller than a report's tick labels."""
+    return f"{value:g}"
+
+
 def _DistanceAxis(ax) -> None:
     """Symmetric log axis (mm), decades labelled down to `LINEAR_WITHIN_MM`."""
-    from matplotlib.ticker import SymmetricalLogLocator
+    from matplotlib.ticker import FuncFormatter, SymmetricalLogLocator
 
     ax.set_yscale("symlog", linthresh=LINEAR_WITHIN_MM, linscale=0.5)
     ax.yaxis.set_major_locator(SymmetricalLogLocator(base=10, linthresh=LINEAR_WITHIN_MM))
+    ax.yaxis.set_major_formatter(FuncFormatter(_PlainNumber))
     ax.grid(True, which="major", axis="y", lw=0.3)
 
 
 def _LogAxis(ax) -> None:
     """A log axis with every decade labelled (none left bare below 20 mm)."""
-    from matplotlib.ticker import LogFormatterSciNotation, LogLocator
+    from matplotlib.ticker import FuncFormatter, LogLocator
 
     ax.yaxis.set_major_locator(LogLocator(base=10, numticks=15))
-    ax.yaxis.set_major_formatter(LogFormatterSciNotation(base=10))
+    ax.yaxis.set_major_formatter(FuncFormatter(_PlainNumber))
     ax.yaxis.set_minor_locator(LogLocator(base=10, subs=np.arange(2, 10) * 0.1, numticks=15))
     ax.grid(True, which="major", axis="y", lw=0.3)
 
@@ -67,15 +76,19 @@ def SignedDistance(log) -> np.ndarray:
 def _Switches(axes, log) -> None:
     """Labelled switch lines on every panel, the new facet above the first."""
     switches = log.switches
-    for ax in axes:
-        for k, (t, _, _) in enumerate(switches):
-            ax.axvline(
-                t,
-                color=SWITCH_COLOR,
+    times = [t for t, _, _ in switches]
+    for ax in axes:  # one collection a panel (a spiral's hundreds of switches: one artist)
+        if times:
+            ax.vlines(
+                times,
+                0.0,
+                1.0,
+                transform=ax.get_xaxis_transform(),
+                colors=SWITCH_COLOR,
                 lw=0.7,
-                ls="--",
+                linestyles="--",
                 zorder=0,
-                label="facet switch (new facet above)" if (k == 0 and ax is axes[0]) else None,
+                label="facet switch (new facet above)" if ax is axes[0] else None,
             )
     if 0 < len(switches) <= MAX_LABELLED_SWITCHES:
         top = axes[0]
@@ -266,13 +279,15 @@ def PlotPathFollowing(log, path: str | Path | None = None):
 
 
 def _Finish(fig, path):
-    """Lays the figure out; with `path`, writes it and closes it."""
+    """Lays the figure out; with `path`, writes it and closes it. Laid out at the dpi it is
+    written at, so each label's text is measured once for both."""
+    fig.set_dpi(FIGURE_DPI)
     fig.tight_layout()
     if path is not None:
         import matplotlib.pyplot as plt
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=FIGURE_DPI)
         plt.close(fig)
     return fig
 

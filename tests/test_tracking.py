@@ -245,3 +245,8 @@ def test_plot_shows_the_tracking_error(cube_tracking_run, diagrams_dir, tmp_path
     figure = PlotRun(log, tmp_path / "cube_tracking.png")
     assert (tmp_path / "cube_tracking.png").stat().st_size > 10_000
     assert figure.axes[3].get_ylabel() == r"$|y - r|$ [mm]"
+    # Every panel has one dashed line per facet switch, at its time (one collection each).
+    for ax in figure.axes[:4]:
+        (lines,) = [c for c in ax.collections if c.get_linestyle()[0][1] is not None]
+        times = [segment[0, 0] for segment in lines.get_segments()]
+        assert times == [t for t, _, _ in log.switches] and len(times) == 2
