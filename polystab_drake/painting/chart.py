@@ -23,6 +23,7 @@ from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
 from polystab_drake.geometry import Polytope
+from polystab_drake.geometry.vectors import Cross
 
 SMOOTH_DEGREES = 10.0  # a ridge turning by less is inside a curved sheet
 MAX_STRETCH = 0.05  # the chart's largest stretch over the region (5 %)
@@ -309,7 +310,7 @@ class SurfaceChart:
         area = math.sqrt(max(float(np.linalg.det(J.T @ J)), 0.0))  # the facet's area scale
         curvature_radius = radius * speed**3 / area
         normal = self.polytope.normals[self.support[slot]]
-        left = np.cross(normal, travel / speed)  # the centre's side: left turning ccw
+        left = Cross(normal, travel / speed)  # the centre's side: left turning ccw
         centre3 = at + turn * curvature_radius * left
         back = float(cumulative[anchor] - cumulative[first]) / curvature_radius
         start = centre3 + _Rotate(at - centre3, normal, -turn * back)
@@ -392,7 +393,7 @@ class SurfaceChart:
 
 def _Rotate(vector: np.ndarray, normal: np.ndarray, angle: float) -> np.ndarray:
     """`vector` (normal to `normal`) turned by `angle` about `normal`."""
-    return math.cos(angle) * vector + math.sin(angle) * np.cross(normal, vector)
+    return math.cos(angle) * vector + math.sin(angle) * Cross(normal, vector)
 
 
 def _Samples(element) -> tuple[np.ndarray, float]:

@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from polystab_drake.geometry.vectors import Cross
 from polystab_drake.systems._kernels import SoftMaxPlaneMoments, ToolFrame
 from polystab_drake.systems.facet_signal import FACET_SIGNAL_SIZE
 
@@ -66,13 +67,6 @@ class TargetDirection(NamedTuple):
     rate: np.ndarray  # (3,)
     linear: np.ndarray  # (3, 3)
     constant: np.ndarray  # (3,)
-
-
-def Cross(a, b) -> np.ndarray:
-    """a x b of two 3-vectors (np.cross costs ~30 us a call; this ~2 us)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
 
 
 def CrossRows(a, rows) -> np.ndarray:
