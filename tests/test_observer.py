@@ -97,6 +97,28 @@ def test_sampled_observer_moves_plane_point_by_less_than_a_micrometre(plane_poin
     assert moved < 1e-6
 
 
+def test_with_a_computation_delay_the_prediction_holds_the_estimate(plane_point):
+    """plane_point at 10 ms with link masses +-20 % off and a one-period computation delay
+    compensated: the state predictor's model includes the observer's estimate, so the point
+    comes to its target as without the delay (8 um off at 10 s, 46 um without the delay;
+    with the estimate left out of the prediction, which then read the observer's correction
+    as a deceleration, it ended 47 mm off)."""
+    scenario = dc.replace(
+        plane_point,
+        uncertainty=Uncertainty(mass=[0.2, -0.2, 0.2, -0.2]),
+        disturbance_observer=OBSERVER,
+    )
+    delayed = BuildPolytopeStabilization(dc.replace(scenario, computation_delay=1))
+    predictor = delayed.subsystem("state_predictor")
+    assert predictor.get_disturbance_estimate_input_port() is not None
+    for delay in (0, 1):
+        log = ps.simulate(dc.replace(scenario, computation_delay=delay))
+        Q = log.polytope.tangent_bases[int(log.facet[-1])]
+        target = Q @ np.asarray(plane_point.tangential.target, dtype=float)
+        assert np.linalg.norm(log.tangential_state[-1, :2] - target) < 1e-4
+        assert SteadyDistance(log) < 1e-9
+
+
 def test_facet_switches_do_not_kick_the_estimate(diagrams_dir):
     """cube_path at 10 ms, perfect model: across the switches the joint-space estimate
     changes no more than anywhere else (the residual does not see the facet)."""

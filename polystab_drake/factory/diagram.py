@@ -260,10 +260,10 @@ def _AddControlLoop(
             signals["measured_state"] = measured_state
         else:
             measured_state = plant.get_state_output_port()
-    held_torque = AddStatePredictor(
+    predictor = AddStatePredictor(
         builder, scenario, arm_plant.model, measured_state, linearization
     )
-    if driver_state is None and ("measured_state" in signals or held_torque is not None):
+    if driver_state is None and ("measured_state" in signals or predictor is not None):
         # The controller's state is not the plant's: log the plant's true end-effector.
         signals["true_end_effector_position"] = AddTrueEndEffector(
             builder, plant, arm_plant.arm, X_WT
@@ -292,7 +292,7 @@ def _AddControlLoop(
         scenario,
         arm_plant,
         linearization,
-        held_torque,
+        predictor,
         measured_state,
         connect=driver_state is None,
     )
@@ -309,11 +309,12 @@ def _AddControlLoop(
 
 
 def _AddActuation(
-    builder, scenario, arm_plant, linearization, held_torque, measured_state, connect=True
+    builder, scenario, arm_plant, linearization, predictor, measured_state, connect=True
 ) -> tuple[OutputPort, dict[str, OutputPort]]:
     """The linearization's torque to the plant's actuation: corrected by the disturbance
-    observer (``disturbance_observer``), held (`AddControlHold`), limited (``torque_limits``)
-    and through LuGre friction (``friction``). Returns the torque the actuators apply and the
+    observer (``disturbance_observer``; its estimate also in the state `predictor`'s model,
+    if there is one), held (`AddControlHold`), limited (``torque_limits``) and through LuGre
+    friction (``friction``). Returns the torque the actuators apply and the
     logged signals (``commanded_torque``, ``friction_torque``, ``disturbance_estimate``).
     Without `connect` (an LCM driver: no plant in the diagram, the controller's model sizes
     the systems) the limited torque is returned unconnected, the command to send."""
@@ -329,6 +330,12 @@ def _AddActuation(
             law_torque = observer.get_torque_output_port()
         else:  # constraints: the solve subtracts the estimate itself, within the limits
             builder.Connect(observer.get_sample_estimate_output_port(), feedforward)
+        if predictor is not None:  # the delay's prediction under the estimated disturbance
+            builder.Connect(
+                observer.get_sample_estimate_output_port(),
+                predictor.get_disturbance_estimate_input_port(),
+            )
+    held_torque = None if predictor is None else predictor.get_held_torque_input_port()
     torque = AddControlHold(builder, scenario, plant, law_torque, held_torque)
     if scenario.torque_limits:
         signals["commanded_torque"] = torque

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.framework import DiagramBuilder, OutputPort
 
 from polystab_drake import scenarios as schema
 from polystab_drake.geometry import Polytope
@@ -157,23 +157,30 @@ def AddStatePredictor(
     model,
     state: OutputPort,
     linearization: TransverseFeedbackLinearization,
-) -> InputPort | None:
+) -> OnePeriodStatePredictor | None:
     """Connects the controller's `state` (the plant's or the measured one) to the feedback
     linearization: with a one-sample computation delay and its compensation through a
-    ``state_predictor`` (the state one period ahead, docs/sampled_data.md), whose held-torque
-    input it returns (`AddControlHold` wires it); else directly (None)."""
+    ``state_predictor`` (the state one period ahead, docs/sampled_data.md), which it returns
+    (`AddControlHold` wires its held-torque input; with ``disturbance_observer``, the
+    observer's estimate goes into its model: `_AddActuation` wires it); else directly
+    (None)."""
     if not (scenario.computation_delay and scenario.delay_compensation):
         builder.Connect(state, linearization.get_arm_state_input_port())
         return None
     predictor = builder.AddNamedSystem(
-        "state_predictor", OnePeriodStatePredictor(model, scenario.control_period)
+        "state_predictor",
+        OnePeriodStatePredictor(
+            model,
+            scenario.control_period,
+            disturbance_input=scenario.disturbance_observer is not None,
+        ),
     )
     builder.Connect(state, predictor.get_arm_state_input_port())
     builder.Connect(
         predictor.get_predicted_arm_state_output_port(),
         linearization.get_arm_state_input_port(),
     )
-    return predictor.get_held_torque_input_port()
+    return predictor
 
 
 def AddTrueEndEffector(builder: DiagramBuilder, plant, arm, X_WT) -> OutputPort:
