@@ -20,7 +20,10 @@ torque averaged over the period, the residual
 (a discrete generalized-momentum residual, second-order accurate in T), filtered by the
 exact discretization of a first-order lag of bandwidth w:
 
-    tau_d_hat_k = tau_d_hat_(k-1) + (1 - exp(-w T)) (r_k - tau_d_hat_(k-1)).             (O2)
+    tau_d_hat_k = tau_d_hat_(k-1) + (1 - exp(-w T)) (r_k - tau_d_hat_(k-1)),            (O2)
+
+started from the first residual, tau_d_hat_1 = r_1 (a tool or a mass error present from the
+start is then known after one period, not learned over 1 / w while the arm sags under it).
 
 The torque sampled at t_k is the commanded one minus tau_d_hat_k (computed from the same
 inputs: no extra period of lag). For a constant tau_d and an exact model r_k = tau_d, so the
@@ -64,8 +67,10 @@ class JointDisturbanceObserver(LeafSystem):
     estimate that torque subtracts at this sample (for a constrained solve that keeps the
     limits for the corrected torque: `TransverseFeedbackLinearization`'s
     ``disturbance_input``). Sampled, the discrete state
-    is ``[previous arm state (2N), estimate (N), started]``, updated every period (the first
-    sample only stores the state); continuous, the state is (z, estimate), continuous.
+    is ``[previous arm state (2N), estimate (N), samples]``, updated every period (samples:
+    0 before the first, which only stores the state; 1 after it, so the next estimate is
+    that sample's residual; 2 from then on); continuous, the state is (z, estimate),
+    continuous.
 
     Args:
         plant: the controller's model (finalized; only read).
@@ -163,6 +168,9 @@ class JointDisturbanceObserver(LeafSystem):
         mass, bias = self._ModelTerms(context, 0.5 * (q + q_previous), 0.5 * (v + v_previous))
         applied = self._actuation @ self._applied_torque_port.Eval(context)
         residual = mass @ (v - v_previous) / self._period + bias - applied  # (O1)
+        if state[-1] == 1:  # the first residual: the filter starts from it, not from zero
+            abstract_value.set_value(residual)
+            return
         abstract_value.set_value(
             previous_estimate + self._gain * (residual - previous_estimate)  # (O2)
         )
@@ -170,8 +178,9 @@ class JointDisturbanceObserver(LeafSystem):
     def _Update(self, context, discrete_state):
         x = self._arm_state_port.Eval(context)
         estimate = self._estimate_cache.Eval(context)
+        samples = context.get_discrete_state(self._state_index).get_value()[-1]
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(
-            np.concatenate([x, estimate, [1.0]])
+            np.concatenate([x, estimate, [min(samples + 1.0, 2.0)]])
         )
         return EventStatus.Succeeded()
 
