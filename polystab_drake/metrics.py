@@ -248,10 +248,13 @@ def RunMetrics(
         window: seconds after a switch (and after first reaching the surface) left out of
             `max_distance_after_settling`; also the corner window of the switch metrics.
         reach_tolerance: `time_to_reach`'s tolerance (m).
-        steady_time: `steady_distance` is the mean distance over the last this many seconds.
+        steady_time: `steady_distance` is the mean distance over the last this many seconds;
+            `steady_distance_away` the mean over those of them not within `window` after a
+            switch (a path's corner in the last second left out; NaN if none is left).
 
     Returns:
-        final_distance, steady_distance, max_distance_after_settling, surface_losses,
+        final_distance, steady_distance, steady_distance_away, max_distance_after_settling,
+        surface_losses,
         switches, peak_torque, saturated_time, time_to_reach, plane_overshoot and (path
         following) corner_excursion, the last two over the switches after the point first
         came within epsilon of the surface (of the path); NaN where undefined.
@@ -272,9 +275,12 @@ def RunMetrics(
     on_surface = time[reached[0]] if len(reached) else np.inf
     overshoots = SwitchPlaneOvershoots(log, window) if len(switch_times) else np.array([])
     overshoots = overshoots[switch_times >= on_surface]
+    steady = time >= time[-1] - steady_time
+    away = steady & AwayFromSwitches(log, window)
     metrics = dict(
         final_distance=float(distance[-1]),
-        steady_distance=float(np.mean(distance[time >= time[-1] - steady_time])),
+        steady_distance=float(np.mean(distance[steady])),
+        steady_distance_away=float(np.mean(distance[away])) if np.any(away) else np.nan,
         max_distance_after_settling=after_settling,
         surface_losses=float(SurfaceLosses(distance, epsilon)),
         switches=float(len(log.switch_times)),

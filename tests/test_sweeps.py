@@ -270,6 +270,28 @@ def test_surface_losses_and_time_to_stay_below():
     assert TimeToStayBelow(time, distance, 1e-4) == np.inf
 
 
+def test_the_steady_distance_away_from_switches_leaves_a_corner_out(diagrams_dir):
+    """cube_path's first 6 s end 0.6 s after a corner switch: the mean over the last second
+    counts the corner's transient, the steady distance away from switches the 0.4 s after
+    it; plane_point has no switch, and the two are the same number."""
+    from polystab_drake.metrics import RunMetrics, TrueDistances
+    from polystab_drake.simulation import simulate
+
+    log = simulate(LoadScenario(filename=diagrams_dir / "cube_path.yaml"), duration=6.0)
+    last = log.switch_times[-1]
+    assert 5.0 <= last < 5.5  # in the last second, and more than 0.5 s before its end
+    metrics = RunMetrics(log)
+    late = log.time >= log.time[-1] - 1.0
+    away = late & ~((log.time >= last) & (log.time < last + 0.5))
+    distance = TrueDistances(log)
+    assert metrics["steady_distance_away"] == pytest.approx(np.mean(distance[away]), rel=1e-12)
+    assert metrics["steady_distance_away"] < 0.6 * metrics["steady_distance"]
+    plane = simulate(LoadScenario(filename=diagrams_dir / "plane_point.yaml"), duration=2.0)
+    plain = RunMetrics(plane)
+    assert plane.switch_times.size == 0
+    assert plain["steady_distance_away"] == plain["steady_distance"]
+
+
 # --- every shipped scenario, any arm ------------------------------------------------------------
 def _ShippedScenarios():
     for path in sorted(DIAGRAMS.glob("*.yaml")):

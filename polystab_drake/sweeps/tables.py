@@ -16,6 +16,7 @@ from polystab_drake.scenarios import ScenarioError
 SWEEP_METRICS = (
     "final_distance",
     "steady_distance",
+    "steady_distance_away",
     "max_distance_after_settling",
     "surface_losses",
     "switches",
