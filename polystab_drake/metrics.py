@@ -254,7 +254,8 @@ def RunMetrics(
 
     Returns:
         final_distance, steady_distance, steady_distance_away, max_distance_after_settling,
-        surface_losses,
+        (path following) path_distance_after_settling (the same for the true end-effector's
+        distance to the path, from 0.5 s after it first came within epsilon of it), surface_losses,
         switches, peak_torque, saturated_time, time_to_reach, plane_overshoot and (path
         following) corner_excursion, the last two over the switches after the point first
         came within epsilon of the surface (of the path); NaN where undefined.
@@ -290,6 +291,14 @@ def RunMetrics(
         plane_overshoot=float(np.max(overshoots)) if len(overshoots) else np.nan,
         corner_excursion=np.nan,
     )
+    metrics["path_distance_after_settling"] = np.nan
+    if log.path is not None:
+        to_path = PathDistances(log.path, TrueEndEffector(log))
+        near = np.flatnonzero(to_path <= epsilon)
+        if len(near):
+            mask = AwayFromSwitches(log, window, start=time[near[0]] + window)
+            if np.any(mask):
+                metrics["path_distance_after_settling"] = float(np.max(to_path[mask]))
     if log.path is not None and len(switch_times):
         on_path = np.flatnonzero(PathDistances(log.path, log.end_effector) <= epsilon)
         if len(on_path):

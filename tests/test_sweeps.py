@@ -286,10 +286,14 @@ def test_the_steady_distance_away_from_switches_leaves_a_corner_out(diagrams_dir
     distance = TrueDistances(log)
     assert metrics["steady_distance_away"] == pytest.approx(np.mean(distance[away]), rel=1e-12)
     assert metrics["steady_distance_away"] < 0.6 * metrics["steady_distance"]
+    # The path lies on the surface: a point is at least as far from it as from the surface.
+    path = metrics["path_distance_after_settling"]
+    assert metrics["max_distance_after_settling"] - 1e-12 <= path < 0.005
     plane = simulate(LoadScenario(filename=diagrams_dir / "plane_point.yaml"), duration=2.0)
     plain = RunMetrics(plane)
     assert plane.switch_times.size == 0
     assert plain["steady_distance_away"] == plain["steady_distance"]
+    assert np.isnan(plain["path_distance_after_settling"])  # no path
 
 
 # --- every shipped scenario, any arm ------------------------------------------------------------

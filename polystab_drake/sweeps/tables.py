@@ -18,6 +18,7 @@ SWEEP_METRICS = (
     "steady_distance",
     "steady_distance_away",
     "max_distance_after_settling",
+    "path_distance_after_settling",
     "surface_losses",
     "switches",
     "peak_torque",
