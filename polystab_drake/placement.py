@@ -204,29 +204,37 @@ def _ReachWithin(
 ) -> tuple[np.ndarray, float]:
     """(q, distance) of a damped least-squares walk to `target_W` within joint limits; with
     `direction_W`, the tool axis along it too (distance: the larger of metres and the axis
-    error's norm)."""
+    error's norm). The walk's arithmetic is written out for its small arrays (numpy's general
+    functions cost more in their calls than in their arithmetic): the same operations, the
+    same bits."""
     lower, upper = task.Limits()
     free = np.ones(len(q_start), dtype=bool)
     free[task.held_joints] = False
+    low, high = lower[free], upper[free]
     q = np.array(q_start, dtype=float)
     error = np.inf
+    rows = 3 if direction_W is None else 6
+    damping = 1e-4 * np.eye(rows)
+    J = np.empty((rows, int(np.count_nonzero(free))))
+    residual = np.empty(rows)
+    solve, maximum, minimum = np.linalg.solve, np.maximum, np.minimum
     for _ in range(iterations):
         y = _EndEffector(task, context, q)
-        residual = target_W - y
-        J = _Jacobian(task, context)[:, free]
+        np.subtract(target_W, y, out=residual[:3])
+        J[:3] = _Jacobian(task, context)[:, free]
         if direction_W is not None:
             u, J_w = _ToolAxis(task, context)
             # u' = omega x u = -[u]x J_w v
             skew = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
-            residual = np.concatenate([residual, direction_W - u])
-            J = np.vstack([J, -skew @ J_w[:, free]])
-        error = float(
-            np.max(np.abs(residual)) if direction_W is not None else np.linalg.norm(residual)
-        )
+            np.subtract(direction_W, u, out=residual[3:])
+            J[3:] = -skew @ J_w[:, free]
+            error = float(np.abs(residual).max())
+        else:
+            error = float(np.sqrt(residual @ residual))
         if error < 1e-5:
             break
-        step = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(len(residual)), residual)
-        q[free] = np.clip(q[free] + np.clip(step, -0.3, 0.3), lower[free], upper[free])
+        step = J.T @ solve(J @ J.T + damping, residual)
+        q[free] = minimum(maximum(q[free] + minimum(maximum(step, -0.3), 0.3), low), high)
     return q, error
 
 
