@@ -12,7 +12,10 @@
 #
 # Measured (200 draws, 2026-12-22, 2 workers, 8.2 min): lost the surface / errors / steady
 # median: thesis_pd 100 / 33 / 13.5 mm, pid_redesign 105 / 33 / 15.8 mm, observer 12 / 0 /
-# 1.51 mm, observer_fast 17 / 0 / 1.41 mm.
+# 1.51 mm, observer_fast 17 / 0 / 1.41 mm. Again at 16:48 UTC (9.8 min) after the observer's
+# two mends (docs/observer.md): observer 0 / 0, steady distance away from switches median
+# 0.025 mm (95 % 0.042 mm), corners 95 % 4.0 mm (1.45x the perfect model's); observer_fast
+# 0 / 0, 0.021 / 0.032 mm, 2.87 mm (1.06x).
 #
 #   polystab sweep diagrams/sweeps/observer_cube_path_friction.yaml --workers 1 \
 #       --out observer_cube_path_friction.parquet --plot observer_cube_path_friction.png

@@ -9,7 +9,11 @@
 #
 # Measured (200 draws, 2026-12-22, 2 workers, 7.2 min): lost the surface / errors / steady
 # median: thesis_pd 149 / 0 / 95.9 mm, pid_redesign 155 / 0 / 54.3 mm, observer 32 / 0 /
-# 0.85 mm, observer_fast 71 / 0 / 0.84 mm.
+# 0.85 mm, observer_fast 71 / 0 / 0.84 mm. Again at 16:39 UTC (8.4 min) after the observer's
+# two mends (docs/observer.md): observer 24 / 0, steady distance away from switches median
+# 0.32 mm (the perfect model's 0.56 mm); observer_fast 43 / 0, 0.24 mm. Every loss is at the
+# approach's first corner, 1.1-1.3 s in, nearer the surface than the perfect model there
+# (README, "Study b's losses are its approach").
 #
 #   polystab sweep diagrams/sweeps/observer_panda_cube_path.yaml --workers 1 \
 #       --out observer_panda_cube_path.parquet --plot observer_panda_cube_path.png

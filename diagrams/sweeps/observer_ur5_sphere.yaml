@@ -10,6 +10,8 @@
 # Measured (200 draws, 2026-12-22, 2 workers, 5.1 min): thesis_pd never reaches the surface
 # (44 stop at the shoulder pan limit), pid_redesign neither (34); observer: 0 errors, 0 lost,
 # steady distance median 0.0007 mm, 95 % 0.0087 mm; observer_fast: 0 / 0, 0.0003 / 0.0081 mm.
+# Again with the estimate started from the first residual (6.5 min): observer 0 / 0,
+# 0.0009 / 0.0079 mm; observer_fast 0 / 0, 0.0005 / 0.0083 mm.
 #
 #   polystab sweep diagrams/sweeps/observer_ur5_sphere.yaml --workers 1 \
 #       --out observer_ur5_sphere.parquet --plot observer_ur5_sphere.png

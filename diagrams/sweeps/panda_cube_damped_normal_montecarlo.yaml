@@ -18,10 +18,12 @@
 # - constrained: 1 stops at a joint limit (joint 3, 1.2 mrad past it, too fast to stop
 #   within the torque limits), 17 at a singular task Jacobian; the 182 that run end a median
 #   96 mm (95th percentile 231 mm) off the surface: the limits hold, the surface does not;
-# - constrained_observer: 4 stop at a joint limit, 2 at a singular Jacobian; the 194 that
-#   run end 0.74 mm (95 %: 5.6 mm) off the surface;
-# - constrained_observer_braking: none stops (0 of 200); final distance 0.59 mm median,
-#   6.7 mm at the 95th percentile, 12.4 mm at worst; no torque saturated.
+# - constrained_observer: 2 stop at a joint limit, 2 at a singular Jacobian; the 196 that
+#   run end 0.69 mm (95 %: 6.8 mm) off the surface;
+# - constrained_observer_braking: none stops (0 of 200); final distance 0.56 mm median,
+#   5.4 mm at the 95th percentile, 21.2 mm at worst; no torque saturated.
+# (Again 16:25-16:38 UTC, 12.8 min, the observer started from its first residual; started
+# from zero: 4 + 2 stops, 0.74 / 5.6 mm; braking 0 stops, 0.59 / 6.7 / 12.4 mm.)
 #
 #   polystab sweep diagrams/sweeps/panda_cube_damped_normal_montecarlo.yaml --workers 1 \
 #       --out panda_cube_damped_normal_montecarlo.parquet
