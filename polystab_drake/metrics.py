@@ -228,6 +228,16 @@ def TrueDistances(log) -> np.ndarray:
     return np.asarray(log.polytope.distance_to_surface(TrueEndEffector(log)))
 
 
+def _MaxAfterSettling(log, distances: np.ndarray, epsilon: float, window: float) -> float:
+    """max of `distances` (one per log sample) from `window` s after they first fell below
+    `epsilon`, leaving out `window` s after each switch; NaN if there is no such sample."""
+    reached = np.flatnonzero(distances <= epsilon)
+    if not len(reached):
+        return np.nan
+    mask = AwayFromSwitches(log, window, start=log.time[reached[0]] + window)
+    return float(np.max(distances[mask])) if np.any(mask) else np.nan
+
+
 def RunMetrics(
     log,
     distance: np.ndarray | None = None,
@@ -265,11 +275,6 @@ def RunMetrics(
         distance = TrueDistances(log)
     distance = np.asarray(distance, dtype=float)
     reached = np.flatnonzero(distance <= epsilon)
-    after_settling = np.nan
-    if len(reached):
-        mask = AwayFromSwitches(log, window, start=time[reached[0]] + window)
-        if np.any(mask):
-            after_settling = float(np.max(distance[mask]))
     # The switch metrics count corners, not the approach: switches after the point first
     # reached the surface (path following: the path) within epsilon.
     switch_times = log.switch_times
@@ -278,11 +283,17 @@ def RunMetrics(
     overshoots = overshoots[switch_times >= on_surface]
     steady = time >= time[-1] - steady_time
     away = steady & AwayFromSwitches(log, window)
+    to_path = None  # the true end-effector's distance to the path
+    if log.path is not None:
+        to_path = PathDistances(log.path, TrueEndEffector(log))
     metrics = dict(
         final_distance=float(distance[-1]),
         steady_distance=float(np.mean(distance[steady])),
         steady_distance_away=float(np.mean(distance[away])) if np.any(away) else np.nan,
-        max_distance_after_settling=after_settling,
+        max_distance_after_settling=_MaxAfterSettling(log, distance, epsilon, window),
+        path_distance_after_settling=(
+            np.nan if to_path is None else _MaxAfterSettling(log, to_path, epsilon, window)
+        ),
         surface_losses=float(SurfaceLosses(distance, epsilon)),
         switches=float(len(log.switch_times)),
         peak_torque=float(np.max(np.abs(log.torque))),
@@ -291,16 +302,11 @@ def RunMetrics(
         plane_overshoot=float(np.max(overshoots)) if len(overshoots) else np.nan,
         corner_excursion=np.nan,
     )
-    metrics["path_distance_after_settling"] = np.nan
-    if log.path is not None:
-        to_path = PathDistances(log.path, TrueEndEffector(log))
-        near = np.flatnonzero(to_path <= epsilon)
-        if len(near):
-            mask = AwayFromSwitches(log, window, start=time[near[0]] + window)
-            if np.any(mask):
-                metrics["path_distance_after_settling"] = float(np.max(to_path[mask]))
     if log.path is not None and len(switch_times):
-        on_path = np.flatnonzero(PathDistances(log.path, log.end_effector) <= epsilon)
+        seen = to_path  # the controller's end-effector: the true one unless measured
+        if TrueEndEffector(log) is not log.end_effector:
+            seen = PathDistances(log.path, log.end_effector)
+        on_path = np.flatnonzero(seen <= epsilon)
         if len(on_path):
             deviations = SwitchPathDeviations(log, log.path, window)
             deviations = deviations[switch_times >= time[on_path[0]]]
