@@ -197,7 +197,7 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
             (docs/painting.md, "Several facets")."""
     config = scenario.tangential
     spacing, standoff = CoverageSpacing(scenario), Standoff(scenario)
-    key = (id(polytope), repr(config), spacing, standoff)
+    key = _CourseKey(polytope, config, spacing, standoff)
     if key in _COURSES:  # the build made it; the log's deposit asks again (a curved one: 1 s)
         _COURSES.move_to_end(key)
         return _COURSES[key][1]
@@ -218,11 +218,17 @@ def MakeCoverageCourse(scenario: Scenario, polytope) -> Course:
     _COURSES[key] = (polytope, course)  # the polytope held: its id is not reused meanwhile
     # The resolved scenario (its spacing the course's, shrunk to an even count) names the
     # same course: the log's deposit reuses the course the run followed.
-    resolved = repr(dc.replace(config, spacing=course.spacing))
-    _COURSES[(id(polytope), resolved, float(course.spacing), standoff)] = (polytope, course)
+    resolved = dc.replace(config, spacing=course.spacing)
+    _COURSES[_CourseKey(polytope, resolved, float(course.spacing), standoff)] = (polytope, course)
     while len(_COURSES) > 8:
         _COURSES.popitem(last=False)
     return course
 
 
 _COURSES: collections.OrderedDict = collections.OrderedDict()  # the last 8 courses made
+
+
+def _CourseKey(polytope, config, spacing: float, standoff: float) -> tuple:
+    """The course cache's key: the part (by identity), the course's fields, the spacing and
+    the standoff it is laid at."""
+    return (id(polytope), repr(config), spacing, standoff)

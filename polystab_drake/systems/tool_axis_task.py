@@ -32,8 +32,8 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from polystab_drake.geometry.vectors import Cross
 from polystab_drake.systems.tool_orientation import (
-    Cross,
     CrossRows,
     FacetNormalTarget,
     ToolTarget,
